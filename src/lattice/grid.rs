@@ -1,0 +1,441 @@
+//! N-dimensional grids with per-cell cost multipliers.
+
+use std::ops::Range;
+
+use crate::search::{Admissibility, Heuristic, Lattice, Metric};
+
+/// A cell of a [`Grid`]: its row-major index (the first axis varies fastest).
+///
+/// Convert with [`Grid::cell`] and [`Grid::coords`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Cell(pub u32);
+
+/// Which neighbours of a cell are its successors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Neighbourhood {
+    /// The 2·D cells one step along an axis: 4-connected in 2-D, 6-connected in 3-D.
+    Orthogonal,
+    /// All 3^D − 1 cells that differ by at most one in every coordinate: 8-connected in 2-D,
+    /// 26-connected in 3-D.
+    Full,
+}
+
+/// One of a grid's moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step<const D: usize> {
+    /// The change of each coordinate, −1, 0 or 1.
+    pub delta: [i8; D],
+    /// The Euclidean length of the move, `sqrt(number of axes changed)`.
+    pub length: f64,
+    /// The change of the cell index.
+    offset: i64,
+}
+
+/// Why a grid could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GridError {
+    /// The grid has no axes (`D = 0`) or an axis of length zero.
+    #[error("grid axis {axis} has length zero; every axis needs at least one cell")]
+    EmptyAxis {
+        /// The axis.
+        axis: usize,
+    },
+    /// The grid has no axes.
+    #[error("a grid needs at least one axis")]
+    NoAxes,
+    /// More cells than a `u32` index can address.
+    #[error("grid of {cells} cells is too large: at most 2^32 - 2 cells")]
+    TooLarge {
+        /// The number of cells asked for.
+        cells: u128,
+    },
+    /// A full neighbourhood in so many dimensions has too many steps.
+    #[error(
+        "a full neighbourhood in {dimensions} dimensions has 3^D - 1 steps; use at most 10 dimensions"
+    )]
+    TooManyDimensions {
+        /// D.
+        dimensions: usize,
+    },
+    /// The multipliers do not match the grid.
+    #[error("{given} multipliers given for a grid of {cells} cells")]
+    MultiplierCount {
+        /// The number of cells.
+        cells: usize,
+        /// The number of multipliers.
+        given: usize,
+    },
+    /// A multiplier is NaN or negative.
+    #[error(
+        "multiplier {value} of cell {cell} is invalid: multipliers must be non-negative, or \
+         infinite for a cell that cannot be entered"
+    )]
+    InvalidMultiplier {
+        /// The cell's index.
+        cell: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A range of multipliers is empty or not finite and non-negative.
+    #[error("multiplier range {start}..{end} is invalid: it needs 0 <= start < end < infinity")]
+    InvalidRange {
+        /// Its start.
+        start: f64,
+        /// Its end.
+        end: f64,
+    },
+}
+
+/// A D-dimensional grid of cells. Entering a cell costs the length of the step times the
+/// cell's multiplier (1 unless set); an infinite multiplier makes the cell an obstacle.
+///
+/// The grid is a [`Lattice`] with a dense index (the cell index), its cost is [`GridCost`] and
+/// its heuristic [`GridDistance`].
+///
+/// # Example
+///
+/// ```
+/// use covplan::lattice::{Grid, Neighbourhood};
+///
+/// let grid = Grid::new([1000, 1000], Neighbourhood::Full)?.with_hashed_multipliers(7, 1.0..2.0)?;
+/// assert_eq!(grid.len(), 1_000_000);
+/// assert_eq!(grid.steps().len(), 8);
+/// let cell = grid.cell([3, 4]).unwrap();
+/// assert_eq!(grid.coords(cell), [3, 4]);
+/// assert!((1.0..2.0).contains(&grid.multiplier(cell)));
+/// # Ok::<(), covplan::lattice::GridError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Grid<const D: usize> {
+    dims: [u32; D],
+    len: usize,
+    neighbourhood: Neighbourhood,
+    steps: Vec<Step<D>>,
+    multipliers: Vec<f64>,
+    /// The smallest finite multiplier (0 if there is none): the heuristics' scale.
+    min_multiplier: f64,
+}
+
+impl<const D: usize> Grid<D> {
+    /// A grid with `dims[axis]` cells along each axis, all multipliers 1.
+    ///
+    /// # Errors
+    ///
+    /// [`GridError`] for no axes, an empty axis, more than 2^32 − 2 cells, or a full
+    /// neighbourhood in more than 10 dimensions.
+    pub fn new(dims: [u32; D], neighbourhood: Neighbourhood) -> Result<Self, GridError> {
+        if D == 0 {
+            return Err(GridError::NoAxes);
+        }
+        if let Some(axis) = dims.iter().position(|&n| n == 0) {
+            return Err(GridError::EmptyAxis { axis });
+        }
+        let cells: u128 = dims.iter().map(|&n| u128::from(n)).product();
+        if cells >= u128::from(u32::MAX) {
+            return Err(GridError::TooLarge { cells });
+        }
+        if neighbourhood == Neighbourhood::Full && D > 10 {
+            return Err(GridError::TooManyDimensions { dimensions: D });
+        }
+        let len = cells as usize;
+        let mut grid = Self {
+            dims,
+            len,
+            neighbourhood,
+            steps: Vec::new(),
+            multipliers: vec![1.0; len],
+            min_multiplier: 1.0,
+        };
+        grid.steps = grid.make_steps();
+        Ok(grid)
+    }
+
+    fn make_steps(&self) -> Vec<Step<D>> {
+        let mut strides = [0i64; D];
+        let mut stride = 1i64;
+        for (axis, &n) in self.dims.iter().enumerate() {
+            strides[axis] = stride;
+            stride *= i64::from(n);
+        }
+        let mut deltas: Vec<[i8; D]> = Vec::new();
+        match self.neighbourhood {
+            Neighbourhood::Orthogonal => {
+                for axis in 0..D {
+                    for sign in [-1, 1] {
+                        let mut delta = [0; D];
+                        delta[axis] = sign;
+                        deltas.push(delta);
+                    }
+                }
+            }
+            Neighbourhood::Full => {
+                // Every vector of {-1, 0, 1}^D but zero, in base-3 counting order.
+                for code in 0..3usize.pow(D as u32) {
+                    let mut delta = [0; D];
+                    let mut rest = code;
+                    for d in &mut delta {
+                        *d = (rest % 3) as i8 - 1;
+                        rest /= 3;
+                    }
+                    if delta.iter().any(|&d| d != 0) {
+                        deltas.push(delta);
+                    }
+                }
+            }
+        }
+        deltas
+            .into_iter()
+            .map(|delta| {
+                let changed = delta.iter().filter(|&&d| d != 0).count();
+                let offset = delta
+                    .iter()
+                    .zip(strides)
+                    .map(|(&d, s)| i64::from(d) * s)
+                    .sum();
+                Step {
+                    delta,
+                    length: (changed as f64).sqrt(),
+                    offset,
+                }
+            })
+            .collect()
+    }
+
+    /// Sets the multiplier of every cell, in cell-index order.
+    ///
+    /// # Errors
+    ///
+    /// [`GridError::MultiplierCount`] if there is not one per cell,
+    /// [`GridError::InvalidMultiplier`] for a NaN or negative one.
+    pub fn with_multipliers(mut self, multipliers: Vec<f64>) -> Result<Self, GridError> {
+        if multipliers.len() != self.len {
+            return Err(GridError::MultiplierCount {
+                cells: self.len,
+                given: multipliers.len(),
+            });
+        }
+        if let Some((cell, &value)) = multipliers
+            .iter()
+            .enumerate()
+            .find(|&(_, &m)| m.is_nan() || m < 0.0)
+        {
+            return Err(GridError::InvalidMultiplier { cell, value });
+        }
+        self.min_multiplier = multipliers
+            .iter()
+            .copied()
+            .filter(|m| m.is_finite())
+            .reduce(f64::min)
+            .unwrap_or(0.0);
+        self.multipliers = multipliers;
+        Ok(self)
+    }
+
+    /// Sets each cell's multiplier to a fixed pseudo-random value in `range`, from a hash
+    /// (`SplitMix64`) of `seed` and the cell index: reproducible terrain for tests and benchmarks.
+    ///
+    /// # Errors
+    ///
+    /// [`GridError::InvalidRange`] unless `0 ≤ range.start < range.end < ∞`.
+    pub fn with_hashed_multipliers(self, seed: u64, range: Range<f64>) -> Result<Self, GridError> {
+        let Range { start, end } = range;
+        if !(start >= 0.0 && start < end && end.is_finite()) {
+            return Err(GridError::InvalidRange { start, end });
+        }
+        let multipliers = (0..self.len as u64)
+            .map(|cell| {
+                let unit = (splitmix64(seed ^ cell) >> 11) as f64 / (1u64 << 53) as f64;
+                start + (end - start) * unit
+            })
+            .collect();
+        self.with_multipliers(multipliers)
+    }
+
+    /// The number of cells along each axis.
+    pub fn dims(&self) -> [u32; D] {
+        self.dims
+    }
+
+    /// The number of cells.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always `false`: a grid has at least one cell.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The neighbourhood.
+    pub fn neighbourhood(&self) -> Neighbourhood {
+        self.neighbourhood
+    }
+
+    /// The moves; a successor's edge is its index in this slice.
+    pub fn steps(&self) -> &[Step<D>] {
+        &self.steps
+    }
+
+    /// The cell at `coords`, if it is inside the grid.
+    pub fn cell(&self, coords: [u32; D]) -> Option<Cell> {
+        let mut index = 0u64;
+        for axis in (0..D).rev() {
+            if coords[axis] >= self.dims[axis] {
+                return None;
+            }
+            index = index * u64::from(self.dims[axis]) + u64::from(coords[axis]);
+        }
+        Some(Cell(index as u32))
+    }
+
+    /// The coordinates of `cell`.
+    #[inline]
+    pub fn coords(&self, cell: Cell) -> [u32; D] {
+        let mut coords = [0; D];
+        let mut rest = cell.0;
+        for (coord, &n) in coords.iter_mut().zip(&self.dims) {
+            *coord = rest % n;
+            rest /= n;
+        }
+        coords
+    }
+
+    /// The multiplier of `cell`.
+    #[inline]
+    pub fn multiplier(&self, cell: Cell) -> f64 {
+        self.multipliers[cell.0 as usize]
+    }
+
+    /// The smallest finite multiplier (0 if every cell is an obstacle).
+    pub fn min_multiplier(&self) -> f64 {
+        self.min_multiplier
+    }
+
+    /// The cost of moving by `step` into `to`: `step.length × multiplier(to)`, or `None` if `to`
+    /// is an obstacle.
+    #[inline]
+    pub fn step_cost(&self, step: usize, to: Cell) -> Option<f64> {
+        let multiplier = self.multipliers[to.0 as usize];
+        (multiplier < f64::INFINITY).then(|| self.steps[step].length * multiplier)
+    }
+
+    /// The edge costs of this grid.
+    pub fn metric(&self) -> GridCost<'_, D> {
+        GridCost { grid: self }
+    }
+
+    /// The length of a shortest path between two cells on the grid with all multipliers 1.
+    ///
+    /// With the differences `a₁ ≥ a₂ ≥ … ≥ a_D` of the coordinates sorted: `Σ aᵢ` for the
+    /// orthogonal neighbourhood, `Σ (aᵢ − aᵢ₊₁)·√i` (with `a_{D+1} = 0`) for the full one.
+    pub fn lattice_distance(&self, a: Cell, b: Cell) -> f64 {
+        let (a, b) = (self.coords(a), self.coords(b));
+        let mut diffs = [0u32; D];
+        for axis in 0..D {
+            diffs[axis] = a[axis].abs_diff(b[axis]);
+        }
+        match self.neighbourhood {
+            Neighbourhood::Orthogonal => diffs.iter().map(|&d| f64::from(d)).sum(),
+            Neighbourhood::Full => {
+                diffs.sort_unstable_by(|x, y| y.cmp(x));
+                (0..D)
+                    .map(|i| {
+                        let next = if i + 1 < D { diffs[i + 1] } else { 0 };
+                        f64::from(diffs[i] - next) * ((i + 1) as f64).sqrt()
+                    })
+                    .sum()
+            }
+        }
+    }
+}
+
+/// `SplitMix64` (Steele, Lea, Flood 2014): a fixed, well-mixed hash of a 64-bit value.
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl<const D: usize> Lattice for Grid<D> {
+    type State = Cell;
+    type Edge = u32;
+
+    #[inline]
+    fn successors(&self, cell: &Cell, out: &mut Vec<(Cell, u32)>) {
+        let coords = self.coords(*cell);
+        let interior = (0..D).all(|axis| coords[axis] >= 1 && coords[axis] + 1 < self.dims[axis]);
+        let index = i64::from(cell.0);
+        for (k, step) in self.steps.iter().enumerate() {
+            let inside = interior
+                || (0..D).all(|axis| {
+                    let c = i64::from(coords[axis]) + i64::from(step.delta[axis]);
+                    c >= 0 && c < i64::from(self.dims[axis])
+                });
+            if inside {
+                out.push((Cell((index + step.offset) as u32), k as u32));
+            }
+        }
+    }
+
+    fn index_count(&self) -> Option<usize> {
+        Some(self.len)
+    }
+
+    #[inline]
+    fn index_of(&self, cell: &Cell) -> Option<usize> {
+        let index = cell.0 as usize;
+        (index < self.len).then_some(index)
+    }
+
+    #[inline]
+    fn state_at(&self, index: usize) -> Option<Cell> {
+        (index < self.len).then_some(Cell(index as u32))
+    }
+}
+
+/// The edge costs of a [`Grid`]: the step's length times the multiplier of the cell entered.
+#[derive(Clone, Copy, Debug)]
+pub struct GridCost<'g, const D: usize> {
+    grid: &'g Grid<D>,
+}
+
+impl<const D: usize> Metric<Cell, u32> for GridCost<'_, D> {
+    #[inline]
+    fn cost(&mut self, _from: &Cell, to: &Cell, step: u32) -> Option<f64> {
+        self.grid.step_cost(step as usize, *to)
+    }
+
+    #[inline]
+    fn estimate(&self, _from: &Cell, _to: &Cell, step: u32) -> f64 {
+        self.grid.steps[step as usize].length * self.grid.min_multiplier
+    }
+}
+
+/// The heuristic of a [`Grid`]: [`Grid::lattice_distance`] to the goal times the smallest
+/// multiplier. Consistent, and exact when all multipliers are equal.
+#[derive(Clone, Copy, Debug)]
+pub struct GridDistance<'g, const D: usize> {
+    grid: &'g Grid<D>,
+    goal: Cell,
+}
+
+impl<'g, const D: usize> GridDistance<'g, D> {
+    /// The heuristic for reaching `goal` on `grid`.
+    pub fn new(grid: &'g Grid<D>, goal: Cell) -> Self {
+        Self { grid, goal }
+    }
+}
+
+impl<const D: usize> Heuristic<Cell> for GridDistance<'_, D> {
+    #[inline]
+    fn estimate(&mut self, cell: &Cell) -> f64 {
+        self.grid.min_multiplier * self.grid.lattice_distance(*cell, self.goal)
+    }
+
+    fn admissibility(&self) -> Admissibility {
+        Admissibility::Consistent
+    }
+}

@@ -1,0 +1,366 @@
+//! A\* and weighted A\*.
+
+use std::time::Duration;
+
+use super::queue::{Frontier, QueueKind, key_of};
+use super::run::{BestFirst, Budget, dispatch, estimate, evaluate};
+use super::store::{NO_PARENT, Slot, Store};
+use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
+
+/// A\*, and weighted A\* with a weight ε ≥ 1: a cheapest path to a goal, guided by a heuristic.
+///
+/// States are expanded in order of `f = g + ε·h`, where `g` is the cost from the start and `h`
+/// the [`Heuristic`]'s estimate of the cost to go, computed once per state reached. The first
+/// goal expanded ends the search.
+///
+/// * With ε = 1 (the default) and an admissible heuristic, the path is optimal.
+/// * With ε > 1 it costs at most ε times the optimum, usually after far fewer expansions.
+/// * A [consistent](super::Admissibility::Consistent) heuristic lets A\* skip edges into states
+///   it has already expanded without evaluating them; with any other it re-opens such a state
+///   when it finds a cheaper route to it (counted in [`Stats::reopened`]), which keeps both
+///   guarantees for heuristics that are only admissible.
+///
+/// # Ties
+///
+/// Among equal `f`, the larger `g` (the state nearer the goal) is expanded first; remaining ties
+/// go to the smaller slot: the lattice's dense index when it has one, the order of discovery
+/// otherwise. The result is the same on every run.
+///
+/// # Complexity
+///
+/// `O((V + E) log V)` time for the `V` states and `E` edges reached (with a consistent
+/// heuristic; re-openings can add more), `O(V)` space: a `Vec` of 24 bytes per lattice state when
+/// the lattice has a dense index.
+///
+/// # Example
+///
+/// ```
+/// use covplan::lattice::{Grid, GridDistance, Neighbourhood};
+/// use covplan::search::{AStar, GoalState};
+///
+/// let grid = Grid::new([100, 100], Neighbourhood::Full)?;
+/// let (start, goal) = (grid.cell([0, 0]).unwrap(), grid.cell([99, 50]).unwrap());
+/// let path = AStar::new(&grid, grid.metric(), GridDistance::new(&grid, goal))
+///     .search(&start, GoalState(goal))?;
+/// // 50 diagonal steps and 49 straight ones.
+/// assert!((path.cost - (50.0 * 2f64.sqrt() + 49.0)).abs() < 1e-9);
+/// // The heuristic is exact on a uniform grid: only the path itself is expanded.
+/// assert_eq!(path.stats.expansions, 99);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// Reference: P. E. Hart, N. J. Nilsson, B. Raphael, "A formal basis for the heuristic
+/// determination of minimum cost paths", *IEEE Trans. SSC* 4(2), 1968; I. Pohl, "Heuristic search
+/// viewed as path finding in a graph", *Artificial Intelligence* 1, 1970 (the weight).
+#[derive(Debug)]
+pub struct AStar<'a, L, M, H> {
+    lattice: &'a L,
+    metric: M,
+    heuristic: H,
+    weight: f64,
+    limits: Limits,
+    queue: QueueKind,
+}
+
+impl<'a, L, M, H> AStar<'a, L, M, H>
+where
+    L: Lattice,
+    M: Metric<L::State, L::Edge>,
+    H: Heuristic<L::State>,
+{
+    /// A search on `lattice` with edge costs from `metric`, guided by `heuristic` (pass
+    /// `&mut metric` to keep the metric).
+    pub fn new(lattice: &'a L, metric: M, heuristic: H) -> Self {
+        Self {
+            lattice,
+            metric,
+            heuristic,
+            weight: 1.0,
+            limits: Limits::default(),
+            queue: QueueKind::default(),
+        }
+    }
+
+    /// Weighted A\*: orders states by `g + weight·h`. `weight` must be finite and ≥ 1; the path
+    /// then costs at most `weight` times the optimum (for an admissible heuristic).
+    #[must_use]
+    pub fn weight(mut self, weight: f64) -> Self {
+        self.weight = weight;
+        self
+    }
+
+    /// Sets both limits at once.
+    #[must_use]
+    pub fn limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// Stops with [`SearchError::ExpansionLimit`] before expanding more than `max` states.
+    #[must_use]
+    pub fn max_expansions(mut self, max: u64) -> Self {
+        self.limits.max_expansions = Some(max);
+        self
+    }
+
+    /// Stops with [`SearchError::TimeLimit`] after running for `limit`.
+    #[must_use]
+    pub fn time_limit(mut self, limit: Duration) -> Self {
+        self.limits.time_limit = Some(limit);
+        self
+    }
+
+    /// Chooses the priority queue.
+    #[must_use]
+    pub fn queue(mut self, queue: QueueKind) -> Self {
+        self.queue = queue;
+        self
+    }
+
+    /// The metric, with whatever it has recorded.
+    pub fn metric(&self) -> &M {
+        &self.metric
+    }
+
+    /// Finds a path from `start` to a state that satisfies `goal`.
+    ///
+    /// # Arguments
+    ///
+    /// * `start`: where the path begins; it must be in the lattice.
+    /// * `goal`: a [`GoalState`](super::GoalState) or any `FnMut(&State) -> bool`. The heuristic
+    ///   should estimate the cost to it.
+    ///
+    /// # Returns
+    ///
+    /// The path (start and goal included), its cost and the search statistics.
+    ///
+    /// # Errors
+    ///
+    /// [`SearchError::NoPath`] when no goal is reachable, the limit errors when a limit is hit,
+    /// [`SearchError::InvalidCost`] and [`SearchError::InvalidHeuristic`] for NaN or negative
+    /// values, and the input errors ([`SearchError::InvalidWeight`],
+    /// [`SearchError::StartNotInLattice`], [`SearchError::InvalidLimit`], ...).
+    pub fn search(
+        &mut self,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
+        if !(self.weight.is_finite() && self.weight >= 1.0) {
+            return Err(SearchError::InvalidWeight {
+                weight: self.weight,
+            });
+        }
+        self.limits.validate()?;
+        if !self.lattice.contains(start) {
+            return Err(SearchError::StartNotInLattice {
+                start: start.clone(),
+            });
+        }
+        let run = Run {
+            lattice: self.lattice,
+            metric: &mut self.metric,
+            skip_expanded: self.heuristic.admissibility().is_consistent(),
+            heuristic: &mut self.heuristic,
+            weight: self.weight,
+            goal,
+            start,
+            limits: self.limits,
+        };
+        dispatch(self.lattice, self.queue, run)
+    }
+}
+
+/// What A\* keeps per state.
+#[derive(Clone, Copy)]
+struct Node {
+    /// The cheapest cost from the start found so far.
+    g: f64,
+    /// The heuristic's value, NaN until computed.
+    h: f64,
+    parent: Slot,
+    expanded: bool,
+}
+
+/// One call of [`AStar::search`].
+struct Run<'r, L: Lattice, M, H, G> {
+    lattice: &'r L,
+    metric: &'r mut M,
+    heuristic: &'r mut H,
+    /// Whether edges into expanded states can be skipped (consistent heuristic).
+    skip_expanded: bool,
+    weight: f64,
+    goal: G,
+    start: &'r L::State,
+    limits: Limits,
+}
+
+/// The queue key: `f`, then the larger `g` first.
+type Key = (u64, u64);
+
+impl<L, M, H, G> Run<'_, L, M, H, G>
+where
+    L: Lattice,
+    H: Heuristic<L::State>,
+{
+    #[inline]
+    fn key(&self, g: f64, h: f64) -> Key {
+        (key_of(g + self.weight * h), !key_of(g))
+    }
+
+    /// The cost of `states` as a chain of cheapest edges.
+    ///
+    /// After a re-opening, a state's `g` can be older than its parent's: it was reached through
+    /// the parent before the parent was re-opened and found cheaper, and has not been expanded
+    /// again since. The path is then cheaper than the goal's `g`, and this is its true cost.
+    fn chain_cost(
+        &mut self,
+        states: &[L::State],
+        stats: &mut Stats,
+        budget: &Budget,
+    ) -> Result<f64, SearchError<L::State>>
+    where
+        M: Metric<L::State, L::Edge>,
+    {
+        let mut successors = Vec::new();
+        let mut total = 0.0;
+        for pair in states.windows(2) {
+            successors.clear();
+            self.lattice.successors(&pair[0], &mut successors);
+            let mut cheapest = f64::INFINITY;
+            for (next, edge) in successors.drain(..) {
+                if next == pair[1]
+                    && let Some(cost) =
+                        evaluate(&mut self.metric, (&pair[0], &next, edge), stats, budget)?
+                {
+                    cheapest = cheapest.min(cost);
+                }
+            }
+            total += cheapest;
+        }
+        Ok(total)
+    }
+}
+
+impl<L, M, H, G> BestFirst<L> for Run<'_, L, M, H, G>
+where
+    L: Lattice,
+    M: Metric<L::State, L::Edge>,
+    H: Heuristic<L::State>,
+    G: Goal<L::State>,
+{
+    type Record = Node;
+    type Key = Key;
+    const UNSEEN: Node = Node {
+        g: f64::INFINITY,
+        h: f64::NAN,
+        parent: NO_PARENT,
+        expanded: false,
+    };
+
+    fn run<St, Q>(
+        mut self,
+        mut store: St,
+        mut queue: Q,
+    ) -> Result<Path<L::State>, SearchError<L::State>>
+    where
+        St: Store<L, Node>,
+        Q: Frontier<Key>,
+    {
+        let lattice = self.lattice;
+        let budget = Budget::start(self.limits);
+        let mut stats = Stats::default();
+        let mut successors = Vec::new();
+
+        let start =
+            store
+                .slot(lattice, self.start)
+                .ok_or_else(|| SearchError::StartNotInLattice {
+                    start: self.start.clone(),
+                })?;
+        let h = estimate(&mut self.heuristic, self.start, &mut stats, &budget)?;
+        *store.record(start) = Node {
+            g: 0.0,
+            h,
+            parent: NO_PARENT,
+            expanded: false,
+        };
+        if h < f64::INFINITY {
+            queue.push(start, self.key(0.0, h));
+            stats.heap_pushes += 1;
+        }
+
+        while let Some((slot, (_, g_key))) = queue.pop() {
+            let node = *store.record(slot);
+            if g_key != !key_of(node.g) {
+                stats.stale_pops += 1;
+                continue;
+            }
+            let state = store.state(lattice, slot)?;
+            if self.goal.is_goal(&state) {
+                let states = store.trace(lattice, slot, |node| node.parent)?;
+                let cost = if stats.reopened == 0 {
+                    node.g
+                } else {
+                    self.chain_cost(&states, &mut stats, &budget)?
+                };
+                budget.stop(&mut stats);
+                return Ok(Path {
+                    states,
+                    cost,
+                    stats,
+                });
+            }
+            budget.check(&mut stats)?;
+            stats.expansions += 1;
+            store.record(slot).expanded = true;
+
+            successors.clear();
+            lattice.successors(&state, &mut successors);
+            stats.generated += successors.len() as u64;
+            for (next, edge) in successors.drain(..) {
+                let Some(next_slot) = store.slot(lattice, &next) else {
+                    return Err(SearchError::UnindexedSuccessor {
+                        from: state,
+                        to: next,
+                    });
+                };
+                let next_node = *store.record(next_slot);
+                if next_node.expanded && self.skip_expanded {
+                    continue;
+                }
+                let Some(cost) =
+                    evaluate(&mut self.metric, (&state, &next, edge), &mut stats, &budget)?
+                else {
+                    continue;
+                };
+                let g = node.g + cost;
+                if g >= next_node.g {
+                    continue;
+                }
+                let h = if next_node.h.is_nan() {
+                    estimate(&mut self.heuristic, &next, &mut stats, &budget)?
+                } else {
+                    next_node.h
+                };
+                if h == f64::INFINITY {
+                    // No goal beyond this state: remember that, never queue it.
+                    store.record(next_slot).h = h;
+                    continue;
+                }
+                if next_node.expanded {
+                    stats.reopened += 1;
+                }
+                *store.record(next_slot) = Node {
+                    g,
+                    h,
+                    parent: slot,
+                    expanded: false,
+                };
+                queue.push(next_slot, self.key(g, h));
+                stats.heap_pushes += 1;
+            }
+        }
+        budget.stop(&mut stats);
+        Err(SearchError::NoPath { stats })
+    }
+}

@@ -1,0 +1,152 @@
+//! Why a search returned no path.
+
+use std::fmt::Debug;
+use std::time::Duration;
+
+use super::Stats;
+
+/// Which of the [`Limits`](super::Limits) an error is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum LimitKind {
+    /// [`Limits::max_expansions`](super::Limits::max_expansions).
+    MaxExpansions,
+    /// [`Limits::time_limit`](super::Limits::time_limit).
+    TimeLimit,
+}
+
+impl std::fmt::Display for LimitKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::MaxExpansions => "max_expansions",
+            Self::TimeLimit => "time_limit",
+        })
+    }
+}
+
+/// Why a search returned no path.
+///
+/// The variants for a search that ran ([`NoPath`](SearchError::NoPath), the two limits, invalid
+/// values met on the way) carry the [`Stats`] of the work done; [`stats`](SearchError::stats)
+/// returns them.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SearchError<S> {
+    /// Every state reachable from the start was expanded and none is a goal.
+    #[error("no path: no goal is reachable from the start ({} states expanded)", stats.expansions)]
+    NoPath {
+        /// The work done.
+        stats: Stats,
+    },
+    /// The search would have expanded more than `max_expansions` states.
+    #[error(
+        "expansion limit reached: {limit} states expanded without reaching a goal; raise \
+         `max_expansions` or use a better-informed heuristic"
+    )]
+    ExpansionLimit {
+        /// The limit that was set.
+        limit: u64,
+        /// The work done.
+        stats: Stats,
+    },
+    /// The search ran for longer than `time_limit`.
+    #[error(
+        "time limit of {limit:?} reached after {} expansions without reaching a goal; raise \
+         `time_limit` or use a better-informed heuristic",
+        stats.expansions
+    )]
+    TimeLimit {
+        /// The limit that was set.
+        limit: Duration,
+        /// The work done.
+        stats: Stats,
+    },
+    /// The metric returned a NaN or negative cost.
+    #[error(
+        "invalid edge cost {cost} for {from:?} -> {to:?}: a metric must return a finite, \
+         non-negative cost, or `None` for an edge that cannot be traversed"
+    )]
+    InvalidCost {
+        /// The edge's source.
+        from: S,
+        /// The edge's target.
+        to: S,
+        /// The value returned.
+        cost: f64,
+        /// The work done.
+        stats: Stats,
+    },
+    /// The heuristic returned a NaN or negative value.
+    #[error(
+        "invalid heuristic value {value} at {state:?}: a heuristic must return a non-negative \
+         value, or infinity for a state from which no goal can be reached"
+    )]
+    InvalidHeuristic {
+        /// The state it was asked about.
+        state: S,
+        /// The value returned.
+        value: f64,
+        /// The work done.
+        stats: Stats,
+    },
+    /// The start is not a state of the lattice ([`Lattice::contains`](super::Lattice::contains)).
+    #[error("start {start:?} is not a state of the lattice")]
+    StartNotInLattice {
+        /// The start given.
+        start: S,
+    },
+    /// The lattice has a dense index but produced a successor outside it: a bug in the lattice.
+    #[error(
+        "lattice produced successor {to:?} of {from:?} that has no dense index: a lattice with \
+         `index_count` must index every state it produces"
+    )]
+    UnindexedSuccessor {
+        /// The state being expanded.
+        from: S,
+        /// The successor without an index.
+        to: S,
+    },
+    /// The lattice's `state_at` returned `None` for an index its `index_of` produced: a bug in
+    /// the lattice.
+    #[error(
+        "lattice has no state at dense index {index}, which its `index_of` produced: `state_at` \
+         must invert `index_of`"
+    )]
+    UnindexedState {
+        /// The index.
+        index: usize,
+    },
+    /// The lattice's dense index is larger than the `u32` slots the algorithms use.
+    #[error("lattice has {count} dense indices; at most 2^32 - 1 are supported")]
+    LatticeTooLarge {
+        /// The lattice's `index_count`.
+        count: usize,
+    },
+    /// A limit was set to zero.
+    #[error("`{limit}` is zero, so no search could run; leave it `None` for no limit")]
+    InvalidLimit {
+        /// Which limit.
+        limit: LimitKind,
+    },
+    /// The A\* weight is not a finite number ≥ 1.
+    #[error("A* weight {weight} is invalid: it must be finite and at least 1 (1 = plain A*)")]
+    InvalidWeight {
+        /// The weight given.
+        weight: f64,
+    },
+}
+
+impl<S> SearchError<S> {
+    /// The statistics of the search, if it ran before it failed.
+    #[must_use]
+    pub fn stats(&self) -> Option<&Stats> {
+        match self {
+            Self::NoPath { stats }
+            | Self::ExpansionLimit { stats, .. }
+            | Self::TimeLimit { stats, .. }
+            | Self::InvalidCost { stats, .. }
+            | Self::InvalidHeuristic { stats, .. } => Some(stats),
+            _ => None,
+        }
+    }
+}

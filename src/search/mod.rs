@@ -1,0 +1,344 @@
+//! The generic search framework: the four traits, the result types and the algorithms.
+//!
+//! A search problem is a [`Lattice`] (an implicit graph: the successors of a state), a
+//! [`Metric`] (what an edge costs, possibly expensive to find out), a [`Heuristic`] (an estimate
+//! of the cost to go) and a [`Goal`] (a state, or any predicate). Nothing here knows about arms;
+//! the planar-arm domain and the plain grids and graphs in [`crate::lattice`] are all lattices.
+//!
+//! | algorithm | file | needs |
+//! | --- | --- | --- |
+//! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
+//! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
+//! | [`dijkstra_fn`], [`astar_fn`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
+//!
+//! Every algorithm returns [`Path`] (states, cost, [`Stats`]) or a [`SearchError`] which, when the
+//! search ran, still carries its statistics.
+//!
+//! # Storage
+//!
+//! A lattice that reports a dense index ([`Lattice::index_count`]) gets its per-state records
+//! kept in a `Vec` indexed by that index; any other lattice gets a fast (Fx) hash map. The first
+//! is about 2× faster on large grids, so index your lattice if you can.
+
+mod astar;
+mod closures;
+mod dijkstra;
+mod error;
+mod queue;
+mod run;
+mod store;
+
+use std::fmt::Debug;
+use std::hash::Hash;
+use std::time::Duration;
+
+pub use astar::AStar;
+pub use closures::{CarriedCost, FnLattice, astar_fn, dijkstra_fn};
+pub use dijkstra::Dijkstra;
+pub use error::{LimitKind, SearchError};
+pub use queue::QueueKind;
+
+/// A node of a lattice.
+///
+/// Every `Clone + Eq + Hash + Debug` type is a state; there is nothing to implement.
+pub trait State: Clone + Eq + Hash + Debug {}
+
+impl<T: Clone + Eq + Hash + Debug> State for T {}
+
+/// An implicit graph: the successors of a state, and optionally a dense index of its states.
+///
+/// Each successor comes with an [`Edge`](Lattice::Edge) value, which tells the [`Metric`] which
+/// edge it is pricing: a direction number on a grid, an edge reference in a `petgraph` graph, the
+/// cost itself for [closure lattices](FnLattice). Lattices do not price edges; metrics do, so that
+/// an expensive cost can be deferred or cached.
+///
+/// # Dense index
+///
+/// A lattice with finitely many states should say so with [`index_count`](Lattice::index_count)
+/// and give a bijection between its states and `0..index_count` with
+/// [`index_of`](Lattice::index_of) and [`state_at`](Lattice::state_at). Algorithms then keep their
+/// records in vectors instead of hash maps.
+pub trait Lattice {
+    /// The nodes of the lattice.
+    type State: State;
+    /// What a metric needs to know about an edge beyond its two end states.
+    type Edge: Copy;
+
+    /// Appends the successors of `state`, each with its edge, to `out`.
+    ///
+    /// The caller owns and clears `out`, so a search allocates it once, not once per expansion.
+    fn successors(&self, state: &Self::State, out: &mut Vec<(Self::State, Self::Edge)>);
+
+    /// Whether `state` belongs to the lattice. Algorithms reject a start for which this is false.
+    ///
+    /// The default answers from the dense index when there is one, and `true` otherwise.
+    fn contains(&self, state: &Self::State) -> bool {
+        self.index_count().is_none() || self.index_of(state).is_some()
+    }
+
+    /// The number of dense indices, or `None` when the lattice has no dense index.
+    fn index_count(&self) -> Option<usize> {
+        None
+    }
+
+    /// The dense index of `state`, in `0..index_count`; `None` if the state is not in the lattice
+    /// or the lattice has no dense index.
+    fn index_of(&self, state: &Self::State) -> Option<usize> {
+        let _ = state;
+        None
+    }
+
+    /// The state whose dense index is `index`: the inverse of [`index_of`](Lattice::index_of).
+    fn state_at(&self, index: usize) -> Option<Self::State> {
+        let _ = index;
+        None
+    }
+}
+
+impl<L: Lattice + ?Sized> Lattice for &L {
+    type State = L::State;
+    type Edge = L::Edge;
+
+    fn successors(&self, state: &Self::State, out: &mut Vec<(Self::State, Self::Edge)>) {
+        (**self).successors(state, out);
+    }
+    fn contains(&self, state: &Self::State) -> bool {
+        (**self).contains(state)
+    }
+    fn index_count(&self) -> Option<usize> {
+        (**self).index_count()
+    }
+    fn index_of(&self, state: &Self::State) -> Option<usize> {
+        (**self).index_of(state)
+    }
+    fn state_at(&self, index: usize) -> Option<Self::State> {
+        (**self).state_at(index)
+    }
+}
+
+/// The cost of edges: a true cost that may be expensive, and a cheap optimistic estimate.
+///
+/// [`cost`](Metric::cost) returns `Some(c)` with `c` finite and non-negative, or `None` when the
+/// edge cannot be traversed (`Some(f64::INFINITY)` is read as `None` too). A NaN or negative cost
+/// stops the search with [`SearchError::InvalidCost`]. It takes `&mut self` so that a metric can
+/// cache what it computed; algorithms count every call in [`Stats::edge_evaluations`].
+///
+/// [`estimate`](Metric::estimate) must never exceed the true cost (and should be much cheaper);
+/// lazy algorithms order their work by it before they pay for [`cost`](Metric::cost). Its default,
+/// zero, is always optimistic.
+pub trait Metric<S, E> {
+    /// The true cost of the edge `from → to`, or `None` if it cannot be traversed.
+    fn cost(&mut self, from: &S, to: &S, edge: E) -> Option<f64>;
+
+    /// A cheap lower bound on [`cost`](Metric::cost); zero by default.
+    fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
+        let _ = (from, to, edge);
+        0.0
+    }
+}
+
+impl<S, E, M: Metric<S, E> + ?Sized> Metric<S, E> for &mut M {
+    fn cost(&mut self, from: &S, to: &S, edge: E) -> Option<f64> {
+        (**self).cost(from, to, edge)
+    }
+    fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
+        (**self).estimate(from, to, edge)
+    }
+}
+
+/// What a heuristic promises about the true cost to go `h*`.
+///
+/// With `c(u, v)` the cost of an edge and `h(goal) = 0`:
+/// - *admissible*: `h(u) ≤ h*(u)` for every state, so A\* returns an optimal path;
+/// - *consistent*: `h(u) ≤ c(u, v) + h(v)` for every edge, which implies admissible, and lets A\*
+///   skip states it has already expanded without evaluating the edge to them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Admissibility {
+    /// Consistent, and therefore admissible.
+    Consistent,
+    /// Admissible but not (known to be) consistent: A\* re-opens states when it finds a shorter
+    /// route to them, and stays optimal.
+    Admissible,
+    /// May overestimate: A\* returns a path, not necessarily an optimal one.
+    Inadmissible,
+    /// Not stated (closures, see [`FnHeuristic`]): A\* treats it as [`Admissible`](Admissibility::Admissible) and
+    /// re-opens states; optimality is the caller's promise.
+    Unknown,
+}
+
+impl Admissibility {
+    /// Whether the heuristic is consistent, so that expanded states never need re-opening.
+    #[must_use]
+    pub const fn is_consistent(self) -> bool {
+        matches!(self, Self::Consistent)
+    }
+
+    /// Whether the heuristic never overestimates.
+    #[must_use]
+    pub const fn is_admissible(self) -> bool {
+        matches!(self, Self::Consistent | Self::Admissible)
+    }
+}
+
+/// An estimate of the cost from a state to the goal.
+///
+/// [`estimate`](Heuristic::estimate) returns a non-negative value, or `f64::INFINITY` for a state
+/// from which the goal cannot be reached (A\* then never queues it); NaN or a negative value stops
+/// the search with [`SearchError::InvalidHeuristic`]. A\* calls it once per state it reaches and
+/// keeps the value.
+pub trait Heuristic<S> {
+    /// The estimated cost from `state` to the goal.
+    fn estimate(&mut self, state: &S) -> f64;
+
+    /// What this heuristic promises. Each heuristic must say; tests check what it says.
+    fn admissibility(&self) -> Admissibility;
+}
+
+impl<S, H: Heuristic<S> + ?Sized> Heuristic<S> for &mut H {
+    fn estimate(&mut self, state: &S) -> f64 {
+        (**self).estimate(state)
+    }
+    fn admissibility(&self) -> Admissibility {
+        (**self).admissibility()
+    }
+}
+
+/// A closure as a [`Heuristic`], with the admissibility its author declares.
+///
+/// # Example
+///
+/// ```
+/// use covplan::search::{Admissibility, FnHeuristic, Heuristic};
+///
+/// let mut h = FnHeuristic::declared(|&x: &i32| f64::from((10 - x).abs()), Admissibility::Consistent);
+/// assert_eq!(h.estimate(&4), 6.0);
+/// assert!(h.admissibility().is_consistent());
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct FnHeuristic<F> {
+    estimate: F,
+    admissibility: Admissibility,
+}
+
+impl<F> FnHeuristic<F> {
+    /// `estimate` as a heuristic of [unknown](Admissibility::Unknown) admissibility.
+    pub fn new(estimate: F) -> Self {
+        Self::declared(estimate, Admissibility::Unknown)
+    }
+
+    /// `estimate` as a heuristic whose author promises `admissibility`.
+    pub fn declared(estimate: F, admissibility: Admissibility) -> Self {
+        Self {
+            estimate,
+            admissibility,
+        }
+    }
+}
+
+impl<S, F: FnMut(&S) -> f64> Heuristic<S> for FnHeuristic<F> {
+    fn estimate(&mut self, state: &S) -> f64 {
+        (self.estimate)(state)
+    }
+    fn admissibility(&self) -> Admissibility {
+        self.admissibility
+    }
+}
+
+/// The zero heuristic: A\* with it is Dijkstra's algorithm. Consistent.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Zero;
+
+impl<S> Heuristic<S> for Zero {
+    fn estimate(&mut self, _state: &S) -> f64 {
+        0.0
+    }
+    fn admissibility(&self) -> Admissibility {
+        Admissibility::Consistent
+    }
+}
+
+/// Where a search may stop: a single state ([`GoalState`]) or any predicate (a closure).
+pub trait Goal<S> {
+    /// Whether `state` is a goal.
+    fn is_goal(&mut self, state: &S) -> bool;
+}
+
+impl<S, F: FnMut(&S) -> bool> Goal<S> for F {
+    fn is_goal(&mut self, state: &S) -> bool {
+        self(state)
+    }
+}
+
+/// The goal "reach this state".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct GoalState<S>(pub S);
+
+impl<S: PartialEq> Goal<S> for GoalState<S> {
+    fn is_goal(&mut self, state: &S) -> bool {
+        *state == self.0
+    }
+}
+
+/// When a search gives up. Both limits are checked inside the search loop.
+///
+/// A limit of zero is rejected with [`SearchError::InvalidLimit`]: leave it `None` for "no limit".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Limits {
+    /// Stop with [`SearchError::ExpansionLimit`] before expanding more states than this.
+    pub max_expansions: Option<u64>,
+    /// Stop with [`SearchError::TimeLimit`] once the search has run this long. The clock is read
+    /// every 256 expansions, so a search overruns by at most that much work.
+    pub time_limit: Option<Duration>,
+}
+
+impl Limits {
+    /// Checks that no limit is zero.
+    pub(crate) fn validate<S>(&self) -> Result<(), SearchError<S>> {
+        if self.max_expansions == Some(0) {
+            return Err(SearchError::InvalidLimit {
+                limit: LimitKind::MaxExpansions,
+            });
+        }
+        if self.time_limit == Some(Duration::ZERO) {
+            return Err(SearchError::InvalidLimit {
+                limit: LimitKind::TimeLimit,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Counters of the work a search did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct Stats {
+    /// States taken off the queue and expanded (their successors generated).
+    pub expansions: u64,
+    /// Successors generated by the lattice, over all expansions.
+    pub generated: u64,
+    /// Pushes onto the priority queue (with the decrease-key queue, pushes and decreases).
+    pub heap_pushes: u64,
+    /// Entries popped from the queue that were out of date and skipped (lazy deletion).
+    pub stale_pops: u64,
+    /// Expanded states put back on the queue because a cheaper route to them was found (A\* with
+    /// an inconsistent heuristic).
+    pub reopened: u64,
+    /// Calls to [`Metric::cost`].
+    pub edge_evaluations: u64,
+    /// Calls to [`Heuristic::estimate`].
+    pub heuristic_evaluations: u64,
+    /// Wall-clock time of the search.
+    pub elapsed: Duration,
+}
+
+/// A path found by a search.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Path<S> {
+    /// The states from the start to the goal, both included.
+    pub states: Vec<S>,
+    /// The sum of the true edge costs along `states`.
+    pub cost: f64,
+    /// The work the search did to find it.
+    pub stats: Stats,
+}

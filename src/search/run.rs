@@ -1,0 +1,148 @@
+//! What the loops of the best-first searches share: storage and queue selection, limits, and the
+//! checks on values that come from user code.
+
+use std::time::Instant;
+
+use super::queue::{DecreaseKeyQueue, Frontier, LazyHeap, QueueKind};
+use super::store::{DenseStore, HashStore, Store};
+use super::{Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
+
+/// A best-first search, generic over where it keeps its records and which queue it uses, so that
+/// each combination is compiled separately and the hot loop has no dynamic dispatch.
+pub(crate) trait BestFirst<L: Lattice> {
+    /// The per-state record.
+    type Record: Copy;
+    /// The queue key.
+    type Key: Ord + Copy;
+    /// The record of a state not reached yet.
+    const UNSEEN: Self::Record;
+
+    /// Runs the search.
+    fn run<St, Q>(self, store: St, queue: Q) -> Result<Path<L::State>, SearchError<L::State>>
+    where
+        St: Store<L, Self::Record>,
+        Q: Frontier<Self::Key>;
+}
+
+/// Runs `search` with a dense store when `lattice` has a dense index and a hash store otherwise,
+/// on the queue `kind`.
+pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
+    lattice: &L,
+    kind: QueueKind,
+    search: A,
+) -> Result<Path<L::State>, SearchError<L::State>> {
+    let dense = lattice.index_count().is_some();
+    match (dense, kind) {
+        (true, QueueKind::BinaryHeap) => {
+            search.run(DenseStore::new(lattice, A::UNSEEN)?, LazyHeap::new())
+        }
+        (true, QueueKind::DecreaseKey) => search.run(
+            DenseStore::new(lattice, A::UNSEEN)?,
+            DecreaseKeyQueue::new(),
+        ),
+        (false, QueueKind::BinaryHeap) => {
+            search.run(HashStore::new(lattice, A::UNSEEN)?, LazyHeap::new())
+        }
+        (false, QueueKind::DecreaseKey) => {
+            search.run(HashStore::new(lattice, A::UNSEEN)?, DecreaseKeyQueue::new())
+        }
+    }
+}
+
+/// How often, in expansions, the clock is read for the time limit.
+const CLOCK_PERIOD: u64 = 256;
+
+/// The limits of one search, and its clock.
+pub(crate) struct Budget {
+    started: Instant,
+    limits: Limits,
+}
+
+impl Budget {
+    /// Starts the clock.
+    pub(crate) fn start(limits: Limits) -> Self {
+        Self {
+            started: Instant::now(),
+            limits,
+        }
+    }
+
+    /// Whether another expansion is allowed; called before each one.
+    #[inline]
+    pub(crate) fn check<S>(&self, stats: &mut Stats) -> Result<(), SearchError<S>> {
+        if let Some(limit) = self.limits.max_expansions
+            && stats.expansions >= limit
+        {
+            self.stop(stats);
+            return Err(SearchError::ExpansionLimit {
+                limit,
+                stats: *stats,
+            });
+        }
+        if let Some(limit) = self.limits.time_limit
+            && stats.expansions % CLOCK_PERIOD == 0
+            && self.started.elapsed() >= limit
+        {
+            self.stop(stats);
+            return Err(SearchError::TimeLimit {
+                limit,
+                stats: *stats,
+            });
+        }
+        Ok(())
+    }
+
+    /// Records the elapsed time in `stats`.
+    pub(crate) fn stop(&self, stats: &mut Stats) {
+        stats.elapsed = self.started.elapsed();
+    }
+}
+
+/// The true cost of the edge `from → to`, counted in `stats`: `Ok(None)` for an edge that cannot
+/// be traversed, [`SearchError::InvalidCost`] for NaN or a negative cost.
+#[inline]
+pub(crate) fn evaluate<S: Clone, E, M: Metric<S, E>>(
+    metric: &mut M,
+    (from, to, edge): (&S, &S, E),
+    stats: &mut Stats,
+    budget: &Budget,
+) -> Result<Option<f64>, SearchError<S>> {
+    stats.edge_evaluations += 1;
+    match metric.cost(from, to, edge) {
+        Some(c) if c.is_finite() && c >= 0.0 => Ok(Some(c)),
+        None => Ok(None),
+        Some(c) if c == f64::INFINITY => Ok(None),
+        Some(cost) => {
+            budget.stop(stats);
+            Err(SearchError::InvalidCost {
+                from: from.clone(),
+                to: to.clone(),
+                cost,
+                stats: *stats,
+            })
+        }
+    }
+}
+
+/// The heuristic's value at `state`, counted in `stats`; [`SearchError::InvalidHeuristic`] for
+/// NaN or a negative value.
+#[inline]
+pub(crate) fn estimate<S: Clone, H: Heuristic<S>>(
+    heuristic: &mut H,
+    state: &S,
+    stats: &mut Stats,
+    budget: &Budget,
+) -> Result<f64, SearchError<S>> {
+    stats.heuristic_evaluations += 1;
+    let value = heuristic.estimate(state);
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        budget.stop(stats);
+        Err(SearchError::InvalidHeuristic {
+            state: state.clone(),
+            value,
+            stats: *stats,
+        })
+    }
+}

@@ -1,0 +1,126 @@
+//! Per-state records of a search: a dense `Vec` for indexed lattices, a hash map otherwise.
+
+use rustc_hash::FxHashMap;
+
+use super::{Lattice, SearchError};
+
+/// The slot of a state inside a search: its dense index, or its discovery number.
+pub(crate) type Slot = u32;
+
+/// The parent of the start.
+pub(crate) const NO_PARENT: Slot = Slot::MAX;
+
+/// Where an algorithm keeps one record per state it has reached.
+pub(crate) trait Store<L: Lattice, R: Copy> {
+    /// An empty store for a search on `lattice`; `unseen` is the record of an unreached state.
+    fn new(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>>
+    where
+        Self: Sized;
+
+    /// The slot of `state`, given one if it has none yet; `None` if a dense lattice does not
+    /// index it.
+    fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot>;
+
+    /// The record in `slot`.
+    fn record(&mut self, slot: Slot) -> &mut R;
+
+    /// The state in `slot`.
+    fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>>;
+
+    /// The states from the start to `last`, following `parent`.
+    fn trace(
+        &mut self,
+        lattice: &L,
+        last: Slot,
+        parent: impl Fn(&R) -> Slot,
+    ) -> Result<Vec<L::State>, SearchError<L::State>> {
+        let mut path = Vec::new();
+        let mut slot = last;
+        while slot != NO_PARENT {
+            path.push(self.state(lattice, slot)?);
+            slot = parent(self.record(slot));
+        }
+        path.reverse();
+        Ok(path)
+    }
+}
+
+/// Records in a `Vec` indexed by the lattice's dense index.
+pub(crate) struct DenseStore<R> {
+    records: Vec<R>,
+}
+
+impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
+    fn new(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
+        let count = lattice.index_count().unwrap_or(0);
+        if count >= NO_PARENT as usize {
+            return Err(SearchError::LatticeTooLarge { count });
+        }
+        Ok(Self {
+            records: vec![unseen; count],
+        })
+    }
+
+    #[inline]
+    fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
+        lattice
+            .index_of(state)
+            .filter(|&index| index < self.records.len())
+            .map(|index| index as Slot)
+    }
+
+    #[inline]
+    fn record(&mut self, slot: Slot) -> &mut R {
+        &mut self.records[slot as usize]
+    }
+
+    #[inline]
+    fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
+        lattice
+            .state_at(slot as usize)
+            .ok_or(SearchError::UnindexedState {
+                index: slot as usize,
+            })
+    }
+}
+
+/// Records in discovery order, found through a hash map from states to slots.
+pub(crate) struct HashStore<S, R> {
+    slots: FxHashMap<S, Slot>,
+    states: Vec<S>,
+    records: Vec<R>,
+    unseen: R,
+}
+
+impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
+    fn new(_lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
+        Ok(Self {
+            slots: FxHashMap::default(),
+            states: Vec::new(),
+            records: Vec::new(),
+            unseen,
+        })
+    }
+
+    #[inline]
+    fn slot(&mut self, _lattice: &L, state: &L::State) -> Option<Slot> {
+        if let Some(&slot) = self.slots.get(state) {
+            return Some(slot);
+        }
+        let slot = self.states.len() as Slot;
+        self.slots.insert(state.clone(), slot);
+        self.states.push(state.clone());
+        self.records.push(self.unseen);
+        Some(slot)
+    }
+
+    #[inline]
+    fn record(&mut self, slot: Slot) -> &mut R {
+        &mut self.records[slot as usize]
+    }
+
+    #[inline]
+    fn state(&self, _lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
+        Ok(self.states[slot as usize].clone())
+    }
+}
