@@ -39,7 +39,8 @@ fn main() -> ExitCode {
 
 fn run(side: u64, seed: u64) -> Result<(), Box<dyn std::error::Error>> {
     let side = u32::try_from(side).map_err(|_| format!("SIDE {side} is too large"))?;
-    let grid = Grid::new([side, side], Neighbourhood::Full)?.with_hashed_multipliers(seed, 1.0..2.0)?;
+    let grid =
+        Grid::new([side, side], Neighbourhood::Full)?.with_hashed_multipliers(seed, 1.0..2.0)?;
     let start = grid.cell([0, 0]).ok_or("empty grid")?;
     let goal = grid.cell([side - 1, side - 1]).ok_or("empty grid")?;
     println!(

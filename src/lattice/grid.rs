@@ -302,6 +302,23 @@ impl<const D: usize> Grid<D> {
         coords
     }
 
+    /// The cells next to `cell` in its neighbourhood, each with the number of its step; the
+    /// lattice's successors.
+    #[inline]
+    pub fn neighbours(&self, cell: Cell) -> impl Iterator<Item = (Cell, u32)> + '_ {
+        let coords = self.coords(cell);
+        let interior = (0..D).all(|axis| coords[axis] >= 1 && coords[axis] + 1 < self.dims[axis]);
+        let index = i64::from(cell.0);
+        self.steps.iter().enumerate().filter_map(move |(k, step)| {
+            let inside = interior
+                || (0..D).all(|axis| {
+                    let c = i64::from(coords[axis]) + i64::from(step.delta[axis]);
+                    c >= 0 && c < i64::from(self.dims[axis])
+                });
+            inside.then_some((Cell((index + step.offset) as u32), k as u32))
+        })
+    }
+
     /// The multiplier of `cell`.
     #[inline]
     pub fn multiplier(&self, cell: Cell) -> f64 {
@@ -331,7 +348,11 @@ impl<const D: usize> Grid<D> {
     /// With the differences `a₁ ≥ a₂ ≥ … ≥ a_D` of the coordinates sorted: `Σ aᵢ` for the
     /// orthogonal neighbourhood, `Σ (aᵢ − aᵢ₊₁)·√i` (with `a_{D+1} = 0`) for the full one.
     pub fn lattice_distance(&self, a: Cell, b: Cell) -> f64 {
-        let (a, b) = (self.coords(a), self.coords(b));
+        self.coords_distance(self.coords(a), self.coords(b))
+    }
+
+    #[inline]
+    fn coords_distance(&self, a: [u32; D], b: [u32; D]) -> f64 {
         let mut diffs = [0u32; D];
         for axis in 0..D {
             diffs[axis] = a[axis].abs_diff(b[axis]);
@@ -365,19 +386,7 @@ impl<const D: usize> Lattice for Grid<D> {
 
     #[inline]
     fn successors(&self, cell: &Cell, out: &mut Vec<(Cell, u32)>) {
-        let coords = self.coords(*cell);
-        let interior = (0..D).all(|axis| coords[axis] >= 1 && coords[axis] + 1 < self.dims[axis]);
-        let index = i64::from(cell.0);
-        for (k, step) in self.steps.iter().enumerate() {
-            let inside = interior
-                || (0..D).all(|axis| {
-                    let c = i64::from(coords[axis]) + i64::from(step.delta[axis]);
-                    c >= 0 && c < i64::from(self.dims[axis])
-                });
-            if inside {
-                out.push((Cell((index + step.offset) as u32), k as u32));
-            }
-        }
+        out.extend(self.neighbours(*cell));
     }
 
     fn index_count(&self) -> Option<usize> {
@@ -419,20 +428,26 @@ impl<const D: usize> Metric<Cell, u32> for GridCost<'_, D> {
 #[derive(Clone, Copy, Debug)]
 pub struct GridDistance<'g, const D: usize> {
     grid: &'g Grid<D>,
-    goal: Cell,
+    goal: [u32; D],
 }
 
 impl<'g, const D: usize> GridDistance<'g, D> {
     /// The heuristic for reaching `goal` on `grid`.
     pub fn new(grid: &'g Grid<D>, goal: Cell) -> Self {
-        Self { grid, goal }
+        Self {
+            grid,
+            goal: grid.coords(goal),
+        }
     }
 }
 
 impl<const D: usize> Heuristic<Cell> for GridDistance<'_, D> {
     #[inline]
     fn estimate(&mut self, cell: &Cell) -> f64 {
-        self.grid.min_multiplier * self.grid.lattice_distance(*cell, self.goal)
+        self.grid.min_multiplier
+            * self
+                .grid
+                .coords_distance(self.grid.coords(*cell), self.goal)
     }
 
     fn admissibility(&self) -> Admissibility {

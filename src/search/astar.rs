@@ -257,6 +257,11 @@ where
         expanded: false,
     };
 
+    fn monotone(&self) -> bool {
+        // With a weight above 1, `g + weight * h` can drop along an edge even for a consistent h.
+        self.skip_expanded && self.weight == 1.0
+    }
+
     fn run<St, Q>(
         mut self,
         mut store: St,

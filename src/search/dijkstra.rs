@@ -164,6 +164,10 @@ where
         expanded: false,
     };
 
+    fn monotone(&self) -> bool {
+        true
+    }
+
     fn run<St, Q>(
         mut self,
         mut store: St,

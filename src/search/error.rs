@@ -128,6 +128,13 @@ pub enum SearchError<S> {
         /// Which limit.
         limit: LimitKind,
     },
+    /// [`QueueKind::Radix`](super::QueueKind::Radix) was asked for a search whose queue keys
+    /// can decrease: A\* with a weight above 1, or with a heuristic not declared consistent.
+    #[error(
+        "the radix queue needs keys that never decrease, which A* guarantees only with weight 1 \
+         and a consistent heuristic; use `QueueKind::Auto` or `QueueKind::BinaryHeap`"
+    )]
+    QueueNeedsMonotoneKeys,
     /// The A\* weight is not a finite number ≥ 1.
     #[error("A* weight {weight} is invalid: it must be finite and at least 1 (1 = plain A*)")]
     InvalidWeight {

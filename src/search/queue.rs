@@ -13,15 +13,26 @@ use super::store::Slot;
 
 /// Which priority queue a search uses.
 ///
-/// Both give the same result, pop for pop. `benches/search.rs` measures them against each other
-/// on large grids; the faster is the default.
+/// All of them pop entries in the same order, so they give the same result; they differ in
+/// speed. `benches/search.rs` measures them against each other on large grids.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum QueueKind {
+    /// The fastest queue the search allows: [`Radix`](QueueKind::Radix) when keys never
+    /// decrease (Dijkstra, and unweighted A\* with a consistent heuristic), otherwise
+    /// [`BinaryHeap`](QueueKind::BinaryHeap).
+    #[default]
+    Auto,
+    /// A radix heap with lazy deletion (Ahuja, Mehlhorn, Orlin, Tarjan 1990): pushes append to
+    /// one of 64 buckets chosen by the highest bit in which the key differs from the last key
+    /// popped, so most work is sequential memory access. It needs keys that never drop below the
+    /// last one popped: Dijkstra, and unweighted A\* with a consistent heuristic
+    /// ([`SearchError::QueueNeedsMonotoneKeys`](super::SearchError::QueueNeedsMonotoneKeys)
+    /// otherwise).
+    Radix,
     /// `std::collections::BinaryHeap` with lazy deletion: an improved state is pushed again and
     /// its outdated entries are skipped when popped (counted in
     /// [`Stats::stale_pops`](super::Stats::stale_pops)).
-    #[default]
     BinaryHeap,
     /// The `priority-queue` crate's `PriorityQueue` with decrease-key: one entry per state, no
     /// stale pops, a hash lookup per push.
@@ -33,6 +44,27 @@ pub enum QueueKind {
 pub(crate) fn key_of(value: f64) -> u64 {
     debug_assert!(value >= 0.0, "queue keys are non-negative, got {value}");
     value.to_bits()
+}
+
+/// A key with a 64-bit integer primary part, which the radix heap buckets by; keys order by the
+/// primary part first.
+pub(crate) trait RadixKey: Ord + Copy {
+    /// The primary part.
+    fn primary(&self) -> u64;
+}
+
+impl RadixKey for u64 {
+    #[inline]
+    fn primary(&self) -> u64 {
+        *self
+    }
+}
+
+impl RadixKey for (u64, u64) {
+    #[inline]
+    fn primary(&self) -> u64 {
+        self.0
+    }
 }
 
 /// A min-priority queue of slots.
@@ -104,5 +136,161 @@ impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
     #[inline]
     fn pop(&mut self) -> Option<(Slot, K)> {
         self.0.pop().map(|(slot, Reverse((key, _)))| (slot, key))
+    }
+}
+
+/// [`QueueKind::Radix`].
+///
+/// Invariant: every entry's primary key, raised to `last` if below it, is at least `last`;
+/// entries whose (raised) primary key equals `last` are in `top`, ordered by their whole key and
+/// slot, and the others in `buckets[b]` with `b` the highest bit in which it differs from `last`.
+/// Raising keys that fall below `last` (by a rounding error of a consistent heuristic) keeps the
+/// queue valid; it cannot reorder keys that truly increase.
+pub(crate) struct RadixHeap<K> {
+    last: u64,
+    top: BinaryHeap<Entry<K>>,
+    buckets: [Vec<Entry<K>>; 64],
+    /// Bit `b` is set iff `buckets[b]` is not empty.
+    filled: u64,
+}
+
+impl<K: RadixKey> RadixHeap<K> {
+    #[inline]
+    fn file(&mut self, entry: Entry<K>) {
+        let primary = entry.key.primary().max(self.last);
+        if primary == self.last {
+            self.top.push(entry);
+        } else {
+            let bucket = 63 - (primary ^ self.last).leading_zeros();
+            self.buckets[bucket as usize].push(entry);
+            self.filled |= 1 << bucket;
+        }
+    }
+}
+
+impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
+    fn new() -> Self {
+        Self {
+            last: 0,
+            top: BinaryHeap::new(),
+            buckets: std::array::from_fn(|_| Vec::new()),
+            filled: 0,
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, slot: Slot, key: K) {
+        self.file(Entry { key, slot });
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(Slot, K)> {
+        if self.top.is_empty() {
+            if self.filled == 0 {
+                return None;
+            }
+            let bucket = self.filled.trailing_zeros() as usize;
+            self.filled &= !(1 << bucket);
+            let mut entries = std::mem::take(&mut self.buckets[bucket]);
+            let last = self.last;
+            self.last = entries
+                .iter()
+                .map(|e| e.key.primary().max(last))
+                .min()
+                .unwrap_or(last);
+            if let [only] = entries[..] {
+                // The common case on continuous costs: no tie, nothing to file.
+                entries.clear();
+                self.buckets[bucket] = entries;
+                return Some((only.slot, only.key));
+            }
+            for entry in entries.drain(..) {
+                self.file(entry);
+            }
+            // Every entry moved to a lower bucket or to `top`; keep this one's allocation.
+            debug_assert!(self.buckets[bucket].is_empty());
+            self.buckets[bucket] = entries;
+        }
+        self.top.pop().map(|entry| (entry.slot, entry.key))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Pushes `ops` into `queue`: each `(Some(increment, tie), slot)` pushes the last popped primary key
+    /// plus `increment`, each `None` pops; returns the pops.
+    fn replay<Q: Frontier<(u64, u64)>>(
+        mut queue: Q,
+        ops: &[Option<(u64, u64, Slot)>],
+    ) -> Vec<(Slot, (u64, u64))> {
+        let mut last = 0;
+        let mut popped = Vec::new();
+        for op in ops {
+            match *op {
+                Some((increment, tie, slot)) => queue.push(slot, (last + increment, tie)),
+                None => {
+                    if let Some(entry) = queue.pop() {
+                        last = entry.1.0;
+                        popped.push(entry);
+                    }
+                }
+            }
+        }
+        while let Some(entry) = queue.pop() {
+            popped.push(entry);
+        }
+        popped
+    }
+
+    proptest! {
+        /// With keys that never drop below the last pop, the radix heap pops exactly what the
+        /// binary heap pops, ties included.
+        #[test]
+        fn radix_heap_pops_like_binary_heap(
+            ops in proptest::collection::vec(
+                proptest::option::weighted(0.6, (0u64..1 << 40, 0u64..4, 0u32..50)), 0..400),
+        ) {
+            let heap = replay(LazyHeap::new(), &ops);
+            let radix = replay(RadixHeap::new(), &ops);
+            prop_assert_eq!(heap, radix);
+        }
+    }
+
+    #[test]
+    fn radix_heap_raises_keys_below_the_last_pop() {
+        let mut queue = RadixHeap::new();
+        queue.push(0, 10u64);
+        queue.push(1, 20);
+        assert_eq!(queue.pop(), Some((0, 10)));
+        // A key one below the last pop, as a rounding error could make: still popped, first.
+        queue.push(2, 9);
+        assert_eq!(queue.pop(), Some((2, 9)));
+        assert_eq!(queue.pop(), Some((1, 20)));
+        assert_eq!(queue.pop(), None);
+    }
+
+    #[test]
+    fn float_keys_order_as_numbers() {
+        let values = [
+            0.0,
+            1e-300,
+            0.5,
+            1.0,
+            1.0 + f64::EPSILON,
+            3.5,
+            1e300,
+            f64::INFINITY,
+        ];
+        for pair in values.windows(2) {
+            assert!(
+                key_of(pair[0]) < key_of(pair[1]),
+                "{} < {}",
+                pair[0],
+                pair[1]
+            );
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::queue::{DecreaseKeyQueue, Frontier, LazyHeap, QueueKind};
+use super::queue::{DecreaseKeyQueue, Frontier, LazyHeap, QueueKind, RadixHeap, RadixKey};
 use super::store::{DenseStore, HashStore, Store};
 use super::{Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 
@@ -13,9 +13,12 @@ pub(crate) trait BestFirst<L: Lattice> {
     /// The per-state record.
     type Record: Copy;
     /// The queue key.
-    type Key: Ord + Copy;
+    type Key: RadixKey;
     /// The record of a state not reached yet.
     const UNSEEN: Self::Record;
+
+    /// Whether keys never decrease from one pop to the next, as a radix heap needs.
+    fn monotone(&self) -> bool;
 
     /// Runs the search.
     fn run<St, Q>(self, store: St, queue: Q) -> Result<Path<L::State>, SearchError<L::State>>
@@ -31,21 +34,32 @@ pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
     kind: QueueKind,
     search: A,
 ) -> Result<Path<L::State>, SearchError<L::State>> {
-    let dense = lattice.index_count().is_some();
-    match (dense, kind) {
-        (true, QueueKind::BinaryHeap) => {
-            search.run(DenseStore::new(lattice, A::UNSEEN)?, LazyHeap::new())
+    let kind = match kind {
+        QueueKind::Auto if search.monotone() => QueueKind::Radix,
+        QueueKind::Auto => QueueKind::BinaryHeap,
+        QueueKind::Radix if !search.monotone() => {
+            return Err(SearchError::QueueNeedsMonotoneKeys);
         }
-        (true, QueueKind::DecreaseKey) => search.run(
-            DenseStore::new(lattice, A::UNSEEN)?,
-            DecreaseKeyQueue::new(),
-        ),
-        (false, QueueKind::BinaryHeap) => {
-            search.run(HashStore::new(lattice, A::UNSEEN)?, LazyHeap::new())
-        }
-        (false, QueueKind::DecreaseKey) => {
-            search.run(HashStore::new(lattice, A::UNSEEN)?, DecreaseKeyQueue::new())
-        }
+        kind => kind,
+    };
+    if lattice.index_count().is_some() {
+        let store = DenseStore::new(lattice, A::UNSEEN)?;
+        run_on(store, kind, search)
+    } else {
+        let store = HashStore::new(lattice, A::UNSEEN)?;
+        run_on(store, kind, search)
+    }
+}
+
+fn run_on<L: Lattice, A: BestFirst<L>, St: Store<L, A::Record>>(
+    store: St,
+    kind: QueueKind,
+    search: A,
+) -> Result<Path<L::State>, SearchError<L::State>> {
+    match kind {
+        QueueKind::Radix => search.run(store, RadixHeap::new()),
+        QueueKind::DecreaseKey => search.run(store, DecreaseKeyQueue::new()),
+        _ => search.run(store, LazyHeap::new()),
     }
 }
 
