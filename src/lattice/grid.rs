@@ -295,10 +295,12 @@ impl<const D: usize> Grid<D> {
     pub fn coords(&self, cell: Cell) -> [u32; D] {
         let mut coords = [0; D];
         let mut rest = cell.0;
-        for (coord, &n) in coords.iter_mut().zip(&self.dims) {
+        for (coord, &n) in coords.iter_mut().zip(&self.dims[..D - 1]) {
             *coord = rest % n;
             rest /= n;
         }
+        // What is left is the last coordinate: one division fewer than a loop over all axes.
+        coords[D - 1] = rest;
         coords
     }
 

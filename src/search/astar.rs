@@ -259,7 +259,7 @@ where
 
     fn monotone(&self) -> bool {
         // With a weight above 1, `g + weight * h` can drop along an edge even for a consistent h.
-        self.skip_expanded && self.weight == 1.0
+        self.skip_expanded && self.weight <= 1.0
     }
 
     fn run<St, Q>(

@@ -120,7 +120,7 @@ impl<K: Ord + Copy> Frontier<K> for LazyHeap<K> {
     }
 }
 
-/// [`QueueKind::DecreaseKey`].
+/// [`QueueKind::DecreaseKey`]: one entry per slot, whose priority a push replaces.
 pub(crate) struct DecreaseKeyQueue<K: Ord>(PriorityQueue<Slot, Reverse<(K, Slot)>, FxBuildHasher>);
 
 impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
@@ -130,7 +130,9 @@ impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
 
     #[inline]
     fn push(&mut self, slot: Slot, key: K) {
-        self.0.push_increase(slot, Reverse((key, slot)));
+        // Replace, never keep, an existing priority: searches push only when `g` improves, and an
+        // improvement below the resolution of `f` makes the A* key `(f, !g)` look larger.
+        self.0.push(slot, Reverse((key, slot)));
     }
 
     #[inline]
@@ -161,7 +163,7 @@ impl<K: RadixKey> RadixHeap<K> {
         if primary == self.last {
             self.top.push(entry);
         } else {
-            let bucket = 63 - (primary ^ self.last).leading_zeros();
+            let bucket = (primary ^ self.last).ilog2();
             self.buckets[bucket as usize].push(entry);
             self.filled |= 1 << bucket;
         }
