@@ -28,8 +28,8 @@ use proptest::test_runner::TestCaseError;
 /// last bits.
 const TOL: f64 = 1e-9;
 
-/// Every queue: the two explicit lazy ones and the default (a radix heap where the search allows
-/// it, which is the queue most users get).
+/// Every queue: the binary heap, the decrease-key queue and the default (a radix heap where the
+/// search allows it, which is the queue most users get).
 fn queues() -> [QueueKind; 3] {
     [
         QueueKind::BinaryHeap,

@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::queue::{Frontier, QueueKind, key_of};
+use super::queue::{Frontier, QueueKind, RadixKey, key_of};
 use super::run::{BestFirst, Budget, dispatch, estimate, evaluate};
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
@@ -22,9 +22,10 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 ///
 /// # Ties
 ///
-/// Among equal `f`, the larger `g` (the state nearer the goal) is expanded first; remaining ties
-/// go to the smaller slot: the lattice's dense index when it has one, the order of discovery
-/// otherwise. The result is the same on every run.
+/// Among equal `f`, the larger `g` (the state nearer the goal) is expanded first, with `g`
+/// compared on the leading 32 bits of its `f64` (about six significant digits) so that a queue
+/// entry fits in 16 bytes; remaining ties go to the smaller slot: the lattice's dense index when
+/// it has one, the order of discovery otherwise. The result is the same on every run.
 ///
 /// # Complexity
 ///
@@ -178,7 +179,6 @@ struct Node {
     /// The heuristic's value, NaN until computed.
     h: f64,
     parent: Slot,
-    expanded: bool,
 }
 
 /// One call of [`AStar::search`].
@@ -194,8 +194,8 @@ struct Run<'r, L: Lattice, M, H, G> {
     limits: Limits,
 }
 
-/// The queue key: `f`, then the larger `g` first.
-type Key = (u64, u64);
+/// The queue key: `f` (in two halves), then the larger `g` first, compared on its leading 32 bits.
+type Key = [u32; 3];
 
 impl<L, M, H, G> Run<'_, L, M, H, G>
 where
@@ -204,7 +204,15 @@ where
 {
     #[inline]
     fn key(&self, g: f64, h: f64) -> Key {
-        (key_of(g + self.weight * h), !key_of(g))
+        let f = self.f_key(g, h);
+        [(f >> 32) as u32, f as u32, !((key_of(g) >> 32) as u32)]
+    }
+
+    /// The integer image of `f = g + weight·h`: the same bits at push and at pop for the same
+    /// record, so a popped entry is current iff they match.
+    #[inline]
+    fn f_key(&self, g: f64, h: f64) -> u64 {
+        key_of(g + self.weight * h)
     }
 
     /// The cost of `states` as a chain of cheapest edges.
@@ -254,7 +262,6 @@ where
         g: f64::INFINITY,
         h: f64::NAN,
         parent: NO_PARENT,
-        expanded: false,
     };
 
     fn monotone(&self) -> bool {
@@ -287,16 +294,15 @@ where
             g: 0.0,
             h,
             parent: NO_PARENT,
-            expanded: false,
         };
         if h < f64::INFINITY {
             queue.push(start, self.key(0.0, h));
             stats.heap_pushes += 1;
         }
 
-        while let Some((slot, (_, g_key))) = queue.pop() {
+        while let Some((slot, key)) = queue.pop() {
             let node = *store.record(slot);
-            if g_key != !key_of(node.g) {
+            if store.expanded().contains(slot) || key.primary() != self.f_key(node.g, node.h) {
                 stats.stale_pops += 1;
                 continue;
             }
@@ -317,7 +323,7 @@ where
             }
             budget.check(&mut stats)?;
             stats.expansions += 1;
-            store.record(slot).expanded = true;
+            store.expanded().set(slot, true);
 
             successors.clear();
             lattice.successors(&state, &mut successors);
@@ -329,10 +335,11 @@ where
                         to: next,
                     });
                 };
-                let next_node = *store.record(next_slot);
-                if next_node.expanded && self.skip_expanded {
+                let was_expanded = store.expanded().contains(next_slot);
+                if was_expanded && self.skip_expanded {
                     continue;
                 }
+                let next_node = *store.record(next_slot);
                 let Some(cost) =
                     evaluate(&mut self.metric, (&state, &next, edge), &mut stats, &budget)?
                 else {
@@ -352,15 +359,11 @@ where
                     store.record(next_slot).h = h;
                     continue;
                 }
-                if next_node.expanded {
+                if was_expanded {
                     stats.reopened += 1;
+                    store.expanded().set(next_slot, false);
                 }
-                *store.record(next_slot) = Node {
-                    g,
-                    h,
-                    parent: slot,
-                    expanded: false,
-                };
+                *store.record(next_slot) = Node { g, h, parent: slot };
                 queue.push(next_slot, self.key(g, h));
                 stats.heap_pushes += 1;
             }

@@ -138,7 +138,6 @@ struct Node {
     /// The cheapest cost from the start found so far.
     g: f64,
     parent: Slot,
-    expanded: bool,
 }
 
 /// One call of [`Dijkstra::search`].
@@ -161,7 +160,6 @@ where
     const UNSEEN: Node = Node {
         g: f64::INFINITY,
         parent: NO_PARENT,
-        expanded: false,
     };
 
     fn monotone(&self) -> bool {
@@ -191,7 +189,6 @@ where
         *store.record(start) = Node {
             g: 0.0,
             parent: NO_PARENT,
-            expanded: false,
         };
         queue.push(start, key_of(0.0));
         stats.heap_pushes += 1;
@@ -214,7 +211,7 @@ where
             }
             budget.check(&mut stats)?;
             stats.expansions += 1;
-            store.record(slot).expanded = true;
+            store.expanded().set(slot, true);
 
             successors.clear();
             lattice.successors(&state, &mut successors);
@@ -226,22 +223,18 @@ where
                         to: next,
                     });
                 };
-                let next_node = *store.record(next_slot);
-                if next_node.expanded {
+                if store.expanded().contains(next_slot) {
                     continue;
                 }
+                let next_g = store.record(next_slot).g;
                 let Some(cost) =
                     evaluate(&mut self.metric, (&state, &next, edge), &mut stats, &budget)?
                 else {
                     continue;
                 };
                 let g = node.g + cost;
-                if g < next_node.g {
-                    *store.record(next_slot) = Node {
-                        g,
-                        parent: slot,
-                        expanded: false,
-                    };
+                if g < next_g {
+                    *store.record(next_slot) = Node { g, parent: slot };
                     queue.push(next_slot, key_of(g));
                     stats.heap_pushes += 1;
                 }

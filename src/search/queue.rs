@@ -60,10 +60,12 @@ impl RadixKey for u64 {
     }
 }
 
-impl RadixKey for (u64, u64) {
+/// A 64-bit primary key in two halves, then a 32-bit secondary one: 12 bytes aligned to 4, so
+/// that a queue entry with its slot takes 16 bytes.
+impl RadixKey for [u32; 3] {
     #[inline]
     fn primary(&self) -> u64 {
-        self.0
+        u64::from(self[0]) << 32 | u64::from(self[1])
     }
 }
 
@@ -224,18 +226,25 @@ mod tests {
 
     /// Pushes `ops` into `queue`: each `(Some(increment, tie), slot)` pushes the last popped primary key
     /// plus `increment`, each `None` pops; returns the pops.
-    fn replay<Q: Frontier<(u64, u64)>>(
+    /// The key of primary `primary` and secondary `tie`.
+    fn key(primary: u64, tie: u32) -> [u32; 3] {
+        [(primary >> 32) as u32, primary as u32, tie]
+    }
+
+    /// Replays `ops` on `queue`: each `Some((increment, tie, slot))` pushes `slot` with the last
+    /// popped primary key plus `increment`, each `None` pops; returns the pops.
+    fn replay<Q: Frontier<[u32; 3]>>(
         mut queue: Q,
-        ops: &[Option<(u64, u64, Slot)>],
-    ) -> Vec<(Slot, (u64, u64))> {
+        ops: &[Option<(u64, u32, Slot)>],
+    ) -> Vec<(Slot, [u32; 3])> {
         let mut last = 0;
         let mut popped = Vec::new();
         for op in ops {
             match *op {
-                Some((increment, tie, slot)) => queue.push(slot, (last + increment, tie)),
+                Some((increment, tie, slot)) => queue.push(slot, key(last + increment, tie)),
                 None => {
                     if let Some(entry) = queue.pop() {
-                        last = entry.1.0;
+                        last = entry.1.primary();
                         popped.push(entry);
                     }
                 }
@@ -253,7 +262,7 @@ mod tests {
         #[test]
         fn radix_heap_pops_like_binary_heap(
             ops in proptest::collection::vec(
-                proptest::option::weighted(0.6, (0u64..1 << 40, 0u64..4, 0u32..50)), 0..400),
+                proptest::option::weighted(0.6, (0u64..1 << 40, 0u32..4, 0u32..50)), 0..400),
         ) {
             let heap = replay(LazyHeap::new(), &ops);
             let radix = replay(RadixHeap::new(), &ops);

@@ -24,6 +24,10 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
     /// The record in `slot`.
     fn record(&mut self, slot: Slot) -> &mut R;
 
+    /// The expanded flags, one bit per slot: a bitset rather than a field of the record, so
+    /// that skipping an edge into an expanded state touches 1/128 of the memory.
+    fn expanded(&mut self) -> &mut Bits;
+
     /// The state in `slot`.
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>>;
 
@@ -45,9 +49,44 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
     }
 }
 
+/// A growable set of slots.
+pub(crate) struct Bits(Vec<u64>);
+
+impl Bits {
+    fn with_len(len: usize) -> Self {
+        Self(vec![0; len.div_ceil(64)])
+    }
+
+    /// Whether `slot` is in the set.
+    #[inline]
+    pub(crate) fn contains(&self, slot: Slot) -> bool {
+        self.0[slot as usize / 64] & (1 << (slot % 64)) != 0
+    }
+
+    /// Puts `slot` in the set, or takes it out.
+    #[inline]
+    pub(crate) fn set(&mut self, slot: Slot, value: bool) {
+        let word = &mut self.0[slot as usize / 64];
+        if value {
+            *word |= 1 << (slot % 64);
+        } else {
+            *word &= !(1 << (slot % 64));
+        }
+    }
+
+    /// Makes room for slots below `len`.
+    #[inline]
+    fn grow(&mut self, len: usize) {
+        if len > self.0.len() * 64 {
+            self.0.push(0);
+        }
+    }
+}
+
 /// Records in a `Vec` indexed by the lattice's dense index.
 pub(crate) struct DenseStore<R> {
     records: Vec<R>,
+    expanded: Bits,
 }
 
 impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
@@ -58,6 +97,7 @@ impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
         }
         Ok(Self {
             records: vec![unseen; count],
+            expanded: Bits::with_len(count),
         })
     }
 
@@ -75,6 +115,11 @@ impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
     }
 
     #[inline]
+    fn expanded(&mut self) -> &mut Bits {
+        &mut self.expanded
+    }
+
+    #[inline]
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
         lattice
             .state_at(slot as usize)
@@ -89,6 +134,7 @@ pub(crate) struct HashStore<S, R> {
     slots: FxHashMap<S, Slot>,
     states: Vec<S>,
     records: Vec<R>,
+    expanded: Bits,
     unseen: R,
 }
 
@@ -98,6 +144,7 @@ impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
             slots: FxHashMap::default(),
             states: Vec::new(),
             records: Vec::new(),
+            expanded: Bits::with_len(0),
             unseen,
         })
     }
@@ -111,12 +158,18 @@ impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
         self.slots.insert(state.clone(), slot);
         self.states.push(state.clone());
         self.records.push(self.unseen);
+        self.expanded.grow(self.records.len());
         Some(slot)
     }
 
     #[inline]
     fn record(&mut self, slot: Slot) -> &mut R {
         &mut self.records[slot as usize]
+    }
+
+    #[inline]
+    fn expanded(&mut self) -> &mut Bits {
+        &mut self.expanded
     }
 
     #[inline]
