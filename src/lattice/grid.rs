@@ -309,7 +309,7 @@ impl<const D: usize> Grid<D> {
     #[inline]
     pub fn neighbours(&self, cell: Cell) -> impl Iterator<Item = (Cell, u32)> + '_ {
         let coords = self.coords(cell);
-        let interior = (0..D).all(|axis| coords[axis] >= 1 && coords[axis] + 1 < self.dims[axis]);
+        let interior = self.coords_interior(coords);
         let index = i64::from(cell.0);
         self.steps.iter().enumerate().filter_map(move |(k, step)| {
             let inside = interior
@@ -319,6 +319,17 @@ impl<const D: usize> Grid<D> {
                 });
             inside.then_some((Cell((index + step.offset) as u32), k as u32))
         })
+    }
+
+    /// Whether no coordinate of `cell` is on the border, so that every step stays inside.
+    #[inline]
+    fn is_interior(&self, cell: Cell) -> bool {
+        self.coords_interior(self.coords(cell))
+    }
+
+    #[inline]
+    fn coords_interior(&self, coords: [u32; D]) -> bool {
+        (0..D).all(|axis| coords[axis] >= 1 && coords[axis] + 1 < self.dims[axis])
     }
 
     /// The multiplier of `cell`.
@@ -388,7 +399,19 @@ impl<const D: usize> Lattice for Grid<D> {
 
     #[inline]
     fn successors(&self, cell: &Cell, out: &mut Vec<(Cell, u32)>) {
-        out.extend(self.neighbours(*cell));
+        if self.is_interior(*cell) {
+            // Every step stays inside: an exact-size iterator, which the `Vec` extends with one
+            // capacity check instead of one per step.
+            let index = i64::from(cell.0);
+            out.extend(
+                self.steps
+                    .iter()
+                    .enumerate()
+                    .map(|(k, step)| (Cell((index + step.offset) as u32), k as u32)),
+            );
+        } else {
+            out.extend(self.neighbours(*cell));
+        }
     }
 
     fn index_count(&self) -> Option<usize> {
