@@ -6,11 +6,13 @@
 //! ```
 //!
 //! The terrain multiplies each step's length by a cost in [1, 2) drawn from a fixed hash of the
-//! cell and the seed; the query runs from one corner to the opposite one.
+//! cell and the seed; the query runs from one corner to the opposite one. The terrain and the
+//! three paths are drawn to `target/grid.svg`.
 
+use std::fmt::Write as _;
 use std::process::ExitCode;
 
-use covplan::lattice::{Grid, GridDistance, Neighbourhood};
+use covplan::lattice::{Cell, Grid, GridDistance, Neighbourhood};
 use covplan::search::{AStar, Dijkstra, GoalState, Path};
 
 fn main() -> ExitCode {
@@ -71,7 +73,80 @@ fn run(side: u64, seed: u64) -> Result<(), Box<dyn std::error::Error>> {
         (astar.cost - dijkstra.cost).abs() <= 1e-9 * dijkstra.cost,
         weighted.cost / dijkstra.cost
     );
+
+    let picture = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/grid.svg");
+    let paths = [
+        ("Dijkstra", "#1f77b4", &dijkstra.states),
+        ("A*", "#d62728", &astar.states),
+        ("A* (eps 1.5)", "#2ca02c", &weighted.states),
+    ];
+    std::fs::create_dir_all(picture.parent().unwrap_or(&picture))
+        .and_then(|()| std::fs::write(&picture, svg(&grid, &paths)))
+        .map_err(|e| format!("cannot write {}: {e}", picture.display()))?;
+    println!("picture: {}", picture.display());
     Ok(())
+}
+
+/// The terrain (averaged over blocks, darker = costlier) and the paths, as SVG.
+fn svg(grid: &Grid<2>, paths: &[(&str, &str, &Vec<Cell>)]) -> String {
+    let [width, height] = grid.dims();
+    let block = width.max(height).div_ceil(100).max(1);
+    let scale = 800.0 / f64::from(width.max(height));
+    let (w, h) = (f64::from(width) * scale, f64::from(height) * scale);
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{:.0}\" \
+         font-family=\"sans-serif\" font-size=\"14\">\n",
+        h + 30.0
+    );
+    for by in (0..height).step_by(block as usize) {
+        for bx in (0..width).step_by(block as usize) {
+            let cells: Vec<f64> = (by..(by + block).min(height))
+                .flat_map(|y| (bx..(bx + block).min(width)).map(move |x| [x, y]))
+                .filter_map(|c| grid.cell(c).map(|cell| grid.multiplier(cell)))
+                .collect();
+            let mean = cells.iter().sum::<f64>() / cells.len() as f64;
+            // Multipliers are in [1, 2): 1 is white, 2 would be mid grey.
+            let shade = (255.0 - 128.0 * (mean - 1.0).clamp(0.0, 1.0)) as u8;
+            let _ = writeln!(
+                out,
+                "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" \
+                 fill=\"rgb({shade},{shade},{shade})\"/>",
+                f64::from(bx) * scale,
+                f64::from(by) * scale,
+                f64::from(block) * scale + 0.5,
+                f64::from(block) * scale + 0.5,
+            );
+        }
+    }
+    for (i, (name, colour, states)) in paths.iter().enumerate() {
+        let points: Vec<String> = states
+            .iter()
+            .map(|&cell| {
+                let [x, y] = grid.coords(cell);
+                format!(
+                    "{:.1},{:.1}",
+                    (f64::from(x) + 0.5) * scale,
+                    (f64::from(y) + 0.5) * scale
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"{}\"/>",
+            points.join(" "),
+            // Equal paths overlap: the earlier ones are drawn wider so that they stay visible.
+            2 * (paths.len() - i)
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{}\" y=\"{:.0}\" fill=\"{colour}\">{}</text>",
+            10 + 150 * i,
+            h + 20.0,
+            name
+        );
+    }
+    out.push_str("</svg>\n");
+    out
 }
 
 fn print_row<S>(name: &str, path: &Path<S>) {

@@ -123,8 +123,8 @@ pub(crate) fn evaluate<S: Clone, E, M: Metric<S, E>>(
 ) -> Result<Option<f64>, SearchError<S>> {
     stats.edge_evaluations += 1;
     match metric.cost(from, to, edge) {
-        // Two comparisons, both false for NaN: the hot path of every search.
-        Some(c) if c >= 0.0 && c < f64::INFINITY => Ok(Some(c)),
+        // Finite and non-negative; false for NaN.
+        Some(c) if (0.0..f64::INFINITY).contains(&c) => Ok(Some(c)),
         None => Ok(None),
         Some(c) if c == f64::INFINITY => Ok(None),
         Some(cost) => {
