@@ -282,6 +282,7 @@ where
         let budget = Budget::start(self.limits);
         let mut stats = Stats::default();
         let mut successors = Vec::new();
+        let mut open = Vec::new();
 
         let start =
             store
@@ -328,20 +329,12 @@ where
             successors.clear();
             lattice.successors(&state, &mut successors);
             stats.generated += successors.len() as u64;
-            for (next, edge) in successors.drain(..) {
-                let Some(next_slot) = store.slot(lattice, &next) else {
-                    return Err(SearchError::UnindexedSuccessor {
-                        from: state,
-                        to: next,
-                    });
-                };
-                let was_expanded = store.expanded().contains(next_slot);
-                if was_expanded && self.skip_expanded {
-                    continue;
-                }
+            store.open_successors(lattice, &state, &successors, self.skip_expanded, &mut open)?;
+            for &(next_slot, position) in &open {
+                let (next, edge) = &successors[position as usize];
                 let next_node = *store.record(next_slot);
                 let Some(cost) =
-                    evaluate(&mut self.metric, (&state, &next, edge), &mut stats, &budget)?
+                    evaluate(&mut self.metric, (&state, next, *edge), &mut stats, &budget)?
                 else {
                     continue;
                 };
@@ -350,7 +343,7 @@ where
                     continue;
                 }
                 let h = if next_node.h.is_nan() {
-                    estimate(&mut self.heuristic, &next, &mut stats, &budget)?
+                    estimate(&mut self.heuristic, next, &mut stats, &budget)?
                 } else {
                     next_node.h
                 };
@@ -359,7 +352,7 @@ where
                     store.record(next_slot).h = h;
                     continue;
                 }
-                if was_expanded {
+                if store.expanded().contains(next_slot) {
                     stats.reopened += 1;
                     store.expanded().set(next_slot, false);
                 }

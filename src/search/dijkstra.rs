@@ -179,6 +179,7 @@ where
         let budget = Budget::start(self.limits);
         let mut stats = Stats::default();
         let mut successors = Vec::new();
+        let mut open = Vec::new();
 
         let start =
             store
@@ -216,19 +217,12 @@ where
             successors.clear();
             lattice.successors(&state, &mut successors);
             stats.generated += successors.len() as u64;
-            for (next, edge) in successors.drain(..) {
-                let Some(next_slot) = store.slot(lattice, &next) else {
-                    return Err(SearchError::UnindexedSuccessor {
-                        from: state,
-                        to: next,
-                    });
-                };
-                if store.expanded().contains(next_slot) {
-                    continue;
-                }
+            store.open_successors(lattice, &state, &successors, true, &mut open)?;
+            for &(next_slot, position) in &open {
+                let (next, edge) = &successors[position as usize];
                 let next_g = store.record(next_slot).g;
                 let Some(cost) =
-                    evaluate(&mut self.metric, (&state, &next, edge), &mut stats, &budget)?
+                    evaluate(&mut self.metric, (&state, next, *edge), &mut stats, &budget)?
                 else {
                     continue;
                 };

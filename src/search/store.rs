@@ -31,6 +31,36 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
     /// The state in `slot`.
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>>;
 
+    /// Writes to `open` the slot and position of each of `successors` (of `from`) that is worth
+    /// relaxing: all of them, or with `skip_expanded` those not expanded yet.
+    ///
+    /// The filter is branch-free: whether a neighbour is expanded is close to a coin toss on a
+    /// grid, and a mispredicted branch per successor cost Dijkstra 40 % of its time.
+    fn open_successors<E>(
+        &mut self,
+        lattice: &L,
+        from: &L::State,
+        successors: &[(L::State, E)],
+        skip_expanded: bool,
+        open: &mut Vec<(Slot, u32)>,
+    ) -> Result<(), SearchError<L::State>> {
+        open.clear();
+        open.resize(successors.len(), (0, 0));
+        let mut kept = 0;
+        for (position, (next, _)) in successors.iter().enumerate() {
+            let Some(slot) = self.slot(lattice, next) else {
+                return Err(SearchError::UnindexedSuccessor {
+                    from: from.clone(),
+                    to: next.clone(),
+                });
+            };
+            open[kept] = (slot, position as u32);
+            kept += usize::from(!(skip_expanded && self.expanded().contains(slot)));
+        }
+        open.truncate(kept);
+        Ok(())
+    }
+
     /// The states from the start to `last`, following `parent`.
     fn trace(
         &mut self,
