@@ -14,12 +14,12 @@
 //! covplan and `pathfinding` search the implicit grid, `petgraph` an explicit `DiGraph` of it
 //! (built once, outside the timing); `covplan-petgraph` is covplan on that same `DiGraph`.
 //!
-//! After the criterion run, the bench prints a table of median times and ratios read from
-//! `target/criterion`.
+//! After the criterion groups (reports in `target/criterion`), the bench times every contender
+//! again in interleaved rounds and prints median times and paired ratios to covplan as Markdown
+//! (`COVPLAN_PAIRED_ROUNDS`, default 7; 0 skips it).
 
 use std::hint::black_box;
-use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use covplan::lattice::{Cell, EdgeWeights, GraphLattice, Grid, GridDistance, Neighbourhood};
 use covplan::petgraph::graph::{DiGraph, NodeIndex};
@@ -245,49 +245,111 @@ const CONTENDERS: [&str; 6] = [
 const GRIDS: [&str; 2] = ["3d26", "2d8"];
 
 fn main() {
+    let rounds = std::env::var("COVPLAN_PAIRED_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(7);
     let mut criterion = Criterion::default().configure_from_args();
-    Case::new(GRIDS[0], [100, 100, 100]).bench(&mut criterion);
-    Case::new(GRIDS[1], [1000, 1000]).bench(&mut criterion);
+    let grid3 = Case::new(GRIDS[0], [100, 100, 100]);
+    let grid2 = Case::new(GRIDS[1], [1000, 1000]);
+    grid3.bench(&mut criterion);
+    grid2.bench(&mut criterion);
     criterion.final_summary();
-    print_table();
+    if rounds > 0 {
+        let mut rows = grid3.paired(rounds);
+        rows.extend(grid2.paired(rounds));
+        print_table(&rows, rounds);
+    }
 }
 
-/// Prints the median times of the last run and each one's ratio to covplan's, as Markdown.
-fn print_table() {
-    let root = std::env::var_os("CARGO_TARGET_DIR")
-        .map_or_else(
-            || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"),
-            PathBuf::from,
-        )
-        .join("criterion");
-    let median_ms = |group: &str, name: &str| -> Option<f64> {
-        let text =
-            std::fs::read_to_string(root.join(group).join(name).join("new/estimates.json")).ok()?;
-        let json: serde_json::Value = serde_json::from_str(&text).ok()?;
-        Some(json["median"]["point_estimate"].as_f64()? / 1e6)
-    };
-    let names = CONTENDERS;
-    println!("\n| grid | algorithm | {} |", names.join(" | "));
-    println!("|---|---|{}", "---:|".repeat(names.len()));
-    for grid in GRIDS {
-        for algorithm in ALGORITHMS {
-            let group = format!("{algorithm}_{grid}");
-            let Some(base) = median_ms(&group, "covplan") else {
-                continue;
-            };
-            let cells: Vec<String> = names
-                .iter()
-                .map(|name| {
-                    median_ms(&group, name).map_or_else(
-                        || "–".to_owned(),
-                        |ms| format!("{ms:.0} ms ({:.2}×)", ms / base),
-                    )
-                })
-                .collect();
-            println!("| {grid} | {algorithm} | {} |", cells.join(" | "));
-        }
+/// One grid and algorithm of the paired measurement: per contender, the median time and the
+/// median of its per-round ratios to covplan's time.
+struct Row {
+    grid: &'static str,
+    algorithm: &'static str,
+    medians_ms: Vec<f64>,
+    ratios: Vec<f64>,
+}
+
+impl<const D: usize> Case<D> {
+    /// Times every contender once per round, in an order that rotates each round, so that all of
+    /// them meet the same drift in machine speed (on a shared VM it reached 1.7× within minutes,
+    /// which distorts ratios between criterion groups measured minutes apart).
+    fn paired(&self, rounds: usize) -> Vec<Row> {
+        ALGORITHMS
+            .into_iter()
+            .map(|algorithm| {
+                let contenders = self.contenders(algorithm);
+                let n = contenders.len();
+                let mut times = vec![Vec::new(); n];
+                for round in 0..rounds {
+                    for k in 0..n {
+                        let i = (round + k) % n;
+                        let started = Instant::now();
+                        black_box(contenders[i].1());
+                        times[i].push(started.elapsed().as_secs_f64() * 1e3);
+                    }
+                    eprint!(
+                        "\rpaired {} {algorithm}: round {}/{rounds}",
+                        self.name,
+                        round + 1
+                    );
+                }
+                eprintln!();
+                let ratios = (0..n)
+                    .map(|i| median((0..rounds).map(|r| times[i][r] / times[0][r]).collect()))
+                    .collect();
+                Row {
+                    grid: self.name,
+                    algorithm,
+                    medians_ms: times.into_iter().map(median).collect(),
+                    ratios,
+                }
+            })
+            .collect()
+    }
+}
+
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// Prints the paired measurement as Markdown, then covplan's time over each library's against
+/// the targets (0.5 of pathfinding's, 0.3 of petgraph's).
+fn print_table(rows: &[Row], rounds: usize) {
+    println!("\nPaired measurement, {rounds} rounds: median time (median ratio to covplan)\n");
+    println!("| grid | algorithm | {} |", CONTENDERS.join(" | "));
+    println!("|---|---|{}", "---:|".repeat(CONTENDERS.len()));
+    for row in rows {
+        let cells: Vec<String> = row
+            .medians_ms
+            .iter()
+            .zip(&row.ratios)
+            .map(|(ms, ratio)| format!("{ms:.0} ms ({ratio:.2}×)"))
+            .collect();
+        println!(
+            "| {} | {} | {} |",
+            row.grid,
+            row.algorithm,
+            cells.join(" | ")
+        );
     }
     println!(
-        "\nratios are to covplan with its default queue: covplan takes 1/ratio of the time of the others"
+        "\n| grid | algorithm | covplan ÷ pathfinding (target ≤ 0.5) | covplan ÷ petgraph (target ≤ 0.3) |"
     );
+    println!("|---|---|---:|---:|");
+    let index = |name: &str| CONTENDERS.iter().position(|&c| c == name).unwrap_or(0);
+    for row in rows {
+        let [pathfinding, petgraph] =
+            [index("pathfinding"), index("petgraph")].map(|i| 1.0 / row.ratios[i]);
+        let mark = |value: f64, target: f64| if value <= target { "met" } else { "missed" };
+        println!(
+            "| {} | {} | {pathfinding:.2} ({}) | {petgraph:.2} ({}) |",
+            row.grid,
+            row.algorithm,
+            mark(pathfinding, 0.5),
+            mark(petgraph, 0.3)
+        );
+    }
 }
