@@ -159,7 +159,11 @@ pub(crate) struct RadixHeap<K> {
 }
 
 impl<K: RadixKey> RadixHeap<K> {
-    #[inline]
+    #[expect(
+        clippy::inline_always,
+        reason = "called per entry in the re-filing loop of `pop`; measured 3-7 % faster inlined"
+    )]
+    #[inline(always)]
     fn file(&mut self, entry: Entry<K>) {
         let primary = entry.key.primary().max(self.last);
         if primary == self.last {
