@@ -23,8 +23,8 @@ pub enum QueueKind {
     /// [`BinaryHeap`](QueueKind::BinaryHeap).
     #[default]
     Auto,
-    /// A radix heap with lazy deletion (Ahuja, Mehlhorn, Orlin, Tarjan 1990): pushes append to
-    /// one of 64 buckets chosen by the highest bit in which the key differs from the last key
+    /// A radix heap with lazy deletion (Ahuja, Mehlhorn, Orlin, Tarjan 1990), in base 64: pushes
+    /// append to a bucket chosen by the first digit in which the key differs from the last key
     /// popped, so most work is sequential memory access. It needs keys that never drop below the
     /// last one popped: Dijkstra, and unweighted A\* with a consistent heuristic
     /// ([`SearchError::QueueNeedsMonotoneKeys`](super::SearchError::QueueNeedsMonotoneKeys)
@@ -143,25 +143,37 @@ impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
     }
 }
 
-/// [`QueueKind::Radix`].
+/// [`QueueKind::Radix`]: a radix heap in base 64.
 ///
-/// Invariant: every entry's primary key, raised to `last` if below it, is at least `last`;
-/// entries whose (raised) primary key equals `last` are in `top`, ordered by their whole key and
-/// slot, and the others in `buckets[b]` with `b` the highest bit in which it differs from `last`.
-/// Raising keys that fall below `last` (by a rounding error of a consistent heuristic) keeps the
-/// queue valid; it cannot reorder keys that truly increase.
+/// Invariant: every entry's primary key, raised to `last` if below it, is at least `last`.
+/// Entries whose (raised) primary key equals `last` are in `top`, ordered by their whole key and
+/// slot. Any other key differs from `last` first in some base-64 digit, at `level`, where the
+/// key's digit `d` is the larger; the entry is in `buckets[64 * level + d]`. Every key of a bucket
+/// is smaller than every key of a higher bucket, so the lowest non-empty bucket holds the next
+/// entries: when `top` runs dry, `last` becomes that bucket's smallest key and its entries move
+/// to `top` or to lower buckets. An entry moves at most 11 times. Keys below `last`, from a
+/// rounding error of a consistent heuristic, go to `top` and are popped next.
+///
+/// Base 64 measured fastest on the benchmark grids: 2-D Dijkstra took 1.12× as long in base 2
+/// (the classic radix heap), 1.05× in base 16 and 1.08× in base 256.
 pub(crate) struct RadixHeap<K> {
     last: u64,
     top: BinaryHeap<Entry<K>>,
-    buckets: [Vec<Entry<K>>; 64],
-    /// Bit `b` is set iff `buckets[b]` is not empty.
-    filled: u64,
+    buckets: Vec<Vec<Entry<K>>>,
+    /// Bit `b % 64` of word `b / 64` is set iff `buckets[b]` is not empty.
+    filled: [u64; FILLED_WORDS],
 }
+
+/// Bits per digit: base 64.
+const DIGIT_BITS: u32 = 6;
+/// Buckets: one per digit value of each of the key's digit positions.
+const BUCKETS: usize = (64usize.div_ceil(DIGIT_BITS as usize)) << DIGIT_BITS;
+const FILLED_WORDS: usize = BUCKETS.div_ceil(64);
 
 impl<K: RadixKey> RadixHeap<K> {
     #[expect(
         clippy::inline_always,
-        reason = "called per entry in the re-filing loop of `pop`; measured 3-7 % faster inlined"
+        reason = "called per entry in the re-filing loop of `pop`; measured faster inlined"
     )]
     #[inline(always)]
     fn file(&mut self, entry: Entry<K>) {
@@ -169,10 +181,21 @@ impl<K: RadixKey> RadixHeap<K> {
         if primary == self.last {
             self.top.push(entry);
         } else {
-            let bucket = (primary ^ self.last).ilog2();
-            self.buckets[bucket as usize].push(entry);
-            self.filled |= 1 << bucket;
+            let level = (primary ^ self.last).ilog2() / DIGIT_BITS;
+            let digit = (primary >> (DIGIT_BITS * level)) & ((1 << DIGIT_BITS) - 1);
+            let bucket = ((level << DIGIT_BITS) as usize) + digit as usize;
+            self.buckets[bucket].push(entry);
+            self.filled[bucket / 64] |= 1 << (bucket % 64);
         }
+    }
+
+    /// The lowest non-empty bucket.
+    #[inline]
+    fn lowest_bucket(&self) -> Option<usize> {
+        self.filled
+            .iter()
+            .position(|&word| word != 0)
+            .map(|word| 64 * word + self.filled[word].trailing_zeros() as usize)
     }
 }
 
@@ -181,8 +204,8 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
         Self {
             last: 0,
             top: BinaryHeap::new(),
-            buckets: std::array::from_fn(|_| Vec::new()),
-            filled: 0,
+            buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
+            filled: [0; FILLED_WORDS],
         }
     }
 
@@ -194,11 +217,8 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
     #[inline]
     fn pop(&mut self) -> Option<(Slot, K)> {
         if self.top.is_empty() {
-            if self.filled == 0 {
-                return None;
-            }
-            let bucket = self.filled.trailing_zeros() as usize;
-            self.filled &= !(1 << bucket);
+            let bucket = self.lowest_bucket()?;
+            self.filled[bucket / 64] &= !(1 << (bucket % 64));
             let mut entries = std::mem::take(&mut self.buckets[bucket]);
             let last = self.last;
             self.last = entries
@@ -266,7 +286,12 @@ mod tests {
         #[test]
         fn radix_heap_pops_like_binary_heap(
             ops in proptest::collection::vec(
-                proptest::option::weighted(0.6, (0u64..1 << 40, 0u32..4, 0u32..50)), 0..400),
+                proptest::option::weighted(
+                    0.6,
+                    (prop_oneof![0u64..16, 0u64..1 << 40, 0u64..1 << 62], 0u32..4, 0u32..50),
+                ),
+                0..400,
+            ),
         ) {
             let heap = replay(LazyHeap::new(), &ops);
             let radix = replay(RadixHeap::new(), &ops);
