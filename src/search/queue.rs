@@ -261,11 +261,13 @@ mod tests {
         mut queue: Q,
         ops: &[Option<(u64, u32, Slot)>],
     ) -> Vec<(Slot, [u32; 3])> {
-        let mut last = 0;
+        let mut last = 0u64;
         let mut popped = Vec::new();
         for op in ops {
             match *op {
-                Some((increment, tie, slot)) => queue.push(slot, key(last + increment, tie)),
+                Some((increment, tie, slot)) => {
+                    queue.push(slot, key(last.saturating_add(increment), tie));
+                }
                 None => {
                     if let Some(entry) = queue.pop() {
                         last = entry.1.primary();
