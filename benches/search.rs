@@ -272,9 +272,10 @@ struct Row {
 }
 
 impl<const D: usize> Case<D> {
-    /// Times every contender once per round, in an order that rotates each round, so that all of
-    /// them meet the same drift in machine speed (on a shared VM it reached 1.7× within minutes,
-    /// which distorts ratios between criterion groups measured minutes apart).
+    /// Times every contender once per round (after an untimed warm-up run), in an order that
+    /// rotates each round, so that all of them meet the same drift in machine speed (on a shared
+    /// VM it reached 1.7× within minutes, which distorts ratios between criterion groups measured
+    /// minutes apart).
     fn paired(&self, rounds: usize) -> Vec<Row> {
         ALGORITHMS
             .into_iter()
@@ -285,6 +286,9 @@ impl<const D: usize> Case<D> {
                 for round in 0..rounds {
                     for k in 0..n {
                         let i = (round + k) % n;
+                        // A first run warms caches and the allocator after the previous
+                        // contender, as criterion's warm-up does; the second is timed.
+                        black_box(contenders[i].1());
                         let started = Instant::now();
                         black_box(contenders[i].1());
                         times[i].push(started.elapsed().as_secs_f64() * 1e3);

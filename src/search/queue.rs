@@ -209,7 +209,11 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
         }
     }
 
-    #[inline]
+    #[expect(
+        clippy::inline_always,
+        reason = "the searches push once per improvement; measured faster inlined"
+    )]
+    #[inline(always)]
     fn push(&mut self, slot: Slot, key: K) {
         self.file(Entry { key, slot });
     }
