@@ -102,7 +102,7 @@ fn svg(grid: &Grid<2>, paths: &[(&str, &str, &Vec<Cell>)]) -> String {
         for bx in (0..width).step_by(block as usize) {
             let cells: Vec<f64> = (by..(by + block).min(height))
                 .flat_map(|y| (bx..(bx + block).min(width)).map(move |x| [x, y]))
-                .filter_map(|c| grid.cell(c).map(|cell| grid.multiplier(cell)))
+                .filter_map(|c| grid.cell(c).and_then(|cell| grid.multiplier(cell)))
                 .collect();
             let mean = cells.iter().sum::<f64>() / cells.len() as f64;
             // Multipliers are in [1, 2): 1 is white, 2 would be mid grey.

@@ -25,7 +25,11 @@ use covplan::search::{
 };
 use ordered_float::OrderedFloat;
 
-const QUEUES: [QueueKind; 2] = [QueueKind::BinaryHeap, QueueKind::DecreaseKey];
+const QUEUES: [QueueKind; 3] = [
+    QueueKind::BinaryHeap,
+    QueueKind::DecreaseKey,
+    QueueKind::Auto,
+];
 
 /// The unbounded line `n → n + 1` (cost 1) that never reaches its goal.
 fn unbounded_line() -> FnLattice<u64, impl FnMut(&u64) -> [(u64, f64); 1]> {
@@ -757,7 +761,7 @@ fn faulty_lattices_are_reported() {
         })
     );
     let m = result.unwrap_err().to_string();
-    assert!(m.contains("at most 2^32 - 1"), "{m}");
+    assert!(m.contains("at most 2^32 - 2"), "{m}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1008,7 +1012,7 @@ fn check_neighbours_brute_force<const D: usize>(dims: [u32; D], neighbourhood: N
             let cost = metric.cost(&cell, &next, step).unwrap();
             assert_relative_eq!(
                 cost,
-                (changed as f64).sqrt() * grid.multiplier(next),
+                (changed as f64).sqrt() * grid.multiplier(next).unwrap(),
                 max_relative = 1e-15
             );
             // The metric's estimate is a lower bound.
@@ -1242,11 +1246,12 @@ fn hashed_multipliers_are_reproducible_and_in_range() {
     };
     let (a, b, c) = (make(9), make(9), make(10));
     let cells = || (0..400).map(Cell);
-    assert!(cells().all(|cell| (1.5..4.0).contains(&a.multiplier(cell))));
+    assert_eq!(a.multiplier(Cell(400)), None, "outside the grid");
+    assert!(cells().all(|cell| (1.5..4.0).contains(&a.multiplier(cell).unwrap())));
     assert!(cells().all(|cell| a.multiplier(cell) == b.multiplier(cell)));
     assert!(cells().any(|cell| a.multiplier(cell) != c.multiplier(cell)));
     let min = cells()
-        .map(|cell| a.multiplier(cell))
+        .map(|cell| a.multiplier(cell).unwrap())
         .fold(f64::INFINITY, f64::min);
     assert_eq!(a.min_multiplier(), min);
 }
@@ -1391,7 +1396,8 @@ fn lazy_heap_has_stale_pops_and_decrease_key_has_none() {
             assert_eq!(path.cost, expected_cost, "{queue:?}");
             assert_eq!(path.stats.heap_pushes, expected_pushes, "{queue:?}");
             let stale = match queue {
-                QueueKind::BinaryHeap => k as u64 - 1,
+                // Both lazy: the binary heap, and the radix heap that `Auto` picks here.
+                QueueKind::BinaryHeap | QueueKind::Auto => k as u64 - 1,
                 _ => 0,
             };
             assert_eq!(path.stats.stale_pops, stale, "{queue:?}");
@@ -1629,7 +1635,7 @@ fn pathfinding_crate_agrees_on_grids() {
     let hashed = plain.clone().with_hashed_multipliers(4, 0.0..4.0).unwrap();
     let multipliers = (0..plain.len() as u32)
         .map(|i| {
-            let m = hashed.multiplier(Cell(i));
+            let m = hashed.multiplier(Cell(i)).unwrap();
             if m < 1.0 && i != 0 && i != 899 {
                 f64::INFINITY
             } else {

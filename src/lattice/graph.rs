@@ -4,8 +4,9 @@ use petgraph::visit::{EdgeRef, IntoEdges, IntoNodeIdentifiers, NodeIndexable};
 
 use crate::search::{Lattice, Metric, State};
 
-/// A `petgraph` graph as a [`Lattice`]: `Graph`, `StableGraph`, `GraphMap`, `Csr`, ... (through
-/// a shared reference), directed or undirected.
+/// A `petgraph` graph as a [`Lattice`]: `Graph`, `StableGraph`, `Csr`, ... (through a shared
+/// reference), directed or undirected. (petgraph's `GraphMap` is not enabled here; its
+/// `to_index` panics for a node it does not hold.)
 ///
 /// The states are the graph's node identifiers, the dense index is petgraph's `NodeIndexable`
 /// index, and each successor's edge is its petgraph edge reference, so parallel edges stay

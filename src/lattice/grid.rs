@@ -4,7 +4,7 @@ use std::ops::Range;
 
 use crate::search::{Admissibility, Heuristic, Lattice, Metric};
 
-/// A cell of a [`Grid`]: its row-major index (the first axis varies fastest).
+/// A cell of a [`Grid`]: its index, in which the first axis varies fastest.
 ///
 /// Convert with [`Grid::cell`] and [`Grid::coords`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -36,7 +36,7 @@ pub struct Step<const D: usize> {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum GridError {
-    /// The grid has no axes (`D = 0`) or an axis of length zero.
+    /// An axis has length zero.
     #[error("grid axis {axis} has length zero; every axis needs at least one cell")]
     EmptyAxis {
         /// The axis.
@@ -104,7 +104,7 @@ pub enum GridError {
 /// assert_eq!(grid.steps().len(), 8);
 /// let cell = grid.cell([3, 4]).unwrap();
 /// assert_eq!(grid.coords(cell), [3, 4]);
-/// assert!((1.0..2.0).contains(&grid.multiplier(cell)));
+/// assert!((1.0..2.0).contains(&grid.multiplier(cell).unwrap()));
 /// # Ok::<(), covplan::lattice::GridError>(())
 /// ```
 #[derive(Clone, Debug)]
@@ -329,13 +329,13 @@ impl<const D: usize> Grid<D> {
 
     #[inline]
     fn coords_interior(&self, coords: [u32; D]) -> bool {
-        (0..D).all(|axis| coords[axis] >= 1 && coords[axis] + 1 < self.dims[axis])
+        (0..D).all(|axis| (1..self.dims[axis] - 1).contains(&coords[axis]))
     }
 
-    /// The multiplier of `cell`.
+    /// The multiplier of `cell`; `None` for a cell outside the grid.
     #[inline]
-    pub fn multiplier(&self, cell: Cell) -> f64 {
-        self.multipliers[cell.0 as usize]
+    pub fn multiplier(&self, cell: Cell) -> Option<f64> {
+        self.multipliers.get(cell.0 as usize).copied()
     }
 
     /// The smallest finite multiplier (0 if every cell is an obstacle).
@@ -344,11 +344,12 @@ impl<const D: usize> Grid<D> {
     }
 
     /// The cost of moving by `step` into `to`: `step.length × multiplier(to)`, or `None` if `to`
-    /// is an obstacle.
+    /// is an obstacle (or `step` or `to` is not of this grid).
     #[inline]
     pub fn step_cost(&self, step: usize, to: Cell) -> Option<f64> {
-        let multiplier = self.multipliers[to.0 as usize];
-        (multiplier < f64::INFINITY).then(|| self.steps[step].length * multiplier)
+        let multiplier = self.multiplier(to)?;
+        let step = self.steps.get(step)?;
+        (multiplier < f64::INFINITY).then_some(step.length * multiplier)
     }
 
     /// The edge costs of this grid.
@@ -444,7 +445,10 @@ impl<const D: usize> Metric<Cell, u32> for GridCost<'_, D> {
 
     #[inline]
     fn estimate(&self, _from: &Cell, _to: &Cell, step: u32) -> f64 {
-        self.grid.steps[step as usize].length * self.grid.min_multiplier
+        self.grid
+            .steps
+            .get(step as usize)
+            .map_or(0.0, |step| step.length * self.grid.min_multiplier)
     }
 }
 

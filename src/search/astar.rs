@@ -1,9 +1,7 @@
 //! A\* and weighted A\*.
 
-use std::time::Duration;
-
-use super::queue::{Frontier, QueueKind, RadixKey, key_of};
-use super::run::{BestFirst, Budget, dispatch, estimate, evaluate};
+use super::queue::{Frontier, key_of};
+use super::run::{BestFirst, Budget, Settings, dispatch, estimate, evaluate, settings_builder};
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 
@@ -30,8 +28,9 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 /// # Complexity
 ///
 /// `O((V + E) log V)` time for the `V` states and `E` edges reached (with a consistent
-/// heuristic; re-openings can add more), `O(V)` space: a `Vec` of 24 bytes per lattice state when
-/// the lattice has a dense index.
+/// heuristic; re-openings can add more). Space: a record per state (a `Vec` of 24 bytes per
+/// lattice state, allocated per search, when the lattice has a dense index) and a queue entry of
+/// 16 bytes per improvement, `O(E)` at worst.
 ///
 /// # Example
 ///
@@ -59,8 +58,7 @@ pub struct AStar<'a, L, M, H> {
     metric: M,
     heuristic: H,
     weight: f64,
-    limits: Limits,
-    queue: QueueKind,
+    settings: Settings,
 }
 
 impl<'a, L, M, H> AStar<'a, L, M, H>
@@ -77,8 +75,7 @@ where
             metric,
             heuristic,
             weight: 1.0,
-            limits: Limits::default(),
-            queue: QueueKind::default(),
+            settings: Settings::default(),
         }
     }
 
@@ -90,33 +87,7 @@ where
         self
     }
 
-    /// Sets both limits at once.
-    #[must_use]
-    pub fn limits(mut self, limits: Limits) -> Self {
-        self.limits = limits;
-        self
-    }
-
-    /// Stops with [`SearchError::ExpansionLimit`] before expanding more than `max` states.
-    #[must_use]
-    pub fn max_expansions(mut self, max: u64) -> Self {
-        self.limits.max_expansions = Some(max);
-        self
-    }
-
-    /// Stops with [`SearchError::TimeLimit`] after running for `limit`.
-    #[must_use]
-    pub fn time_limit(mut self, limit: Duration) -> Self {
-        self.limits.time_limit = Some(limit);
-        self
-    }
-
-    /// Chooses the priority queue.
-    #[must_use]
-    pub fn queue(mut self, queue: QueueKind) -> Self {
-        self.queue = queue;
-        self
-    }
+    settings_builder!();
 
     /// The metric, with whatever it has recorded.
     pub fn metric(&self) -> &M {
@@ -151,12 +122,6 @@ where
                 weight: self.weight,
             });
         }
-        self.limits.validate()?;
-        if !self.lattice.contains(start) {
-            return Err(SearchError::StartNotInLattice {
-                start: start.clone(),
-            });
-        }
         let run = Run {
             lattice: self.lattice,
             metric: &mut self.metric,
@@ -165,9 +130,9 @@ where
             weight: self.weight,
             goal,
             start,
-            limits: self.limits,
+            limits: self.settings.limits,
         };
-        dispatch(self.lattice, self.queue, run)
+        dispatch(self.lattice, start, self.settings, run)
     }
 }
 
@@ -202,17 +167,12 @@ where
     L: Lattice,
     H: Heuristic<L::State>,
 {
+    /// The queue key of a record: the same bits at push and at pop for the same record, so a
+    /// popped entry is current iff they match.
     #[inline]
     fn key(&self, g: f64, h: f64) -> Key {
-        let f = self.f_key(g, h);
+        let f = key_of(g + self.weight * h);
         [(f >> 32) as u32, f as u32, !((key_of(g) >> 32) as u32)]
-    }
-
-    /// The integer image of `f = g + weight·h`: the same bits at push and at pop for the same
-    /// record, so a popped entry is current iff they match.
-    #[inline]
-    fn f_key(&self, g: f64, h: f64) -> u64 {
-        key_of(g + self.weight * h)
     }
 
     /// The cost of `states` as a chain of cheapest edges.
@@ -299,11 +259,19 @@ where
         if h < f64::INFINITY {
             queue.push(start, self.key(0.0, h));
             stats.heap_pushes += 1;
+        } else if self.goal.is_goal(self.start) {
+            // No goal beyond the start, but the start itself is one.
+            budget.stop(&mut stats);
+            return Ok(Path {
+                states: vec![self.start.clone()],
+                cost: 0.0,
+                stats,
+            });
         }
 
         while let Some((slot, key)) = queue.pop() {
             let node = *store.record(slot);
-            if store.expanded().contains(slot) || key.primary() != self.f_key(node.g, node.h) {
+            if store.expanded().contains(slot) || key != self.key(node.g, node.h) {
                 stats.stale_pops += 1;
                 continue;
             }

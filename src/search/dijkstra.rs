@@ -1,9 +1,7 @@
 //! Dijkstra's algorithm.
 
-use std::time::Duration;
-
-use super::queue::{Frontier, QueueKind, key_of};
-use super::run::{BestFirst, Budget, dispatch, evaluate};
+use super::queue::{Frontier, key_of};
+use super::run::{BestFirst, Budget, Settings, dispatch, evaluate, settings_builder};
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 
@@ -23,8 +21,9 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 ///
 /// # Complexity
 ///
-/// `O((V + E) log V)` time for `V` states and `E` edges reached, `O(V)` space (a `Vec` of
-/// 16 bytes per lattice state when the lattice has a dense index).
+/// `O((V + E) log V)` time for `V` states and `E` edges reached. Space: a record per state (a
+/// `Vec` of 16 bytes per lattice state, allocated per search, when the lattice has a dense index)
+/// and a queue entry of 16 bytes per improvement, `O(E)` at worst.
 ///
 /// # Example
 ///
@@ -46,8 +45,7 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 pub struct Dijkstra<'a, L, M> {
     lattice: &'a L,
     metric: M,
-    limits: Limits,
-    queue: QueueKind,
+    settings: Settings,
 }
 
 impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
@@ -56,38 +54,11 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
         Self {
             lattice,
             metric,
-            limits: Limits::default(),
-            queue: QueueKind::default(),
+            settings: Settings::default(),
         }
     }
 
-    /// Sets both limits at once.
-    #[must_use]
-    pub fn limits(mut self, limits: Limits) -> Self {
-        self.limits = limits;
-        self
-    }
-
-    /// Stops with [`SearchError::ExpansionLimit`] before expanding more than `max` states.
-    #[must_use]
-    pub fn max_expansions(mut self, max: u64) -> Self {
-        self.limits.max_expansions = Some(max);
-        self
-    }
-
-    /// Stops with [`SearchError::TimeLimit`] after running for `limit`.
-    #[must_use]
-    pub fn time_limit(mut self, limit: Duration) -> Self {
-        self.limits.time_limit = Some(limit);
-        self
-    }
-
-    /// Chooses the priority queue.
-    #[must_use]
-    pub fn queue(mut self, queue: QueueKind) -> Self {
-        self.queue = queue;
-        self
-    }
+    settings_builder!();
 
     /// The metric, with whatever it has recorded.
     pub fn metric(&self) -> &M {
@@ -115,20 +86,14 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
         start: &L::State,
         goal: impl Goal<L::State>,
     ) -> Result<Path<L::State>, SearchError<L::State>> {
-        self.limits.validate()?;
-        if !self.lattice.contains(start) {
-            return Err(SearchError::StartNotInLattice {
-                start: start.clone(),
-            });
-        }
         let run = Run {
             lattice: self.lattice,
             metric: &mut self.metric,
             goal,
             start,
-            limits: self.limits,
+            limits: self.settings.limits,
         };
-        dispatch(self.lattice, self.queue, run)
+        dispatch(self.lattice, start, self.settings, run)
     }
 }
 

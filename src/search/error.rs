@@ -95,10 +95,12 @@ pub enum SearchError<S> {
         /// The start given.
         start: S,
     },
-    /// The lattice has a dense index but produced a successor outside it: a bug in the lattice.
+    /// The lattice has a dense index but produced a successor outside it (a bug in the
+    /// lattice), or a search without one reached more than 2^32 − 2 states.
     #[error(
         "lattice produced successor {to:?} of {from:?} that has no dense index: a lattice with \
-         `index_count` must index every state it produces"
+         `index_count` must index every state it produces (without one, a search can hold at \
+         most 2^32 - 2 states)"
     )]
     UnindexedSuccessor {
         /// The state being expanded.
@@ -117,7 +119,7 @@ pub enum SearchError<S> {
         index: usize,
     },
     /// The lattice's dense index is larger than the `u32` slots the algorithms use.
-    #[error("lattice has {count} dense indices; at most 2^32 - 1 are supported")]
+    #[error("lattice has {count} dense indices; at most 2^32 - 2 are supported")]
     LatticeTooLarge {
         /// The lattice's `index_count`.
         count: usize,

@@ -1,9 +1,10 @@
-//! The generic search framework: the four traits, the result types and the algorithms.
+//! The generic search framework: the traits, the result types and the algorithms.
 //!
 //! A search problem is a [`Lattice`] (an implicit graph: the successors of a state), a
 //! [`Metric`] (what an edge costs, possibly expensive to find out), a [`Heuristic`] (an estimate
-//! of the cost to go) and a [`Goal`] (a state, or any predicate). Nothing here knows about arms;
-//! the planar-arm domain and the plain grids and graphs in [`crate::lattice`] are all lattices.
+//! of the cost to go) and a [`Goal`] (a state, or any predicate); its nodes are [`State`]s.
+//! Nothing here knows about arms: the grids and graphs of [`crate::lattice`], and the planar-arm
+//! lattice to come, are all just lattices.
 //!
 //! | algorithm | file | needs |
 //! | --- | --- | --- |
@@ -18,7 +19,7 @@
 //!
 //! A lattice that reports a dense index ([`Lattice::index_count`]) gets its per-state records
 //! kept in a `Vec` indexed by that index; any other lattice gets a fast (Fx) hash map. The first
-//! is about 2× faster on large grids, so index your lattice if you can.
+//! spares a hash lookup per edge, so index your lattice if you can.
 
 mod astar;
 mod closures;
@@ -124,8 +125,9 @@ impl<L: Lattice + ?Sized> Lattice for &L {
 /// cache what it computed; algorithms count every call in [`Stats::edge_evaluations`].
 ///
 /// [`estimate`](Metric::estimate) must never exceed the true cost (and should be much cheaper);
-/// lazy algorithms order their work by it before they pay for [`cost`](Metric::cost). Its default,
-/// zero, is always optimistic.
+/// it is for lazy algorithms (LRA\*, to come), which order their work by it before they pay for
+/// [`cost`](Metric::cost). Dijkstra and A\* do not call it. Its default, zero, is always
+/// optimistic.
 pub trait Metric<S, E> {
     /// The true cost of the edge `from → to`, or `None` if it cannot be traversed.
     fn cost(&mut self, from: &S, to: &S, edge: E) -> Option<f64>;

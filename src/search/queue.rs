@@ -166,8 +166,8 @@ pub(crate) struct RadixHeap<K> {
 
 /// Bits per digit: base 64.
 const DIGIT_BITS: u32 = 6;
-/// Buckets: one per digit value of each of the key's digit positions.
-const BUCKETS: usize = (64usize.div_ceil(DIGIT_BITS as usize)) << DIGIT_BITS;
+/// Buckets: one per value of each digit of a 64-bit key; the top digit (level 10) has 4 bits.
+const BUCKETS: usize = ((63 / DIGIT_BITS as usize) << DIGIT_BITS) + (1 << (64 % DIGIT_BITS));
 const FILLED_WORDS: usize = BUCKETS.div_ceil(64);
 
 impl<K: RadixKey> RadixHeap<K> {
@@ -224,12 +224,12 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
             let bucket = self.lowest_bucket()?;
             self.filled[bucket / 64] &= !(1 << (bucket % 64));
             let mut entries = std::mem::take(&mut self.buckets[bucket]);
-            let last = self.last;
+            // Every key in a bucket is above `last`.
             self.last = entries
                 .iter()
-                .map(|e| e.key.primary().max(last))
+                .map(|e| e.key.primary())
                 .min()
-                .unwrap_or(last);
+                .unwrap_or(self.last);
             if let [only] = entries[..] {
                 // The common case on continuous costs: no tie, nothing to file.
                 entries.clear();
@@ -252,8 +252,6 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Pushes `ops` into `queue`: each `(Some(increment, tie), slot)` pushes the last popped primary key
-    /// plus `increment`, each `None` pops; returns the pops.
     /// The key of primary `primary` and secondary `tie`.
     fn key(primary: u64, tie: u32) -> [u32; 3] {
         [(primary >> 32) as u32, primary as u32, tie]

@@ -27,14 +27,21 @@ pub(crate) trait BestFirst<L: Lattice> {
         Q: Frontier<Self::Key>;
 }
 
-/// Runs `search` with a dense store when `lattice` has a dense index and a hash store otherwise,
-/// on the queue `kind`.
+/// Checks the inputs every search shares, then runs `search` with a dense store when `lattice`
+/// has a dense index and a hash store otherwise, on the queue `kind`.
 pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
     lattice: &L,
-    kind: QueueKind,
+    start: &L::State,
+    settings: Settings,
     search: A,
 ) -> Result<Path<L::State>, SearchError<L::State>> {
-    let kind = match kind {
+    settings.limits.validate()?;
+    if !lattice.contains(start) {
+        return Err(SearchError::StartNotInLattice {
+            start: start.clone(),
+        });
+    }
+    let kind = match settings.queue {
         QueueKind::Auto if search.monotone() => QueueKind::Radix,
         QueueKind::Auto => QueueKind::BinaryHeap,
         QueueKind::Radix if !search.monotone() => {
@@ -59,9 +66,52 @@ fn run_on<L: Lattice, A: BestFirst<L>, St: Store<L, A::Record>>(
     match kind {
         QueueKind::Radix => search.run(store, RadixHeap::new()),
         QueueKind::DecreaseKey => search.run(store, DecreaseKeyQueue::new()),
-        _ => search.run(store, LazyHeap::new()),
+        QueueKind::BinaryHeap | QueueKind::Auto => search.run(store, LazyHeap::new()),
     }
 }
+
+/// What every search lets its caller set: the limits and the queue.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Settings {
+    pub(crate) limits: Limits,
+    pub(crate) queue: QueueKind,
+}
+
+/// The builder methods for [`Settings`], shared by every search type with a `settings` field.
+macro_rules! settings_builder {
+    () => {
+        /// Sets both limits at once.
+        #[must_use]
+        pub fn limits(mut self, limits: $crate::search::Limits) -> Self {
+            self.settings.limits = limits;
+            self
+        }
+
+        /// Stops with [`SearchError::ExpansionLimit`](crate::search::SearchError::ExpansionLimit)
+        /// before expanding more than `max` states.
+        #[must_use]
+        pub fn max_expansions(mut self, max: u64) -> Self {
+            self.settings.limits.max_expansions = Some(max);
+            self
+        }
+
+        /// Stops with [`SearchError::TimeLimit`](crate::search::SearchError::TimeLimit) after
+        /// running for `limit`.
+        #[must_use]
+        pub fn time_limit(mut self, limit: std::time::Duration) -> Self {
+            self.settings.limits.time_limit = Some(limit);
+            self
+        }
+
+        /// Chooses the priority queue.
+        #[must_use]
+        pub fn queue(mut self, queue: $crate::search::QueueKind) -> Self {
+            self.settings.queue = queue;
+            self
+        }
+    };
+}
+pub(crate) use settings_builder;
 
 /// How often, in expansions, the clock is read for the time limit.
 const CLOCK_PERIOD: u64 = 256;
@@ -94,7 +144,7 @@ impl Budget {
             });
         }
         if let Some(limit) = self.limits.time_limit
-            && stats.expansions % CLOCK_PERIOD == 0
+            && stats.expansions.is_multiple_of(CLOCK_PERIOD)
             && self.started.elapsed() >= limit
         {
             self.stop(stats);

@@ -18,7 +18,7 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
         Self: Sized;
 
     /// The slot of `state`, given one if it has none yet; `None` if a dense lattice does not
-    /// index it.
+    /// index it, or a hash store has no slot left (2^32 − 2 states).
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot>;
 
     /// The record in `slot`.
@@ -184,7 +184,10 @@ impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
         if let Some(&slot) = self.slots.get(state) {
             return Some(slot);
         }
-        let slot = self.states.len() as Slot;
+        // Past 2^32 - 2 states the slots would collide with `NO_PARENT`.
+        let slot = Slot::try_from(self.states.len())
+            .ok()
+            .filter(|&slot| slot < NO_PARENT)?;
         self.slots.insert(state.clone(), slot);
         self.states.push(state.clone());
         self.records.push(self.unseen);
