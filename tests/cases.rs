@@ -1655,3 +1655,42 @@ fn pathfinding_crate_agrees_on_grids() {
         .unwrap();
     check_against_pathfinding(&grid, &[([0, 0, 0], [9, 8, 7]), ([9, 0, 3], [1, 8, 0])]);
 }
+
+#[test]
+fn cells_and_steps_of_another_grid_are_not_priced() {
+    // A metric of a 3 x 3 grid asked about a cell and a step that only a larger grid has: no
+    // panic, and the edge cannot be traversed.
+    let small = Grid::new([3, 3], Neighbourhood::Full).unwrap();
+    let outside = Cell(9);
+    assert_eq!(small.multiplier(outside), None);
+    assert_eq!(small.step_cost(0, outside), None);
+    assert_eq!(
+        small.step_cost(8, Cell(4)),
+        None,
+        "the full 2-D neighbourhood has 8 steps"
+    );
+    let mut metric = small.metric();
+    assert_eq!(metric.cost(&Cell(0), &outside, 0), None);
+    assert_eq!(metric.estimate(&Cell(0), &Cell(1), 99), 0.0);
+    // Successors of a cell outside the grid do not panic either.
+    let mut out = Vec::new();
+    small.successors(&Cell(u32::MAX), &mut out);
+}
+
+#[test]
+fn a_start_with_infinite_heuristic_can_still_be_the_goal() {
+    let lattice = unbounded_line();
+    let heuristic = FnHeuristic::declared(|_: &u64| f64::INFINITY, Admissibility::Consistent);
+    let path = AStar::new(&lattice, CarriedCost, heuristic)
+        .search(&5, GoalState(5))
+        .unwrap();
+    assert_eq!(path.states, [5]);
+    assert_eq!(path.cost, 0.0);
+    // ... and when it is not, no goal is reachable: nothing is expanded.
+    let heuristic = FnHeuristic::declared(|_: &u64| f64::INFINITY, Admissibility::Consistent);
+    let result = AStar::new(&lattice, CarriedCost, heuristic).search(&5, GoalState(6));
+    let Err(SearchError::NoPath { stats }) = result else {
+        panic!("expected NoPath, got {result:?}");
+    };
+    assert_eq!(stats.expansions, 0);
+}
