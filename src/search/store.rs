@@ -25,7 +25,8 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
     fn record(&mut self, slot: Slot) -> &mut R;
 
     /// The expanded flags, one bit per slot: a bitset rather than a field of the record, so
-    /// that skipping an edge into an expanded state touches 1/128 of the memory.
+    /// that skipping an edge into an expanded state reads a bit instead of a 16- or 24-byte
+    /// record.
     fn expanded(&mut self) -> &mut Bits;
 
     /// The state in `slot`.
@@ -35,7 +36,8 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
     /// relaxing: all of them, or with `skip_expanded` those not expanded yet.
     ///
     /// The filter is branch-free: whether a neighbour is expanded is close to a coin toss on a
-    /// grid, and a mispredicted branch per successor cost Dijkstra 40 % of its time.
+    /// grid, and a mispredicted branch per successor cost Dijkstra 40 % of its time on small 3-D
+    /// grids (12 % on 100 × 100 × 100).
     fn open_successors<E>(
         &mut self,
         lattice: &L,
