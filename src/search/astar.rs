@@ -1,7 +1,10 @@
 //! A\* and weighted A\*.
 
 use super::queue::{Frontier, key_of};
-use super::run::{BestFirst, Budget, Settings, dispatch, estimate, evaluate, settings_builder};
+use super::run::{
+    BestFirst, Budget, Settings, dispatch, estimate, evaluate, record_metric, settings_builder,
+    settle,
+};
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 
@@ -122,6 +125,7 @@ where
                 weight: self.weight,
             });
         }
+        let before = self.metric.stats();
         let run = Run {
             lattice: self.lattice,
             metric: &mut self.metric,
@@ -132,7 +136,8 @@ where
             start,
             limits: self.settings.limits,
         };
-        dispatch(self.lattice, start, self.settings, run)
+        let result = dispatch(self.lattice, start, self.settings, run);
+        record_metric(result, self.metric.stats().since(&before))
     }
 }
 
@@ -239,6 +244,7 @@ where
         Q: Frontier<Key>,
     {
         let lattice = self.lattice;
+        let route_dependent = self.metric.route_dependent();
         let budget = Budget::start(self.limits);
         let mut stats = Stats::default();
         let mut successors = Vec::new();
@@ -291,6 +297,9 @@ where
                 });
             }
             budget.check(&mut stats)?;
+            if route_dependent {
+                settle(&mut self.metric, &store, lattice, &state, node.parent)?;
+            }
             stats.expansions += 1;
             store.expanded().set(slot, true);
 

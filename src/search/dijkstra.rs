@@ -1,7 +1,9 @@
 //! Dijkstra's algorithm.
 
 use super::queue::{Frontier, key_of};
-use super::run::{BestFirst, Budget, Settings, dispatch, evaluate, settings_builder};
+use super::run::{
+    BestFirst, Budget, Settings, dispatch, evaluate, record_metric, settings_builder, settle,
+};
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 
@@ -86,6 +88,7 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
         start: &L::State,
         goal: impl Goal<L::State>,
     ) -> Result<Path<L::State>, SearchError<L::State>> {
+        let before = self.metric.stats();
         let run = Run {
             lattice: self.lattice,
             metric: &mut self.metric,
@@ -93,7 +96,8 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
             start,
             limits: self.settings.limits,
         };
-        dispatch(self.lattice, start, self.settings, run)
+        let result = dispatch(self.lattice, start, self.settings, run);
+        record_metric(result, self.metric.stats().since(&before))
     }
 }
 
@@ -141,6 +145,7 @@ where
         Q: Frontier<u64>,
     {
         let lattice = self.lattice;
+        let route_dependent = self.metric.route_dependent();
         let budget = Budget::start(self.limits);
         let mut stats = Stats::default();
         let mut successors = Vec::new();
@@ -168,7 +173,11 @@ where
                 continue;
             }
             let g_here = f64::from_bits(key);
-            debug_assert_eq!(key, key_of(store.record(slot).g), "first pop is not the best");
+            debug_assert_eq!(
+                key,
+                key_of(store.record(slot).g),
+                "first pop is not the best"
+            );
             let state = store.state(lattice, slot)?;
             if self.goal.is_goal(&state) {
                 budget.stop(&mut stats);
@@ -180,6 +189,10 @@ where
                 });
             }
             budget.check(&mut stats)?;
+            if route_dependent {
+                let parent = store.record(slot).parent;
+                settle(&mut self.metric, &store, lattice, &state, parent)?;
+            }
             stats.expansions += 1;
             store.expanded().set(slot, true);
 

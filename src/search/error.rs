@@ -158,4 +158,16 @@ impl<S> SearchError<S> {
             _ => None,
         }
     }
+
+    /// The statistics, mutable (see [`stats`](Self::stats)).
+    pub(crate) fn stats_mut(&mut self) -> Option<&mut Stats> {
+        match self {
+            Self::NoPath { stats }
+            | Self::ExpansionLimit { stats, .. }
+            | Self::TimeLimit { stats, .. }
+            | Self::InvalidCost { stats, .. }
+            | Self::InvalidHeuristic { stats, .. } => Some(stats),
+            _ => None,
+        }
+    }
 }

@@ -22,6 +22,7 @@
 //! spares a hash lookup per edge, so index your lattice if you can.
 
 mod astar;
+mod cache;
 mod closures;
 mod dijkstra;
 mod error;
@@ -34,6 +35,7 @@ use std::hash::Hash;
 use std::time::Duration;
 
 pub use astar::AStar;
+pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, dijkstra_fn};
 pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
@@ -128,6 +130,14 @@ impl<L: Lattice + ?Sized> Lattice for &L {
 /// it is for lazy algorithms (LRA\*, to come), which order their work by it before they pay for
 /// [`cost`](Metric::cost). Dijkstra and A\* do not call it. Its default, zero, is always
 /// optimistic.
+///
+/// # Route-dependent metrics
+///
+/// A metric whose costs out of a state depend on the route the search took to it (the paper's
+/// seeded inverse kinematics, where a node's arm configuration comes from its parent's) says so
+/// with [`route_dependent`](Metric::route_dependent); the searches then call
+/// [`settle`](Metric::settle) with each state and its parent just before they expand it. Such a
+/// metric is not a fixed graph: optimality guarantees and edge caching do not apply.
 pub trait Metric<S, E> {
     /// The true cost of the edge `from → to`, or `None` if it cannot be traversed.
     fn cost(&mut self, from: &S, to: &S, edge: E) -> Option<f64>;
@@ -137,6 +147,23 @@ pub trait Metric<S, E> {
         let _ = (from, to, edge);
         0.0
     }
+
+    /// Whether costs out of a state depend on the route to it; `false` by default.
+    fn route_dependent(&self) -> bool {
+        false
+    }
+
+    /// Tells a [route-dependent](Metric::route_dependent) metric that `state` is about to be
+    /// expanded with `parent` (`None` for the start) as its predecessor. Does nothing by default.
+    fn settle(&mut self, state: &S, parent: Option<&S>) {
+        let _ = (state, parent);
+    }
+
+    /// The work this metric has done since it was built; the searches report the part done
+    /// during a search in [`Stats::metric`]. All zero by default.
+    fn stats(&self) -> MetricStats {
+        MetricStats::default()
+    }
 }
 
 impl<S, E, M: Metric<S, E> + ?Sized> Metric<S, E> for &mut M {
@@ -145,6 +172,51 @@ impl<S, E, M: Metric<S, E> + ?Sized> Metric<S, E> for &mut M {
     }
     fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
         (**self).estimate(from, to, edge)
+    }
+    fn route_dependent(&self) -> bool {
+        (**self).route_dependent()
+    }
+    fn settle(&mut self, state: &S, parent: Option<&S>) {
+        (**self).settle(state, parent);
+    }
+    fn stats(&self) -> MetricStats {
+        (**self).stats()
+    }
+}
+
+/// Counters of the work a metric did: what it computed, what it answered from its caches.
+///
+/// Searches report the difference over one search in [`Stats::metric`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct MetricStats {
+    /// Edge costs computed (not answered from an edge cache).
+    pub edge_computations: u64,
+    /// Edge costs answered from an edge cache ([`EdgeCache`]).
+    pub edge_cache_hits: u64,
+    /// Per-state data computed (for an arm: inverse kinematics, Jacobian and metric tensor).
+    pub node_computations: u64,
+    /// Per-state data answered from the metric's cache.
+    pub node_cache_hits: u64,
+    /// Calls of an inner solver (inverse kinematics), nodes and points inside edges alike.
+    pub ik_calls: u64,
+    /// Time spent in those computations (measured around node and interior-point work, not
+    /// around each cheap cost formula, whose clock reads would cost more than the formula).
+    pub evaluation_time: Duration,
+}
+
+impl MetricStats {
+    /// The work done since `earlier`, a snapshot of the same metric.
+    #[must_use]
+    pub fn since(&self, earlier: &Self) -> Self {
+        Self {
+            edge_computations: self.edge_computations - earlier.edge_computations,
+            edge_cache_hits: self.edge_cache_hits - earlier.edge_cache_hits,
+            node_computations: self.node_computations - earlier.node_computations,
+            node_cache_hits: self.node_cache_hits - earlier.node_cache_hits,
+            ik_calls: self.ik_calls - earlier.ik_calls,
+            evaluation_time: self.evaluation_time.saturating_sub(earlier.evaluation_time),
+        }
     }
 }
 
@@ -332,6 +404,8 @@ pub struct Stats {
     pub heuristic_evaluations: u64,
     /// Wall-clock time of the search.
     pub elapsed: Duration,
+    /// The metric's own counters over this search (all zero for metrics that keep none).
+    pub metric: MetricStats,
 }
 
 /// A path found by a search.

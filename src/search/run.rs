@@ -4,8 +4,8 @@
 use std::time::Instant;
 
 use super::queue::{DecreaseKeyQueue, Frontier, LazyHeap, QueueKind, RadixHeap, RadixKey};
-use super::store::{DenseStore, HashStore, Store};
-use super::{Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
+use super::store::{DenseStore, HashStore, NO_PARENT, Slot, Store};
+use super::{Heuristic, Lattice, Limits, Metric, MetricStats, Path, SearchError, Stats};
 
 /// A best-first search, generic over where it keeps its records and which queue it uses, so that
 /// each combination is compiled separately and the hot loop has no dynamic dispatch.
@@ -210,4 +210,39 @@ pub(crate) fn estimate<S: Clone, H: Heuristic<S>>(
             stats: *stats,
         })
     }
+}
+
+/// `result` with `metric` recorded as the metric's work in its statistics (a path's, or an
+/// error's that carries them).
+pub(crate) fn record_metric<S>(
+    mut result: Result<Path<S>, SearchError<S>>,
+    metric: MetricStats,
+) -> Result<Path<S>, SearchError<S>> {
+    match &mut result {
+        Ok(path) => path.stats.metric = metric,
+        Err(error) => {
+            if let Some(stats) = error.stats_mut() {
+                stats.metric = metric;
+            }
+        }
+    }
+    result
+}
+
+/// Tells a route-dependent `metric` that `state` (in a slot whose parent is `parent`) is about to
+/// be expanded.
+pub(crate) fn settle<L: Lattice, R: Copy, St: Store<L, R>, M: Metric<L::State, L::Edge>>(
+    metric: &mut M,
+    store: &St,
+    lattice: &L,
+    state: &L::State,
+    parent: Slot,
+) -> Result<(), SearchError<L::State>> {
+    let parent = if parent == NO_PARENT {
+        None
+    } else {
+        Some(store.state(lattice, parent)?)
+    };
+    metric.settle(state, parent.as_ref());
+    Ok(())
 }

@@ -1,0 +1,117 @@
+//! What can go wrong with an arm or a pose.
+
+use super::Pose;
+
+/// Why a pose cannot be a node of a plan: the arm cannot reach it, inverse kinematics did not
+/// converge, the configuration found is too close to a singularity, or it breaks a joint limit.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Unusable {
+    /// The wrist point (the pose minus the last link) lies outside the annulus that links
+    /// `1..N−1` can reach, so no configuration has this pose.
+    #[error(
+        "out of reach: the wrist point is {wrist_distance:.6} from the base, links 1..N-1 reach \
+         only [{min:.6}, {max:.6}]"
+    )]
+    Unreachable {
+        /// Distance of the wrist point from the base.
+        wrist_distance: f64,
+        /// Inner radius of the reachable annulus.
+        min: f64,
+        /// Outer radius of the reachable annulus.
+        max: f64,
+    },
+    /// Newton–Raphson stopped at its iteration cap without meeting the tolerance.
+    #[error(
+        "inverse kinematics did not converge in {iterations} iterations (position error \
+         {position_error:.3e}, heading error {heading_error:.3e}); raise `max_iterations` or \
+         choose another seed"
+    )]
+    NotConverged {
+        /// Iterations run.
+        iterations: u32,
+        /// Remaining position error.
+        position_error: f64,
+        /// Remaining heading error, radians.
+        heading_error: f64,
+    },
+    /// The configuration is too close to a singularity: its Jacobian's smallest singular value
+    /// is below the threshold, where the pseudo-inverse would give a lost direction zero cost.
+    #[error(
+        "near a singularity: smallest singular value of the Jacobian {sigma_min:.3e} < \
+         {threshold:.3e}"
+    )]
+    IllConditioned {
+        /// `σ_min(J)` at the configuration.
+        sigma_min: f64,
+        /// The threshold of [`IkSettings::min_singular_value`](super::IkSettings::min_singular_value).
+        threshold: f64,
+    },
+    /// The configuration breaks a joint limit.
+    #[error("joint {joint} at {angle:.6} rad is outside its limits [{lower:.6}, {upper:.6}]")]
+    OutsideJointLimits {
+        /// The joint, counted from 0 at the base.
+        joint: usize,
+        /// Its angle, wrapped to (−π, π].
+        angle: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+}
+
+/// A bad arm description, or a pose that cannot be reached.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum KinematicsError {
+    /// An arm needs at least two links.
+    #[error("an arm needs at least 2 links, got {links}")]
+    TooFewLinks {
+        /// The number given.
+        links: usize,
+    },
+    /// Link lengths must be finite and positive.
+    #[error("link {link} has length {length}: link lengths must be finite and positive")]
+    InvalidLinkLength {
+        /// The link, counted from 0 at the base.
+        link: usize,
+        /// The length given.
+        length: f64,
+    },
+    /// A joint's limits must be ordered and not NaN.
+    #[error(
+        "joint {joint} has limits [{lower}, {upper}]: the lower limit must not exceed the upper, \
+         and neither may be NaN"
+    )]
+    InvalidJointLimits {
+        /// The joint, counted from 0 at the base.
+        joint: usize,
+        /// Lower limit given.
+        lower: f64,
+        /// Upper limit given.
+        upper: f64,
+    },
+    /// A pose or configuration with a NaN or infinite coordinate.
+    #[error("pose ({}, {}, {}) is not finite", pose.x, pose.y, pose.phi)]
+    NonFinitePose {
+        /// The pose given.
+        pose: Pose,
+    },
+    /// A joint vector (a seed or reference configuration) with a NaN or infinite angle.
+    #[error("joint {joint} of the configuration given is {value}: joint angles must be finite")]
+    NonFiniteJoints {
+        /// The joint, counted from 0 at the base.
+        joint: usize,
+        /// The angle given.
+        value: f64,
+    },
+    /// The pose cannot be a node: see the reason.
+    #[error("pose ({:.6}, {:.6}, {:.6} rad) is not usable: {reason}", pose.x, pose.y, pose.phi)]
+    Unusable {
+        /// The pose.
+        pose: Pose,
+        /// Why.
+        reason: Unusable,
+    },
+}

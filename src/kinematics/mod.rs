@@ -1,0 +1,42 @@
+//! Planar N-link arms: forward kinematics, Jacobians, reachability and inverse kinematics.
+//!
+//! An arm of `N` revolute links in the plane has relative joint angles `q` ([`Joints`]) and an
+//! end-effector [`Pose`] `(x, y, φ)` with `φ = q₁ + … + q_N` wrapped to (−π, π]. The maths (and
+//! its test oracles) follows the notes in `notes/kinematics-uncertainty.md` §1 and §3:
+//!
+//! | what | where |
+//! | --- | --- |
+//! | forward kinematics, joint positions | [`PlanarArm::pose`], [`PlanarArm::joint_positions`] |
+//! | Jacobians (world, body, spatial frame) | [`PlanarArm::jacobian`], [`PlanarArm::body_jacobian`], [`PlanarArm::spatial_jacobian`] |
+//! | reachability (closed-form annulus test) | [`PlanarArm::is_reachable`] |
+//! | conditioning `σ_min(J)` | [`smallest_singular_value`] |
+//! | inverse kinematics, seeded and canonical | [`PlanarArm::solve_seeded`], [`PlanarArm::solve_canonical`] |
+//! | is a pose a usable lattice node? | [`PlanarArm::configure`] |
+//!
+//! Sizes are compile-time constants: an arm of `N` links is a `PlanarArm<N>`, its Jacobian a
+//! `3 × N` [`nalgebra`] matrix on the stack, so nothing on the inverse-kinematics path allocates.
+
+mod arm;
+mod covariance;
+mod error;
+mod ik;
+
+pub use arm::{JointLimits, PlanarArm};
+pub use covariance::{Covariance, CovarianceError};
+pub use error::{KinematicsError, Unusable};
+pub use ik::{IkSettings, smallest_singular_value};
+
+pub use crate::lattice::{Pose, wrap_angle};
+
+use nalgebra::{SMatrix, SVector};
+
+/// Relative joint angles, radians: `q[0]` at the base.
+pub type Joints<const N: usize> = SVector<f64, N>;
+
+/// A `3 × N` Jacobian: rows `(ẋ, ẏ, φ̇)`, one column per joint.
+pub type Jacobian<const N: usize> = SMatrix<f64, 3, N>;
+
+/// Every component of `q` wrapped to (−π, π].
+pub fn wrap_joints<const N: usize>(q: &Joints<N>) -> Joints<N> {
+    q.map(wrap_angle)
+}

@@ -1,0 +1,171 @@
+//! Edge costs for a planar arm on the SE(2) lattice: the covariant metric of the paper, its
+//! Σ-optimal variant, the Euclidean baseline, and heuristics for them.
+//!
+//! The paper carries the joint covariance Σ to the task space with the *inverse pullback*
+//! `M = (J⁺)ᵀ Σ J⁺` (its eq. 1/13) and prices a task-space segment `Δx` at `sqrt(Δxᵀ M Δx)`
+//! (eq. 11). Here:
+//!
+//! | piece | what |
+//! | --- | --- |
+//! | [`Tensor`] | `M = (J⁺)ᵀΣJ⁺` (the paper) or `M* = (JΣ⁻¹Jᵀ)⁻¹` (the least Σ-weighted joint motion for a task motion) |
+//! | [`CostRule`] | how an edge is integrated: left point (eq. 11), trapezoid (default), midpoint, Gauss–Legendre 2, joint chord |
+//! | [`ArmNodes`] | per-node inverse kinematics, Jacobian and tensors, computed on first use and cached; the [`IkPolicy`] |
+//! | [`ArmMetric`] | the [`Metric`](crate::search::Metric) of the lattice: covariant or Euclidean costs |
+//! | [`CertifiedBound`], [`JointDistance`], [`StraightLine`] | heuristics (and `search::Zero`) |
+//!
+//! Where the maths comes from, and the test oracles: `notes/kinematics-uncertainty.md` §1–5.
+
+mod arm_metric;
+mod heuristics;
+mod nodes;
+
+pub use arm_metric::{ArmMetric, EdgeCost};
+pub use heuristics::{CertifiedBound, JointDistance, StraightLine};
+pub use nodes::{ArmNodes, IkPolicy, Node};
+
+use nalgebra::Matrix3;
+
+use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable};
+
+/// A metric or heuristic that cannot be built as asked.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MetricError {
+    /// The Euclidean heading scale must be finite and positive.
+    #[error("heading scale {value} is invalid: it must be finite and positive (metres per radian)")]
+    InvalidHeadingScale {
+        /// The value given.
+        value: f64,
+    },
+    /// The heuristic exists only for some arm sizes.
+    #[error("the joint-distance heuristic needs an arm of 3 or 4 links, this one has {links}")]
+    UnsupportedLinks {
+        /// The arm's number of links.
+        links: usize,
+    },
+    /// The goal is not a usable node.
+    #[error("goal pose ({:.6}, {:.6}, {:.6} rad) is not usable: {reason}", pose.x, pose.y, pose.phi)]
+    UnusableGoal {
+        /// The goal's pose.
+        pose: Pose,
+        /// Why.
+        reason: Unusable,
+    },
+}
+
+/// Which task-space tensor prices a motion.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Tensor {
+    /// The paper's inverse pullback `M = (J⁺)ᵀ Σ J⁺`: `dxᵀMdx` is the Σ-length² of the
+    /// minimum-*Euclidean*-norm joint motion `J⁺dx`. Not invariant under a change of joint
+    /// coordinates when `N > 3`.
+    #[default]
+    InversePullback,
+    /// `M* = (J Σ⁻¹ Jᵀ)⁻¹`: `dxᵀM*dx` is the least Σ-length² of any joint motion that makes
+    /// `dx`. `M* ⪯ M`, with equality for 3 links; coordinate-invariant.
+    Submersion,
+}
+
+/// How the cost of an edge from `x_a` to `x_b = x_a + d` is integrated, with
+/// `F(t) = sqrt(dᵀ T(x_a + t d) d)` along the straight segment in `(x, y, φ)` and `T` the
+/// [`Tensor`].
+///
+/// | rule | cost | order | inverse kinematics inside the edge |
+/// | --- | --- | --- | --- |
+/// | `LeftPoint` (the paper's eq. 11) | `F(0)` | 1, asymmetric | none |
+/// | `Trapezoid` (default) | `(F(0) + F(1)) / 2` | 2 | none |
+/// | `Midpoint` | `F(½)` | 2 | 1 point |
+/// | `GaussLegendre2` | `(F(½ − 1/√12) + F(½ + 1/√12)) / 2` | 4 | 2 points |
+/// | `JointChord` | `sqrt(Δqᵀ Σ Δq)`, `Δq = wrap(q_b − q_a)` | exact for joint-space straight lines | none |
+///
+/// The orders are those of the global error of a path as the lattice is refined. The joint
+/// chord ignores the tensor: it is the Σ-length of moving the joints in a straight line between
+/// the end configurations, which is what an arm executing the plan does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum CostRule {
+    /// `F(0)`: the paper's rule.
+    LeftPoint,
+    /// `(F(0) + F(1)) / 2`.
+    #[default]
+    Trapezoid,
+    /// `F(½)`.
+    Midpoint,
+    /// Two-point Gauss–Legendre.
+    GaussLegendre2,
+    /// The Σ-length of the joint-space chord.
+    JointChord,
+}
+
+impl CostRule {
+    /// Whether the rule needs configurations inside the edge.
+    pub const fn has_interior_points(self) -> bool {
+        matches!(self, Self::Midpoint | Self::GaussLegendre2)
+    }
+}
+
+/// The paper's inverse pullback `M = (J⁺)ᵀ Σ J⁺` at a configuration with Jacobian `J`, computed as
+/// `A (JΣJᵀ) A` with `A = (JJᵀ)⁻¹`; `None` when `JJᵀ` cannot be inverted.
+pub fn inverse_pullback<const N: usize>(
+    jacobian: &Jacobian<N>,
+    sigma: &Covariance<N>,
+) -> Option<Matrix3<f64>> {
+    let a = (jacobian * jacobian.transpose()).try_inverse()?;
+    let m = a * pushforward(jacobian, sigma) * a;
+    Some(symmetrised(&m))
+}
+
+/// `M* = (J Σ⁻¹ Jᵀ)⁻¹`; `None` when it cannot be inverted.
+pub fn submersion<const N: usize>(
+    jacobian: &Jacobian<N>,
+    sigma: &Covariance<N>,
+) -> Option<Matrix3<f64>> {
+    let m = (jacobian * sigma.inverse() * jacobian.transpose()).try_inverse()?;
+    Some(symmetrised(&m))
+}
+
+/// The push-forward `C = J Σ Jᵀ`: the first-order task-space covariance of a joint error with
+/// covariance Σ (the ellipse of the paper's Fig. 1, which is not `M`'s unit ball).
+pub fn pushforward<const N: usize>(jacobian: &Jacobian<N>, sigma: &Covariance<N>) -> Matrix3<f64> {
+    symmetrised(&(jacobian * sigma.matrix() * jacobian.transpose()))
+}
+
+fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
+    (m + m.transpose()) * 0.5
+}
+
+/// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
+#[inline]
+pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
+    let d = nalgebra::Vector3::from(*d);
+    (d.transpose() * tensor * d)[(0, 0)].max(0.0).sqrt()
+}
+
+/// The constant `c` of the certified bound `cost ≥ c·|Δx|_W` (`W = diag(1, 1, r)`) for an arm and
+/// Σ, valid for both tensors, every cost rule and every configuration with full-rank Jacobian:
+///
+/// `c = sqrt(λ_min(Σ)) / sqrt(Σ_j (R_j² + r²))`, `R_j = L_j + … + L_N`
+///
+/// (notes §5.1: `|Δx|_W ≤ σ_max(WJ)|Δq|`, `σ_max(WJ)² ≤ ‖WJ‖_F² ≤ Σ_j (R_j² + r²)`, and
+/// `Δqᵀ Σ Δq ≥ λ_min |Δq|²`).
+pub fn certified_bound_constant<const N: usize>(
+    arm: &PlanarArm<N>,
+    sigma: &Covariance<N>,
+    heading_scale: f64,
+) -> f64 {
+    let mut tail = 0.0;
+    let mut frobenius = 0.0;
+    for length in arm.links().iter().rev() {
+        tail += length;
+        frobenius += tail * tail + heading_scale * heading_scale;
+    }
+    (sigma.smallest_eigenvalue() / frobenius).sqrt()
+}
+
+/// `|d|_W = sqrt(Δx² + Δy² + (r Δφ)²)`: task-space length with heading scale `r` (metres per
+/// radian).
+#[inline]
+pub fn weighted_length(d: &[f64; 3], heading_scale: f64) -> f64 {
+    (d[0] * d[0] + d[1] * d[1] + (heading_scale * d[2]).powi(2)).sqrt()
+}

@@ -1,0 +1,307 @@
+//! Per-node arm data: configuration, tensors; computed when a search first asks, then cached.
+
+use std::cell::{Cell, OnceCell, RefCell};
+use std::time::Instant;
+
+use nalgebra::Matrix3;
+
+use super::{Tensor, inverse_pullback, submersion};
+use crate::kinematics::{
+    Covariance, IkSettings, Joints, KinematicsError, PlanarArm, Pose, Unusable,
+};
+use crate::lattice::{Se2Cell, Se2Lattice};
+use crate::search::MetricStats;
+
+/// How a lattice node gets its arm configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IkPolicy<const N: usize> {
+    /// One configuration per node, whatever the route to it: the one nearest `reference` by the
+    /// rule of [`PlanarArm::solve_canonical`]. Edge costs are then fixed, so the lattice is a graph
+    /// in the usual sense: Dijkstra, A\* and lazy searches agree, and costs can be cached. The
+    /// default for planning; edges whose end configurations jump between IK branches are
+    /// rejected.
+    Canonical {
+        /// The reference posture (the arm's start configuration is a natural choice).
+        reference: Joints<N>,
+    },
+    /// The paper's: a node's configuration is found by Newton–Raphson seeded with its parent's
+    /// configuration (the start's from `start`). A node reached by two routes can get two
+    /// configurations (up to 0.04 rad apart, all of it in the self-motion), so edge costs depend
+    /// on the route: A\* is no longer guaranteed optimal, and neither edge caching nor lazy search
+    /// applies. Kept to replicate the paper.
+    Seeded {
+        /// The configuration of the arm at the start node.
+        start: Joints<N>,
+    },
+}
+
+impl<const N: usize> IkPolicy<N> {
+    /// The configuration the policy starts from (the reference, or the start configuration).
+    pub fn joints(&self) -> &Joints<N> {
+        match self {
+            Self::Canonical { reference } => reference,
+            Self::Seeded { start } => start,
+        }
+    }
+}
+
+/// What a usable node knows: its configuration and the task-space tensors there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Node<const N: usize> {
+    /// The configuration, angles wrapped to (−π, π].
+    pub q: Joints<N>,
+    /// `M = (J⁺)ᵀΣJ⁺`.
+    pub m: Matrix3<f64>,
+    /// `M* = (JΣ⁻¹Jᵀ)⁻¹`.
+    pub m_star: Matrix3<f64>,
+    /// `σ_min(J)`.
+    pub sigma_min: f64,
+}
+
+impl<const N: usize> Node<N> {
+    /// The tensor `T` of the given kind.
+    pub fn tensor(&self, tensor: Tensor) -> &Matrix3<f64> {
+        match tensor {
+            Tensor::InversePullback => &self.m,
+            Tensor::Submersion => &self.m_star,
+        }
+    }
+}
+
+type Entry<const N: usize> = Result<Node<N>, Unusable>;
+
+/// Seeded-policy state: configurations change as the search settles nodes.
+#[derive(Debug)]
+struct Seeded<const N: usize> {
+    /// The configuration of each node the search has expanded, from its parent at that time.
+    settled: Vec<Option<Entry<N>>>,
+    /// The configuration most recently computed for each node (what a heuristic sees).
+    latest: Vec<Option<Entry<N>>>,
+}
+
+/// An arm on an SE(2) lattice: each node's configuration and tensors, computed on first use and
+/// kept (canonical policy) or tracked along the search (seeded policy).
+///
+/// A node is usable if its pose passes, in this order, the reachability test, inverse
+/// kinematics, the conditioning test `σ_min(J) ≥ ε` and the joint limits
+/// ([`IkSettings`] has the tolerances); an unusable node remembers why ([`Unusable`]). Metrics
+/// and heuristics share one table by reference, so a node solved for an edge cost is not solved
+/// again for the heuristic.
+///
+/// Memory: one entry (about `8·(N + 19)` bytes) per lattice cell, allocated up front.
+///
+/// # Example
+///
+/// ```
+/// use covplan::kinematics::{Covariance, IkSettings, Joints, PlanarArm, Pose};
+/// use covplan::lattice::Se2Lattice;
+/// use covplan::metric::{ArmNodes, IkPolicy};
+///
+/// let arm = PlanarArm::new([1.0, 0.8, 0.6])?;
+/// let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25])?;
+/// let lattice = Se2Lattice::around_base(arm.reach(), 0.1, 4)?;
+/// let policy = IkPolicy::Canonical { reference: Joints::from([0.5, 1.0, 0.0]) };
+/// let nodes = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default())?;
+/// let cell = nodes.lattice().cell_at(&Pose::new(1.2, 1.0, std::f64::consts::FRAC_PI_2))?;
+/// let node = nodes.node(cell)?;
+/// let reached = arm.pose(&node.q);
+/// assert!((reached.x - 1.2).abs() < 1e-9 && (reached.y - 1.0).abs() < 1e-9);
+/// assert!(nodes.node(nodes.lattice().cell_at(&Pose::new(2.4, 2.4, 0.0))?).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug)]
+pub struct ArmNodes<const N: usize> {
+    arm: PlanarArm<N>,
+    sigma: Covariance<N>,
+    lattice: Se2Lattice,
+    policy: IkPolicy<N>,
+    settings: IkSettings,
+    canonical: Vec<OnceCell<Entry<N>>>,
+    seeded: RefCell<Seeded<N>>,
+    stats: Cell<MetricStats>,
+}
+
+impl<const N: usize> ArmNodes<N> {
+    /// The node table of `arm` with joint covariance `sigma` on `lattice`.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::NonFiniteJoints`] when the policy's configuration has a NaN or infinite
+    /// angle.
+    pub fn new(
+        arm: PlanarArm<N>,
+        sigma: Covariance<N>,
+        lattice: Se2Lattice,
+        policy: IkPolicy<N>,
+        settings: IkSettings,
+    ) -> Result<Self, KinematicsError> {
+        if let Some((joint, &value)) = policy
+            .joints()
+            .iter()
+            .enumerate()
+            .find(|(_, a)| !a.is_finite())
+        {
+            return Err(KinematicsError::NonFiniteJoints { joint, value });
+        }
+        let cells = lattice.len();
+        let (canonical, seeded) = match policy {
+            IkPolicy::Canonical { .. } => ((0..cells).map(|_| OnceCell::new()).collect(), 0),
+            IkPolicy::Seeded { .. } => (Vec::new(), cells),
+        };
+        Ok(Self {
+            arm,
+            sigma,
+            lattice,
+            policy,
+            settings,
+            canonical,
+            seeded: RefCell::new(Seeded {
+                settled: vec![None; seeded],
+                latest: vec![None; seeded],
+            }),
+            stats: Cell::new(MetricStats::default()),
+        })
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &PlanarArm<N> {
+        &self.arm
+    }
+
+    /// The joint covariance Σ.
+    pub fn sigma(&self) -> &Covariance<N> {
+        &self.sigma
+    }
+
+    /// The lattice.
+    pub fn lattice(&self) -> &Se2Lattice {
+        &self.lattice
+    }
+
+    /// The IK policy.
+    pub fn policy(&self) -> &IkPolicy<N> {
+        &self.policy
+    }
+
+    /// The IK settings.
+    pub fn settings(&self) -> &IkSettings {
+        &self.settings
+    }
+
+    /// Whether node configurations depend on the route (the seeded policy).
+    pub fn is_seeded(&self) -> bool {
+        matches!(self.policy, IkPolicy::Seeded { .. })
+    }
+
+    /// The counters: node computations and cache hits, IK calls and the time they took.
+    pub fn stats(&self) -> MetricStats {
+        self.stats.get()
+    }
+
+    /// The node data of `cell`.
+    ///
+    /// Canonical policy: the node's one configuration (computed now if it was not yet). Seeded
+    /// policy: the configuration most recently computed for it during a search, or, for a node
+    /// not met yet, the one Newton–Raphson reaches from the start configuration.
+    ///
+    /// # Errors
+    ///
+    /// The [`Unusable`] reason when the node is not usable.
+    pub fn node(&self, cell: Se2Cell) -> Result<Node<N>, Unusable> {
+        if !self.is_seeded() {
+            return *self.canonical(cell);
+        }
+        let latest = self.seeded.borrow().latest[cell.0 as usize];
+        latest.unwrap_or_else(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
+    }
+
+    /// The canonical node of `cell`, computed on first use.
+    pub(crate) fn canonical(&self, cell: Se2Cell) -> &Entry<N> {
+        let slot = &self.canonical[cell.0 as usize];
+        if let Some(entry) = slot.get() {
+            self.count(|s| s.node_cache_hits += 1);
+            return entry;
+        }
+        slot.get_or_init(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
+    }
+
+    /// Seeded policy: records (and returns) the configuration of `cell` as the search expands
+    /// it, found from `parent`'s settled configuration (from the start configuration for `None`).
+    pub(crate) fn settle(&self, cell: Se2Cell, parent: Option<Se2Cell>) -> Entry<N> {
+        let seed = parent
+            .and_then(|p| self.settled(p).ok())
+            .map_or(*self.policy.joints(), |node| node.q);
+        let entry = self.solve(&self.lattice.pose(cell), &seed);
+        let mut seeded = self.seeded.borrow_mut();
+        seeded.settled[cell.0 as usize] = Some(entry);
+        seeded.latest[cell.0 as usize] = Some(entry);
+        entry
+    }
+
+    /// Seeded policy: the settled node of `cell`, settled from the start configuration if the
+    /// search has not settled it.
+    pub(crate) fn settled(&self, cell: Se2Cell) -> Entry<N> {
+        let settled = self.seeded.borrow().settled[cell.0 as usize];
+        settled.unwrap_or_else(|| self.settle(cell, None))
+    }
+
+    /// Seeded policy: the configuration of `cell` reached from `from`, remembered as its latest.
+    pub(crate) fn seeded_from(&self, cell: Se2Cell, from: &Node<N>) -> Entry<N> {
+        let entry = self.solve(&self.lattice.pose(cell), &from.q);
+        self.seeded.borrow_mut().latest[cell.0 as usize] = Some(entry);
+        entry
+    }
+
+    /// The node data of a pose inside an edge that starts at `near`: canonical IK of the pose, or
+    /// under the seeded policy IK seeded from `near`. Counted as an IK call, not a node.
+    pub(crate) fn interior(&self, pose: &Pose, near: &Node<N>) -> Entry<N> {
+        let started = Instant::now();
+        let entry = self.configure(pose, &near.q);
+        self.count(|s| {
+            s.ik_calls += 1;
+            s.evaluation_time += started.elapsed();
+        });
+        entry
+    }
+
+    /// Solves a node: IK by the policy (from `seed` when seeded), conditioning, limits, tensors;
+    /// counted as a node computation.
+    fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
+        let started = Instant::now();
+        let entry = self.configure(pose, seed);
+        self.count(|s| {
+            s.node_computations += 1;
+            s.ik_calls += 1;
+            s.evaluation_time += started.elapsed();
+        });
+        entry
+    }
+
+    /// IK by the policy (`seed` matters only when seeded), conditioning, limits, tensors.
+    fn configure(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
+        let q = match self.policy {
+            IkPolicy::Canonical { reference } => {
+                self.arm
+                    .solve_canonical(pose, &reference, &self.sigma, &self.settings)?
+            }
+            IkPolicy::Seeded { .. } => self.arm.solve_seeded(pose, seed, &self.settings)?,
+        };
+        let (jacobian, sigma_min) = self.arm.configure(&q, &self.settings)?;
+        let ill = Unusable::IllConditioned {
+            sigma_min,
+            threshold: self.settings.min_singular_value,
+        };
+        Ok(Node {
+            q,
+            m: inverse_pullback(&jacobian, &self.sigma).ok_or(ill)?,
+            m_star: submersion(&jacobian, &self.sigma).ok_or(ill)?,
+            sigma_min,
+        })
+    }
+
+    fn count(&self, update: impl FnOnce(&mut MetricStats)) {
+        let mut stats = self.stats.get();
+        update(&mut stats);
+        self.stats.set(stats);
+    }
+}
