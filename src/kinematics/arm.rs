@@ -241,7 +241,8 @@ impl<const N: usize> PlanarArm<N> {
     pub fn reachability(&self, pose: &Pose) -> Result<(), Unusable> {
         let last = self.links[N - 1];
         let (sin, cos) = pose.phi.sin_cos();
-        let wrist_distance = (pose.x - last * cos).hypot(pose.y - last * sin);
+        let (wx, wy) = (pose.x - last * cos, pose.y - last * sin);
+        let wrist_distance = (wx * wx + wy * wy).sqrt();
         let (min, max) = self.wrist_annulus;
         // A relative slack of a few ulps, so that poses computed by forward kinematics at the
         // annulus' edge (a stretched or folded arm) still count as reachable.

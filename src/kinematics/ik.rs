@@ -34,9 +34,6 @@ impl Default for IkSettings {
     }
 }
 
-/// Canonical IK has settled on the self-motion manifold when its step is below this (radians).
-const SETTLED_STEP: f64 = 1e-9;
-
 /// The smallest singular value of a `3 × N` Jacobian: `sqrt(λ_min(J Jᵀ))`, 0 when `J` has rank
 /// below 3.
 pub fn smallest_singular_value<const N: usize>(jacobian: &Jacobian<N>) -> f64 {
@@ -65,20 +62,37 @@ pub(crate) fn smallest_eigenvalue(m: &Matrix3<f64>) -> f64 {
 }
 
 /// Solves `a x = b` for a symmetric positive semi-definite 3 × 3 `a`, adding `λ²I` to `a` when its
-/// smallest eigenvalue is below `λ²` (a damped solve near singularities).
+/// smallest eigenvalue is below `λ²` (a damped solve near singularities). Closed form (adjugate),
+/// as this is in the inner loop of inverse kinematics.
 fn solve_damped(a: &Matrix3<f64>, b: &Vector3<f64>, damping: f64) -> Option<Vector3<f64>> {
     let floor = damping * damping;
+    let (inverse_scaled, determinant) = adjugate(a);
     // λ_min ≥ det / (λ_mid λ_max) ≥ det / (tr / 2)²: a cheap certificate for the common case.
     let half_trace = a.trace() / 2.0;
-    let well_conditioned =
-        a.determinant() >= floor * half_trace * half_trace || smallest_eigenvalue(a) >= floor;
-    let a = if well_conditioned {
-        *a
-    } else {
-        a + Matrix3::identity() * floor
-    };
-    a.try_inverse().map(|inverse| inverse * b)
+    if determinant >= floor * half_trace * half_trace || smallest_eigenvalue(a) >= floor {
+        return (determinant != 0.0).then(|| inverse_scaled * b / determinant);
+    }
+    let (inverse_scaled, determinant) = adjugate(&(a + Matrix3::identity() * floor));
+    (determinant > 0.0).then(|| inverse_scaled * b / determinant)
 }
+
+/// The adjugate and the determinant of a symmetric 3 × 3 matrix.
+fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
+    let c00 = a[(1, 1)] * a[(2, 2)] - a[(1, 2)] * a[(1, 2)];
+    let c01 = a[(0, 2)] * a[(1, 2)] - a[(0, 1)] * a[(2, 2)];
+    let c02 = a[(0, 1)] * a[(1, 2)] - a[(0, 2)] * a[(1, 1)];
+    let c11 = a[(0, 0)] * a[(2, 2)] - a[(0, 2)] * a[(0, 2)];
+    let c12 = a[(0, 1)] * a[(0, 2)] - a[(0, 0)] * a[(1, 2)];
+    let c22 = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(0, 1)];
+    let determinant = a[(0, 0)] * c00 + a[(0, 1)] * c01 + a[(0, 2)] * c02;
+    (
+        Matrix3::new(c00, c01, c02, c01, c11, c12, c02, c12, c22),
+        determinant,
+    )
+}
+
+/// A configuration found by inverse kinematics and the Jacobian there (computed on the way).
+pub(crate) type Solution<const N: usize> = (Joints<N>, Jacobian<N>);
 
 impl<const N: usize> PlanarArm<N> {
     /// The configuration reached by Newton–Raphson from `seed`: the paper's IK.
@@ -100,21 +114,31 @@ impl<const N: usize> PlanarArm<N> {
         seed: &Joints<N>,
         settings: &IkSettings,
     ) -> Result<Joints<N>, Unusable> {
+        self.seeded_solution(pose, seed, settings).map(|(q, _)| q)
+    }
+
+    /// [`solve_seeded`](Self::solve_seeded), with the Jacobian at the result.
+    pub(crate) fn seeded_solution(
+        &self,
+        pose: &Pose,
+        seed: &Joints<N>,
+        settings: &IkSettings,
+    ) -> Result<Solution<N>, Unusable> {
         self.reachability(pose)?;
         self.newton(pose, *seed, None, settings)
     }
 
-    /// The canonical configuration of `pose`: one per pose, whatever the route to it.
+    /// The canonical configuration of `pose`: one per pose, whatever the route to it, close to
+    /// the posture `reference` in the Σ-norm `‖wrap(q − q_ref)‖_Σ`.
     ///
-    /// The rule: the configuration nearest `reference` in the Σ-norm `‖wrap(q − q_ref)‖_Σ`.
     /// - 3 links: the self-motion set of a pose is two points (elbow up, elbow down), both found in
-    ///   closed form; the nearer one within the joint limits wins, so the rule is exact.
-    /// - 4 or more links: Newton–Raphson started at `reference`, each step the Σ-weighted
-    ///   least-change step `Δq = d + Σ⁻¹Jᵀ(JΣ⁻¹Jᵀ)⁻¹(e − J d)` with `d = wrap(q_ref − q)`,
-    ///   which corrects the pose error and moves along the self-motion manifold towards the
-    ///   reference. It stops when the pose error is within tolerance and the step is negligible:
-    ///   a local minimum of the distance, a deterministic function of the pose (same reference,
-    ///   same result, bit for bit).
+    ///   closed form; the one nearer `reference` within the joint limits wins. Exact.
+    /// - 4 or more links: Newton–Raphson from `reference` turned about the base to face the
+    ///   pose (and its last joint turned to the pose's heading), each step the Σ-weighted least
+    ///   change `Δq = Σ⁻¹Jᵀ(JΣ⁻¹Jᵀ)⁻¹e` of the pose error `e`, clipped and damped as in
+    ///   [`solve_seeded`](Self::solve_seeded). The arm keeps the reference's shape where it can
+    ///   and bends its cheapest joints (smallest variance) most; the result is a deterministic
+    ///   function of the pose: same reference, same result, bit for bit.
     ///
     /// # Errors
     ///
@@ -127,63 +151,73 @@ impl<const N: usize> PlanarArm<N> {
         sigma: &Covariance<N>,
         settings: &IkSettings,
     ) -> Result<Joints<N>, Unusable> {
-        self.reachability(pose)?;
-        if N == 3 {
-            return self.nearest_elbow(pose, reference, sigma);
-        }
-        self.newton(
-            pose,
-            wrap_joints(reference),
-            Some((reference, sigma.inverse())),
-            settings,
-        )
+        self.canonical_solution(pose, reference, sigma, settings)
+            .map(|(q, _)| q)
     }
 
-    /// Newton–Raphson towards `target` from `q`; with a reference, Σ-weighted with a pull towards
-    /// it (see [`solve_canonical`](Self::solve_canonical)).
+    /// [`solve_canonical`](Self::solve_canonical), with the Jacobian at the result.
+    pub(crate) fn canonical_solution(
+        &self,
+        pose: &Pose,
+        reference: &Joints<N>,
+        sigma: &Covariance<N>,
+        settings: &IkSettings,
+    ) -> Result<Solution<N>, Unusable> {
+        self.reachability(pose)?;
+        if N == 3 {
+            let q = self.nearest_elbow(pose, reference, sigma)?;
+            return Ok((q, self.jacobian(&q)));
+        }
+        let start = self.facing(reference, pose);
+        self.newton(pose, start, Some(sigma.inverse()), settings)
+    }
+
+    /// `reference` turned at the base towards `target`'s position, and at the last joint to its
+    /// heading.
+    fn facing(&self, reference: &Joints<N>, target: &Pose) -> Joints<N> {
+        let from = self.pose(reference);
+        let mut q = *reference;
+        let turn = if target.x == 0.0 && target.y == 0.0 || from.x == 0.0 && from.y == 0.0 {
+            0.0
+        } else {
+            target.y.atan2(target.x) - from.y.atan2(from.x)
+        };
+        q[0] += turn;
+        q[N - 1] += wrap_angle(target.phi - from.phi - turn);
+        wrap_joints(&q)
+    }
+
+    /// Newton–Raphson towards `target` from `q`, each step the least change of the pose error in
+    /// the joint metric `W` (identity without a weight): `Δq = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e`.
     fn newton(
         &self,
         target: &Pose,
         mut q: Joints<N>,
-        reference: Option<(&Joints<N>, &SMatrix<f64, N, N>)>,
+        weight_inverse: Option<&SMatrix<f64, N, N>>,
         settings: &IkSettings,
-    ) -> Result<Joints<N>, Unusable> {
-        let mut errors = (f64::INFINITY, f64::INFINITY);
+    ) -> Result<Solution<N>, Unusable> {
+        let tolerance_squared = settings.tolerance * settings.tolerance;
+        let mut error = Vector3::repeat(f64::INFINITY);
         for _ in 0..settings.max_iterations {
             let (pose, jacobian) = self.pose_and_jacobian(&q);
-            let error = Vector3::new(
+            error = Vector3::new(
                 target.x - pose.x,
                 target.y - pose.y,
                 wrap_angle(target.phi - pose.phi),
             );
-            errors = (error[0].hypot(error[1]), error[2].abs());
-            let converged = errors.0 < settings.tolerance && errors.1 < settings.tolerance;
-            let step = match reference {
-                None => {
-                    if converged {
-                        return Ok(wrap_joints(&q));
-                    }
-                    let a = jacobian * jacobian.transpose();
-                    let Some(y) = solve_damped(&a, &error, settings.damping) else {
-                        break;
-                    };
-                    jacobian.transpose() * y
-                }
-                Some((reference, weight_inverse)) => {
-                    let d = wrap_joints(&(reference - q));
-                    let weighted = weight_inverse * jacobian.transpose();
-                    let a = jacobian * weighted;
-                    let Some(y) = solve_damped(&a, &(error - jacobian * d), settings.damping)
-                    else {
-                        break;
-                    };
-                    let step = d + weighted * y;
-                    if converged && step.amax() < SETTLED_STEP {
-                        return Ok(wrap_joints(&q));
-                    }
-                    step
-                }
+            if error[0] * error[0] + error[1] * error[1] < tolerance_squared
+                && error[2].abs() < settings.tolerance
+            {
+                return Ok((wrap_joints(&q), jacobian));
+            }
+            let weighted = match weight_inverse {
+                Some(w) => w * jacobian.transpose(),
+                None => jacobian.transpose(),
             };
+            let Some(y) = solve_damped(&(jacobian * weighted), &error, settings.damping) else {
+                break;
+            };
+            let step = weighted * y;
             let largest = step.amax();
             q += if largest > settings.max_step {
                 step * (settings.max_step / largest)
@@ -191,14 +225,10 @@ impl<const N: usize> PlanarArm<N> {
                 step
             };
         }
-        if reference.is_some() && errors.0 < settings.tolerance && errors.1 < settings.tolerance {
-            // The pose is met; only the pull towards the reference had not settled.
-            return Ok(wrap_joints(&q));
-        }
         Err(Unusable::NotConverged {
             iterations: settings.max_iterations,
-            position_error: errors.0,
-            heading_error: errors.1,
+            position_error: error[0].hypot(error[1]),
+            heading_error: error[2].abs(),
         })
     }
 
@@ -266,7 +296,17 @@ impl<const N: usize> PlanarArm<N> {
         settings: &IkSettings,
     ) -> Result<(Jacobian<N>, f64), Unusable> {
         let jacobian = self.jacobian(q);
-        let sigma_min = smallest_singular_value(&jacobian);
+        let sigma_min = self.validate(&(*q, jacobian), settings)?;
+        Ok((jacobian, sigma_min))
+    }
+
+    /// [`configure`](Self::configure) for a solution whose Jacobian is known: returns `σ_min`.
+    pub(crate) fn validate(
+        &self,
+        (q, jacobian): &Solution<N>,
+        settings: &IkSettings,
+    ) -> Result<f64, Unusable> {
+        let sigma_min = smallest_singular_value(jacobian);
         if sigma_min.is_nan() || sigma_min < settings.min_singular_value {
             return Err(Unusable::IllConditioned {
                 sigma_min,
@@ -274,7 +314,7 @@ impl<const N: usize> PlanarArm<N> {
             });
         }
         self.check_limits(q)?;
-        Ok((jacobian, sigma_min))
+        Ok(sigma_min)
     }
 }
 

@@ -279,14 +279,15 @@ impl<const N: usize> ArmNodes<N> {
 
     /// IK by the policy (`seed` matters only when seeded), conditioning, limits, tensors.
     fn configure(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
-        let q = match self.policy {
+        let solution = match self.policy {
             IkPolicy::Canonical { reference } => {
                 self.arm
-                    .solve_canonical(pose, &reference, &self.sigma, &self.settings)?
+                    .canonical_solution(pose, &reference, &self.sigma, &self.settings)?
             }
-            IkPolicy::Seeded { .. } => self.arm.solve_seeded(pose, seed, &self.settings)?,
+            IkPolicy::Seeded { .. } => self.arm.seeded_solution(pose, seed, &self.settings)?,
         };
-        let (jacobian, sigma_min) = self.arm.configure(&q, &self.settings)?;
+        let sigma_min = self.arm.validate(&solution, &self.settings)?;
+        let (q, jacobian) = solution;
         let ill = Unusable::IllConditioned {
             sigma_min,
             threshold: self.settings.min_singular_value,
