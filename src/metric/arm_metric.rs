@@ -41,6 +41,14 @@ impl Default for EdgeCost {
 /// longer (in the Σ-norm) than the least joint motion that makes its task increment.
 const BRANCH_JUMP_FACTOR: f64 = 3.0;
 
+/// An edge whose joint chord is at most this many times the least joint motion is smooth.
+const SMOOTH_FACTOR: f64 = 1.5;
+
+/// Between the two factors, an edge is a jump when the joint-space midpoint of its end
+/// configurations puts the end effector farther than this fraction of the edge's length from
+/// the edge's midpoint.
+const MIDPOINT_DEVIATION: f64 = 0.25;
+
 /// The heading scale of the certified bound `c·|Δx|_W` of covariant costs (any positive value
 /// gives a valid bound).
 const BOUND_HEADING_SCALE: f64 = 1.0;
@@ -59,10 +67,16 @@ const BOUND_HEADING_SCALE: f64 = 1.0;
 ///
 /// # Branch jumps (canonical policy)
 ///
-/// An edge is rejected when `‖wrap(q_b − q_a)‖_Σ > 3 · max(sqrt(dᵀM*_a d), sqrt(dᵀM*_b d))`:
-/// the end configurations are much farther apart than the task motion `d` needs, so the
-/// configurations belong to different IK branches and the chord would swing the arm through
-/// a motion the cost does not see. The test is symmetric, so the lattice stays undirected.
+/// The joint chord `‖wrap(q_b − q_a)‖_Σ` of an edge is compared with the least joint motion
+/// that makes its task increment `d`, `ℓ = min(sqrt(dᵀM*_a d), sqrt(dᵀM*_b d))`. Up to `1.5 ℓ`
+/// the edge is smooth; beyond `3 ℓ` its end configurations belong to different IK branches and
+/// the edge is rejected (the arm would swing through a motion the cost does not see); in
+/// between it is rejected when the joint-space midpoint of the two configurations puts the end
+/// effector more than `|d|/4` (with `r = 1`) from the middle of the edge, as an elbow flipping
+/// through a singularity does. For 3 links, whose two branches are the elbows, an edge whose
+/// elbow angle `q₂` changes sign is rejected outright. The tests are symmetric in `a` and `b`, so the lattice stays
+/// undirected, and the midpoint's forward kinematics is paid only on the rare doubtful edge
+/// (notes §3.2).
 ///
 /// # Example
 ///
@@ -170,11 +184,30 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         })
     }
 
-    /// Whether the configurations of `a` and `b` are too far apart for the task motion `d`.
-    fn jumps(&self, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> bool {
-        let least = tensor_length(&a.m_star, d).max(tensor_length(&b.m_star, d));
-        let chord = self.nodes.sigma().norm(&wrap_joints(&(b.q - a.q)));
-        chord > BRANCH_JUMP_FACTOR * least
+    /// Whether the edge `a → b` (task increment `d`, from pose `from`) jumps between IK branches.
+    fn jumps(&self, from: &Pose, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> bool {
+        if N == 3 && a.q[1].signum() != b.q[1].signum() {
+            // The two branches of a 3-link arm are its elbows.
+            return true;
+        }
+        let least = tensor_length(&a.m_star, d).min(tensor_length(&b.m_star, d));
+        let step = wrap_joints(&(b.q - a.q));
+        let chord = self.nodes.sigma().norm(&step);
+        if chord <= SMOOTH_FACTOR * least {
+            return false;
+        }
+        if chord > BRANCH_JUMP_FACTOR * least {
+            return true;
+        }
+        // In between, look at where the joint-space midpoint puts the end effector.
+        let middle = self.nodes.arm().pose(&(a.q + step * 0.5));
+        let target = Pose::new(
+            from.x + 0.5 * d[0],
+            from.y + 0.5 * d[1],
+            from.phi + 0.5 * d[2],
+        );
+        let deviation = weighted_length(&target.difference(&middle), 1.0);
+        deviation > MIDPOINT_DEVIATION * weighted_length(d, 1.0)
     }
 }
 
@@ -191,7 +224,7 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
         }
         let a = self.nodes.canonical(*from).as_ref().ok()?;
         let b = self.nodes.canonical(*to).as_ref().ok()?;
-        if self.jumps(a, b, &d) {
+        if self.jumps(&pose, a, b, &d) {
             return None;
         }
         self.between(&pose, a, b, &d)

@@ -49,8 +49,8 @@ impl<const N: usize> Heuristic<Se2Cell> for CertifiedBound<'_, N> {
 /// - **3 links**: the goal's own configuration. The task space of one elbow branch is isometric
 ///   to flat joint space, so this is the exact geodesic distance (notes §2.2).
 /// - **4 links**: the goal's self-motion curve (every configuration with the goal's pose), sampled
-///   at 720 angles of link 3 on both elbows, less the largest gap between samples so that the
-///   sampling cannot overestimate.
+///   at 720 angles of link 3 on both elbows, less half the largest gap between samples so that
+///   the sampling cannot overestimate.
 ///
 /// What it promises depends on the edge costs ([`admissibility`](Heuristic::admissibility)):
 /// with [`CostRule::JointChord`] and a diagonal Σ every path costs at least the joint distance
@@ -119,25 +119,35 @@ impl<'n, const N: usize> JointDistance<'n, N> {
 
 /// The 4-link self-motion curve of `pose` (all `q` with that pose): for each absolute angle `α`
 /// of link 3, the wrist `w' = p − L₄u(φ) − L₃u(α)` is solved for links 1 and 2 on both elbows.
-/// Returns the samples and the largest Σ-distance between neighbouring samples.
+///
+/// Returns the samples and the margin: half the largest Σ-distance between neighbouring
+/// samples, the two elbows' samples at each end of a feasible range of `α` counting as
+/// neighbours (the elbows meet there). Every point of the curve lies within about that margin of
+/// a sample (chord for arc), so the sampled minimum less the margin does not overestimate.
 fn self_motion<const N: usize>(nodes: &ArmNodes<N>, pose: &Pose) -> (Vec<Joints<N>>, f64) {
     let links = nodes.arm().links();
     let (l1, l2, l3, l4) = (links[0], links[1], links[2], links[3]);
+    let sigma = nodes.sigma();
     let (sin, cos) = pose.phi.sin_cos();
     let (px, py) = (pose.x - l4 * cos, pose.y - l4 * sin);
     let mut targets = Vec::with_capacity(2 * SELF_MOTION_SAMPLES);
-    let mut margin: f64 = 0.0;
-    let mut previous: [Option<Joints<N>>; 2] = [None, None];
+    let mut gap: f64 = 0.0;
+    let mut previous: Option<[Joints<N>; 2]> = None;
+    let mut distance = |a: &Joints<N>, b: &Joints<N>| {
+        gap = gap.max(sigma.norm(&wrap_joints(&(a - b))));
+    };
     for step in 0..=SELF_MOTION_SAMPLES {
         let alpha = step as f64 * TAU / SELF_MOTION_SAMPLES as f64;
         let (sin_a, cos_a) = alpha.sin_cos();
         let (wx, wy) = (px - l3 * cos_a, py - l3 * sin_a);
         let cos_elbow = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
-        for (branch, sign) in [1.0, -1.0].into_iter().enumerate() {
-            if !(-1.0..=1.0).contains(&cos_elbow) {
-                previous[branch] = None;
-                continue;
+        if !(-1.0..=1.0).contains(&cos_elbow) {
+            if let Some([up, down]) = previous.take() {
+                distance(&up, &down);
             }
+            continue;
+        }
+        let both = [1.0, -1.0].map(|sign: f64| {
             let q2 = sign * cos_elbow.acos();
             let q1 = wy.atan2(wx) - (l2 * q2.sin()).atan2(l1 + l2 * cos_elbow);
             let mut q = Joints::<N>::zeros();
@@ -145,16 +155,19 @@ fn self_motion<const N: usize>(nodes: &ArmNodes<N>, pose: &Pose) -> (Vec<Joints<
             q[1] = q2;
             q[2] = wrap_angle(alpha - q1 - q2);
             q[3] = wrap_angle(pose.phi - alpha);
-            if let Some(before) = previous[branch] {
-                margin = margin.max(nodes.sigma().norm(&wrap_joints(&(q - before))));
-            }
-            previous[branch] = Some(q);
-            if step < SELF_MOTION_SAMPLES {
-                targets.push(q);
-            }
+            q
+        });
+        match previous {
+            Some(before) => (0..2).for_each(|b| distance(&both[b], &before[b])),
+            None if step > 0 => distance(&both[0], &both[1]),
+            None => {}
+        }
+        previous = Some(both);
+        if step < SELF_MOTION_SAMPLES {
+            targets.extend(both);
         }
     }
-    (targets, margin)
+    (targets, 0.5 * gap)
 }
 
 impl<const N: usize> Heuristic<Se2Cell> for JointDistance<'_, N> {

@@ -9,7 +9,7 @@ use super::{Tensor, inverse_pullback, submersion};
 use crate::kinematics::{
     Covariance, IkSettings, Joints, KinematicsError, PlanarArm, Pose, Unusable,
 };
-use crate::lattice::{Se2Cell, Se2Lattice};
+use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
 use crate::search::MetricStats;
 
 /// How a lattice node gets its arm configuration.
@@ -69,6 +69,51 @@ impl<const N: usize> Node<N> {
 }
 
 type Entry<const N: usize> = Result<Node<N>, Unusable>;
+
+/// Which end of a query.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Endpoint {
+    /// The start pose.
+    Start,
+    /// The goal pose.
+    Goal,
+}
+
+impl std::fmt::Display for Endpoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Start => "start",
+            Self::Goal => "goal",
+        })
+    }
+}
+
+/// Why a query's start or goal cannot be planned from or to.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum QueryError {
+    /// The pose is not a lattice point.
+    #[error("the {endpoint} pose has no lattice cell: {error}")]
+    NotOnLattice {
+        /// Start or goal.
+        endpoint: Endpoint,
+        /// Why.
+        error: Se2Error,
+    },
+    /// The pose is a lattice point but not a usable node.
+    #[error(
+        "the {endpoint} pose ({:.6}, {:.6}, {:.6} rad) cannot be a node: {reason}",
+        pose.x, pose.y, pose.phi
+    )]
+    Unusable {
+        /// Start or goal.
+        endpoint: Endpoint,
+        /// The pose.
+        pose: Pose,
+        /// Why.
+        reason: Unusable,
+    },
+}
 
 /// Seeded-policy state: configurations change as the search settles nodes.
 #[derive(Debug)]
@@ -196,6 +241,49 @@ impl<const N: usize> ArmNodes<N> {
     /// The counters: node computations and cache hits, IK calls and the time they took.
     pub fn stats(&self) -> MetricStats {
         self.stats.get()
+    }
+
+    /// The cells of a query's start and goal poses, after checking that both are lattice points
+    /// and usable nodes: what a planner should call before searching, so that a bad pose is an
+    /// error that says what is wrong with it rather than a search that finds no path.
+    ///
+    /// The start is checked under the policy (seeded: from the start configuration); the goal
+    /// under canonical IK from the policy's configuration (a seeded search may reach it with
+    /// another configuration).
+    ///
+    /// # Errors
+    ///
+    /// [`QueryError`] naming the endpoint: not a lattice point (with the nearest one), or not
+    /// usable (out of reach, singular, outside the joint limits).
+    pub fn query(&self, start: &Pose, goal: &Pose) -> Result<(Se2Cell, Se2Cell), QueryError> {
+        let cell = |endpoint, pose: &Pose| {
+            self.lattice
+                .cell_at(pose)
+                .map_err(|error| QueryError::NotOnLattice { endpoint, error })
+        };
+        let (start_cell, goal_cell) = (cell(Endpoint::Start, start)?, cell(Endpoint::Goal, goal)?);
+        let unusable = |endpoint, pose: Pose| {
+            move |reason| QueryError::Unusable {
+                endpoint,
+                pose,
+                reason,
+            }
+        };
+        if self.is_seeded() {
+            self.solve(&self.lattice.pose(start_cell), self.policy.joints())
+                .map_err(unusable(Endpoint::Start, *start))?;
+            let pose = self.lattice.pose(goal_cell);
+            self.arm
+                .canonical_solution(&pose, self.policy.joints(), &self.sigma, &self.settings)
+                .and_then(|solution| self.arm.validate(&solution, &self.settings))
+                .map_err(unusable(Endpoint::Goal, *goal))?;
+        } else {
+            self.node(start_cell)
+                .map_err(unusable(Endpoint::Start, *start))?;
+            self.node(goal_cell)
+                .map_err(unusable(Endpoint::Goal, *goal))?;
+        }
+        Ok((start_cell, goal_cell))
     }
 
     /// The node data of `cell`.
