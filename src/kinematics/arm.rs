@@ -247,7 +247,8 @@ impl<const N: usize> PlanarArm<N> {
         // A relative slack of a few ulps, so that poses computed by forward kinematics at the
         // annulus' edge (a stretched or folded arm) still count as reachable.
         let slack = 1e-12 * self.reach();
-        if wrist_distance < min - slack || wrist_distance > max + slack {
+        // Written so that a NaN distance (a non-finite pose) is out of reach too.
+        if !(wrist_distance >= min - slack && wrist_distance <= max + slack) {
             return Err(Unusable::Unreachable {
                 wrist_distance,
                 min,

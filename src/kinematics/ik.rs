@@ -277,7 +277,7 @@ impl<const N: usize> PlanarArm<N> {
             let q1 = wy.atan2(wx) - (l2 * q2.sin()).atan2(l1 + l2 * cos_elbow);
             let mut q = Joints::<N>::zeros();
             q[0] = wrap_angle(q1);
-            q[1] = q2;
+            q[1] = wrap_angle(q2);
             q[2] = wrap_angle(pose.phi - q1 - q2);
             q
         })

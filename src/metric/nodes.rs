@@ -352,9 +352,14 @@ impl<const N: usize> ArmNodes<N> {
         entry
     }
 
-    /// Solves a node: IK by the policy (from `seed` when seeded), conditioning, limits, tensors;
-    /// counted as a node computation.
-    fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
+    /// The node data of `pose` computed now, not cached: inverse kinematics by the policy (from
+    /// `seed` under the seeded policy; canonical IK ignores it), the conditioning test, the
+    /// joint limits and both tensors. What a new node costs; counted as a node computation.
+    ///
+    /// # Errors
+    ///
+    /// The [`Unusable`] reason when the pose is not a usable node.
+    pub fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Result<Node<N>, Unusable> {
         let started = Instant::now();
         let entry = self.configure(pose, seed);
         self.count(|s| {
