@@ -75,6 +75,8 @@ pub struct Covariance<const N: usize> {
     matrix: SMatrix<f64, N, N>,
     inverse: SMatrix<f64, N, N>,
     smallest_eigenvalue: f64,
+    /// The diagonal when Σ is diagonal: norms then take `N` products instead of `N²`.
+    diagonal: Option<Joints<N>>,
 }
 
 impl<const N: usize> Covariance<N> {
@@ -116,10 +118,12 @@ impl<const N: usize> Covariance<N> {
         if smallest_eigenvalue.is_nan() || smallest_eigenvalue <= 0.0 {
             return Err(not_definite);
         }
+        let is_diagonal = (0..N).all(|i| (0..N).all(|j| i == j || matrix[(i, j)] == 0.0));
         Ok(Self {
             matrix,
             inverse: cholesky.inverse(),
             smallest_eigenvalue,
+            diagonal: is_diagonal.then(|| matrix.diagonal()),
         })
     }
 
@@ -174,12 +178,15 @@ impl<const N: usize> Covariance<N> {
 
     /// Whether Σ is diagonal (independent joints).
     pub fn is_diagonal(&self) -> bool {
-        (0..N).all(|i| (0..N).all(|j| i == j || self.matrix[(i, j)] == 0.0))
+        self.diagonal.is_some()
     }
 
     /// `vᵀ Σ v`.
     pub fn norm_squared(&self, v: &Joints<N>) -> f64 {
-        (v.transpose() * self.matrix * v)[(0, 0)]
+        match &self.diagonal {
+            Some(diagonal) => diagonal.iter().zip(v.iter()).map(|(s, x)| s * x * x).sum(),
+            None => (v.transpose() * self.matrix * v)[(0, 0)],
+        }
     }
 
     /// `sqrt(vᵀ Σ v)`, the Σ-length of a joint motion `v`.

@@ -1,8 +1,8 @@
 //! The lattice metric of an arm: covariant or Euclidean edge costs over cached nodes.
 
 use super::{
-    ArmNodes, CostRule, MetricError, Node, Tensor, certified_bound_constant, tensor_length,
-    weighted_length,
+    ArmNodes, CostRule, MetricError, Node, Tensor, certified_bound_constant, quadratic_form,
+    tensor_length, weighted_length,
 };
 use crate::kinematics::{Pose, wrap_joints};
 use crate::lattice::Se2Cell;
@@ -156,9 +156,9 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         self.bound
     }
 
-    /// The cost of the edge `a → b` with task increment `d`, from `a`'s pose `from`, once both
-    /// ends are known to be usable.
-    fn between(&self, from: &Pose, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
+    /// The cost of the edge `a → b` (out of `from`, task increment `d`), once both ends are known
+    /// to be usable.
+    fn between(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
         let (tensor, rule) = match self.cost {
             EdgeCost::Euclidean { heading_scale } => {
                 return Some(weighted_length(d, heading_scale));
@@ -166,8 +166,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             EdgeCost::Covariant { tensor, rule } => (tensor, rule),
         };
         let at = |t: f64| -> Option<f64> {
-            let pose = Pose::new(from.x + t * d[0], from.y + t * d[1], from.phi + t * d[2]);
-            let node = self.nodes.interior(&pose, a).ok()?;
+            let node = self.nodes.interior(&self.along(from, d, t), a).ok()?;
             Some(tensor_length(node.tensor(tensor), d))
         };
         Some(match rule {
@@ -184,29 +183,31 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         })
     }
 
-    /// Whether the edge `a → b` (task increment `d`, from pose `from`) jumps between IK branches.
-    fn jumps(&self, from: &Pose, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> bool {
+    /// The pose a fraction `t` along the edge out of `from` with increment `d`.
+    fn along(&self, from: Se2Cell, d: &[f64; 3], t: f64) -> Pose {
+        let pose = self.nodes.lattice().pose(from);
+        Pose::new(pose.x + t * d[0], pose.y + t * d[1], pose.phi + t * d[2])
+    }
+
+    /// Whether the edge `a → b` (out of `from`, task increment `d`) jumps between IK branches.
+    fn jumps(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> bool {
         if N == 3 && a.q[1].signum() != b.q[1].signum() {
             // The two branches of a 3-link arm are its elbows.
             return true;
         }
-        let least = tensor_length(&a.m_star, d).min(tensor_length(&b.m_star, d));
+        // Compared squared: no square roots on the common path.
+        let least = quadratic_form(&a.m_star, d).min(quadratic_form(&b.m_star, d));
         let step = wrap_joints(&(b.q - a.q));
-        let chord = self.nodes.sigma().norm(&step);
-        if chord <= SMOOTH_FACTOR * least {
+        let chord = self.nodes.sigma().norm_squared(&step);
+        if chord <= SMOOTH_FACTOR * SMOOTH_FACTOR * least {
             return false;
         }
-        if chord > BRANCH_JUMP_FACTOR * least {
+        if chord > BRANCH_JUMP_FACTOR * BRANCH_JUMP_FACTOR * least {
             return true;
         }
         // In between, look at where the joint-space midpoint puts the end effector.
         let middle = self.nodes.arm().pose(&(a.q + step * 0.5));
-        let target = Pose::new(
-            from.x + 0.5 * d[0],
-            from.y + 0.5 * d[1],
-            from.phi + 0.5 * d[2],
-        );
-        let deviation = weighted_length(&target.difference(&middle), 1.0);
+        let deviation = weighted_length(&self.along(from, d, 0.5).difference(&middle), 1.0);
         deviation > MIDPOINT_DEVIATION * weighted_length(d, 1.0)
     }
 }
@@ -214,20 +215,23 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
     fn cost(&mut self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> Option<f64> {
         self.edge_computations += 1;
-        let lattice = self.nodes.lattice();
-        let d = lattice.moves().get(usize::from(edge))?.increment;
-        let pose = lattice.pose(*from);
+        let d = self
+            .nodes
+            .lattice()
+            .moves()
+            .get(usize::from(edge))?
+            .increment;
         if self.nodes.is_seeded() {
             let a = self.nodes.settled(*from).ok()?;
             let b = self.nodes.seeded_from(*to, &a).ok()?;
-            return self.between(&pose, &a, &b, &d);
+            return self.between(*from, &a, &b, &d);
         }
         let a = self.nodes.canonical(*from).as_ref().ok()?;
         let b = self.nodes.canonical(*to).as_ref().ok()?;
-        if self.jumps(&pose, a, b, &d) {
+        if self.jumps(*from, a, b, &d) {
             return None;
         }
-        self.between(&pose, a, b, &d)
+        self.between(*from, a, b, &d)
     }
 
     fn estimate(&self, _from: &Se2Cell, _to: &Se2Cell, edge: u8) -> f64 {

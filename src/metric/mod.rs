@@ -138,8 +138,17 @@ fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
 /// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
 #[inline]
 pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    let d = nalgebra::Vector3::from(*d);
-    (d.transpose() * tensor * d)[(0, 0)].max(0.0).sqrt()
+    quadratic_form(tensor, d).max(0.0).sqrt()
+}
+
+/// `dᵀ T d` for a symmetric `T`, written out: this is on the path of every edge cost.
+#[inline]
+pub(crate) fn quadratic_form(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
+    let [dx, dy, dphi] = *d;
+    tensor[(0, 0)] * dx * dx
+        + tensor[(1, 1)] * dy * dy
+        + tensor[(2, 2)] * dphi * dphi
+        + 2.0 * (tensor[(0, 1)] * dx * dy + tensor[(0, 2)] * dx * dphi + tensor[(1, 2)] * dy * dphi)
 }
 
 /// The constant `c` of the certified bound `cost ≥ c·|Δx|_W` (`W = diag(1, 1, r)`) for an arm and

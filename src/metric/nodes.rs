@@ -164,6 +164,9 @@ pub struct ArmNodes<const N: usize> {
     canonical: Vec<OnceCell<Entry<N>>>,
     seeded: RefCell<Seeded<N>>,
     stats: Cell<MetricStats>,
+    /// Kept apart from `stats`: counted on every edge, where copying the whole struct in and out
+    /// of its cell would cost more than the count.
+    node_cache_hits: Cell<u64>,
 }
 
 impl<const N: usize> ArmNodes<N> {
@@ -205,6 +208,7 @@ impl<const N: usize> ArmNodes<N> {
                 latest: vec![None; seeded],
             }),
             stats: Cell::new(MetricStats::default()),
+            node_cache_hits: Cell::new(0),
         })
     }
 
@@ -240,7 +244,10 @@ impl<const N: usize> ArmNodes<N> {
 
     /// The counters: node computations and cache hits, IK calls and the time they took.
     pub fn stats(&self) -> MetricStats {
-        self.stats.get()
+        MetricStats {
+            node_cache_hits: self.node_cache_hits.get(),
+            ..self.stats.get()
+        }
     }
 
     /// The cells of a query's start and goal poses, after checking that both are lattice points
@@ -307,7 +314,7 @@ impl<const N: usize> ArmNodes<N> {
     pub(crate) fn canonical(&self, cell: Se2Cell) -> &Entry<N> {
         let slot = &self.canonical[cell.0 as usize];
         if let Some(entry) = slot.get() {
-            self.count(|s| s.node_cache_hits += 1);
+            self.node_cache_hits.set(self.node_cache_hits.get() + 1);
             return entry;
         }
         slot.get_or_init(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
