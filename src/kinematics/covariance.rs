@@ -182,14 +182,16 @@ impl<const N: usize> Covariance<N> {
     }
 
     /// `vᵀ Σ v`.
+    #[inline]
     pub fn norm_squared(&self, v: &Joints<N>) -> f64 {
         match &self.diagonal {
-            Some(diagonal) => diagonal.iter().zip(v.iter()).map(|(s, x)| s * x * x).sum(),
+            Some(diagonal) => (0..N).map(|i| diagonal[i] * v[i] * v[i]).sum(),
             None => (v.transpose() * self.matrix * v)[(0, 0)],
         }
     }
 
     /// `sqrt(vᵀ Σ v)`, the Σ-length of a joint motion `v`.
+    #[inline]
     pub fn norm(&self, v: &Joints<N>) -> f64 {
         self.norm_squared(v).max(0.0).sqrt()
     }

@@ -37,6 +37,7 @@ pub type Joints<const N: usize> = SVector<f64, N>;
 pub type Jacobian<const N: usize> = SMatrix<f64, 3, N>;
 
 /// Every component of `q` wrapped to (−π, π].
+#[inline]
 pub fn wrap_joints<const N: usize>(q: &Joints<N>) -> Joints<N> {
     q.map(wrap_angle)
 }

@@ -33,6 +33,7 @@ impl Pose {
 }
 
 /// `angle` wrapped to (−π, π].
+#[inline]
 pub fn wrap_angle(angle: f64) -> f64 {
     if angle > -PI && angle <= PI {
         return angle;
@@ -160,6 +161,9 @@ pub struct Se2Lattice {
 }
 
 impl Se2Lattice {
+    /// The paper's number of headings: 0°, 90°, 180°, 270°.
+    pub const PAPER_HEADINGS: u32 = 4;
+
     /// A lattice of `size[0] × size[1]` positions from `origin` in steps of `resolution`, each
     /// with `headings` headings.
     ///

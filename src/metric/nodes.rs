@@ -7,7 +7,7 @@ use nalgebra::Matrix3;
 
 use super::{Tensor, inverse_pullback, submersion};
 use crate::kinematics::{
-    Covariance, IkSettings, Joints, KinematicsError, PlanarArm, Pose, Unusable,
+    Covariance, IkSettings, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable,
 };
 use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
 use crate::search::MetricStats;
@@ -50,6 +50,8 @@ impl<const N: usize> IkPolicy<N> {
 pub struct Node<const N: usize> {
     /// The configuration, angles wrapped to (−π, π].
     pub q: Joints<N>,
+    /// The world-frame Jacobian at `q`.
+    pub jacobian: Jacobian<N>,
     /// `M = (J⁺)ᵀΣJ⁺`.
     pub m: Matrix3<f64>,
     /// `M* = (JΣ⁻¹Jᵀ)⁻¹`.
@@ -133,7 +135,7 @@ struct Seeded<const N: usize> {
 /// and heuristics share one table by reference, so a node solved for an edge cost is not solved
 /// again for the heuristic.
 ///
-/// Memory: one entry (about `8·(N + 19)` bytes) per lattice cell, allocated up front.
+/// Memory: one entry (about `8·(4N + 20)` bytes) per lattice cell, allocated up front.
 ///
 /// # Example
 ///
@@ -394,6 +396,7 @@ impl<const N: usize> ArmNodes<N> {
         };
         Ok(Node {
             q,
+            jacobian,
             m: inverse_pullback(&jacobian, &self.sigma).ok_or(ill)?,
             m_star: submersion(&jacobian, &self.sigma).ok_or(ill)?,
             sigma_min,
