@@ -3,6 +3,9 @@
 pub mod kinematics;
 pub mod lattice;
 pub mod metric;
+pub mod paper;
+pub mod planner;
+pub mod render;
 pub mod search;
 
 pub use petgraph;

@@ -451,7 +451,7 @@ fn four_link_joint_distance_is_admissible_with_chord_costs() {
     let mut joint = JointDistance::new(&metric, goal).unwrap();
     assert_eq!(joint.admissibility(), Admissibility::Admissible);
     assert!(
-        joint.margin() > 0.0 && joint.margin() < 0.1,
+        joint.margin() > 0.0 && joint.margin() < 0.2,
         "{}",
         joint.margin()
     );
@@ -758,4 +758,32 @@ fn queries_report_what_is_wrong_with_an_endpoint() {
         IkSettings::default(),
     );
     assert!(bad.is_err());
+}
+
+#[test]
+fn foreign_cells_and_bad_settings_are_errors_not_panics() {
+    let (arm, sigma) = three_link();
+    let reference = showcase_start(&arm, &sigma);
+    let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
+    let cells = lattice.len();
+    let nodes = canonical_nodes(arm, sigma, lattice.clone(), reference);
+    let foreign = Se2Cell(cells as u32 + 5);
+    assert!(matches!(
+        nodes.node(foreign),
+        Err(Unusable::NotACell { cells: c, .. }) if c == cells
+    ));
+    let mut metric = ArmMetric::new(&nodes, covariant(CostRule::Trapezoid)).unwrap();
+    assert_eq!(metric.cost(&Se2Cell(0), &foreign, 0), None);
+    assert_eq!(metric.cost(&foreign, &Se2Cell(0), 0), None);
+    let mut settings = IkSettings::default();
+    settings.min_singular_value = f64::NAN;
+    let error = ArmNodes::new(
+        arm,
+        sigma,
+        lattice,
+        IkPolicy::Canonical { reference },
+        settings,
+    )
+    .unwrap_err();
+    assert!(error.to_string().contains("min_singular_value"), "{error}");
 }

@@ -193,7 +193,9 @@ impl<const N: usize> Covariance<N> {
     /// `sqrt(vᵀ Σ v)`, the Σ-length of a joint motion `v`.
     #[inline]
     pub fn norm(&self, v: &Joints<N>) -> f64 {
-        self.norm_squared(v).max(0.0).sqrt()
+        // Negative rounding clamps to 0; NaN stays NaN.
+        let squared = self.norm_squared(v);
+        if squared < 0.0 { 0.0 } else { squared.sqrt() }
     }
 }
 

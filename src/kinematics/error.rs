@@ -47,6 +47,14 @@ pub enum Unusable {
         /// The threshold of [`IkSettings::min_singular_value`](super::IkSettings::min_singular_value).
         threshold: f64,
     },
+    /// The cell is not one of the lattice's: its index is out of range.
+    #[error("cell {index} is not in the lattice, which has {cells} cells")]
+    NotACell {
+        /// The cell's index.
+        index: u32,
+        /// The number of cells.
+        cells: usize,
+    },
     /// The configuration breaks a joint limit.
     #[error("joint {joint} at {angle:.6} rad is outside its limits [{lower:.6}, {upper:.6}]")]
     OutsideJointLimits {
@@ -61,7 +69,7 @@ pub enum Unusable {
     },
 }
 
-/// A bad arm description, or a pose that cannot be reached.
+/// A bad arm description or setting, or a pose that cannot be reached.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum KinematicsError {
@@ -97,6 +105,16 @@ pub enum KinematicsError {
     NonFinitePose {
         /// The pose given.
         pose: Pose,
+    },
+    /// An inverse-kinematics setting out of range.
+    #[error("IK setting `{setting}` is {value}: it must be {allowed}")]
+    InvalidIkSettings {
+        /// The field of [`IkSettings`](super::IkSettings).
+        setting: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
     },
     /// A joint vector (a seed or reference configuration) with a NaN or infinite angle.
     #[error("joint {joint} of the configuration given is {value}: joint angles must be finite")]

@@ -2,7 +2,10 @@
 
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
-use super::{Covariance, Jacobian, Joints, PlanarArm, Pose, Unusable, wrap_angle, wrap_joints};
+use super::{
+    Covariance, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_angle,
+    wrap_joints,
+};
 
 /// How inverse kinematics iterates and when it gives up, and the conditioning threshold that
 /// decides whether a configuration is usable.
@@ -16,10 +19,64 @@ pub struct IkSettings {
     /// Each step is scaled down so that no joint moves more than this (radians). Default 0.5.
     pub max_step: f64,
     /// Damping `λ` of the damped-least-squares step `Jᵀ(JJᵀ + λ²I)⁻¹e`, taken instead of the
-    /// pseudo-inverse step where `σ_min(J) < λ`. Default 0.05.
+    /// pseudo-inverse step where `σ_min(J) < λ` (for the Σ-weighted canonical step, where the
+    /// smallest eigenvalue of `JΣ⁻¹Jᵀ` is below `λ²`). Default 0.05.
     pub damping: f64,
     /// A configuration is usable only if `σ_min(J)` is at least this. Default 0.05.
     pub min_singular_value: f64,
+}
+
+impl IkSettings {
+    /// Checks every setting: tolerance, step and damping finite and positive, at least one
+    /// iteration, and a conditioning threshold finite and non-negative.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::InvalidIkSettings`] naming the setting and its allowed range.
+    pub fn validate(&self) -> Result<(), KinematicsError> {
+        let positive = "finite and positive";
+        for (setting, value, ok, allowed) in [
+            (
+                "tolerance",
+                self.tolerance,
+                self.tolerance.is_finite() && self.tolerance > 0.0,
+                positive,
+            ),
+            (
+                "max_step",
+                self.max_step,
+                self.max_step.is_finite() && self.max_step > 0.0,
+                positive,
+            ),
+            (
+                "damping",
+                self.damping,
+                self.damping.is_finite() && self.damping > 0.0,
+                positive,
+            ),
+            (
+                "min_singular_value",
+                self.min_singular_value,
+                self.min_singular_value.is_finite() && self.min_singular_value >= 0.0,
+                "finite and non-negative",
+            ),
+            (
+                "max_iterations",
+                f64::from(self.max_iterations),
+                self.max_iterations > 0,
+                "at least 1",
+            ),
+        ] {
+            if !ok {
+                return Err(KinematicsError::InvalidIkSettings {
+                    setting,
+                    value,
+                    allowed,
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for IkSettings {
@@ -37,9 +94,9 @@ impl Default for IkSettings {
 /// The smallest singular value of a `3 × N` Jacobian: `sqrt(λ_min(J Jᵀ))`, 0 when `J` has rank
 /// below 3.
 pub fn smallest_singular_value<const N: usize>(jacobian: &Jacobian<N>) -> f64 {
-    smallest_eigenvalue(&(jacobian * jacobian.transpose()))
-        .max(0.0)
-        .sqrt()
+    // Negative rounding clamps to 0; NaN stays NaN, for the conditioning test to refuse.
+    let smallest = smallest_eigenvalue(&(jacobian * jacobian.transpose()));
+    if smallest < 0.0 { 0.0 } else { smallest.sqrt() }
 }
 
 /// The smallest eigenvalue of a symmetric 3 × 3 matrix, in closed form (the trigonometric
@@ -198,7 +255,9 @@ impl<const N: usize> PlanarArm<N> {
     ) -> Result<Solution<N>, Unusable> {
         let tolerance_squared = settings.tolerance * settings.tolerance;
         let mut error = Vector3::repeat(f64::INFINITY);
+        let mut iterations = 0;
         for _ in 0..settings.max_iterations {
+            iterations += 1;
             let (pose, jacobian) = self.pose_and_jacobian(&q);
             error = Vector3::new(
                 target.x - pose.x,
@@ -226,7 +285,7 @@ impl<const N: usize> PlanarArm<N> {
             };
         }
         Err(Unusable::NotConverged {
-            iterations: settings.max_iterations,
+            iterations,
             position_error: error[0].hypot(error[1]),
             heading_error: error[2].abs(),
         })

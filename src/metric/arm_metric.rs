@@ -58,7 +58,8 @@ const BOUND_HEADING_SCALE: f64 = 1.0;
 /// is unusable, or, under the canonical policy, when it jumps between IK branches.
 ///
 /// Node data comes from a shared [`ArmNodes`] table, so a node is solved once however many
-/// edges and heuristics ask for it. With cached end nodes an edge costs a few tensor products
+/// edges and heuristics ask for it; the table also keeps the counters, so copies of a metric
+/// report the same work. With cached end nodes an edge costs a few tensor products
 /// (tens of nanoseconds); [`CostRule::Midpoint`] and [`CostRule::GaussLegendre2`] add inverse
 /// kinematics inside the edge, and are worth an [`EdgeCache`](crate::search::EdgeCache).
 ///
@@ -108,7 +109,6 @@ pub struct ArmMetric<'n, const N: usize> {
     cost: EdgeCost,
     /// `c` and `r` of the estimate `c·|Δx|_W`.
     bound: (f64, f64),
-    edge_computations: u64,
 }
 
 impl<'n, const N: usize> ArmMetric<'n, N> {
@@ -133,12 +133,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
                 BOUND_HEADING_SCALE,
             ),
         };
-        Ok(Self {
-            nodes,
-            cost,
-            bound,
-            edge_computations: 0,
-        })
+        Ok(Self { nodes, cost, bound })
     }
 
     /// The node table.
@@ -166,7 +161,11 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             EdgeCost::Covariant { tensor, rule } => (tensor, rule),
         };
         let at = |t: f64| -> Option<f64> {
-            let node = self.nodes.interior(&self.along(from, d, t), a).ok()?;
+            let seed = a.q + wrap_joints(&(b.q - a.q)) * t;
+            let node = self.nodes.interior(&self.along(from, d, t), &seed).ok()?;
+            if self.jumps(from, a, &node, &[t * d[0], t * d[1], t * d[2]]) {
+                return None;
+            }
             Some(tensor_length(node.tensor(tensor), d))
         };
         Some(match rule {
@@ -214,7 +213,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
 impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
     fn cost(&mut self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> Option<f64> {
-        self.edge_computations += 1;
+        self.nodes.count_edge();
         let d = self
             .nodes
             .lattice()
@@ -255,9 +254,6 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
     }
 
     fn stats(&self) -> MetricStats {
-        MetricStats {
-            edge_computations: self.edge_computations,
-            ..self.nodes.stats()
-        }
+        self.nodes.stats()
     }
 }

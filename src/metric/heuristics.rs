@@ -49,8 +49,8 @@ impl<const N: usize> Heuristic<Se2Cell> for CertifiedBound<'_, N> {
 /// - **3 links**: the goal's own configuration. The task space of one elbow branch is isometric
 ///   to flat joint space, so this is the exact geodesic distance (notes §2.2).
 /// - **4 links**: the goal's self-motion curve (every configuration with the goal's pose), sampled
-///   at 720 angles of link 3 on both elbows, less half the largest gap between samples so that
-///   the sampling cannot overestimate.
+///   at 720 angles of link 3 on both elbows, less the largest gap between samples so that the
+///   sampling cannot overestimate.
 ///
 /// What it promises depends on the edge costs ([`admissibility`](Heuristic::admissibility)):
 /// with [`CostRule::JointChord`] and a diagonal Σ every path costs at least the joint distance
@@ -86,7 +86,7 @@ impl<'n, const N: usize> JointDistance<'n, N> {
         let (targets, margin) = match N {
             3 => (vec![nodes.node(goal).map_err(unusable)?.q], 0.0),
             4 => {
-                nodes.arm().reachability(&pose).map_err(unusable)?;
+                nodes.node(goal).map_err(unusable)?;
                 self_motion(nodes, &pose)
             }
             links => return Err(MetricError::UnsupportedLinks { links }),
@@ -120,10 +120,11 @@ impl<'n, const N: usize> JointDistance<'n, N> {
 /// The 4-link self-motion curve of `pose` (all `q` with that pose): for each absolute angle `α`
 /// of link 3, the wrist `w' = p − L₄u(φ) − L₃u(α)` is solved for links 1 and 2 on both elbows.
 ///
-/// Returns the samples and the margin: half the largest Σ-distance between neighbouring
-/// samples, the two elbows' samples at each end of a feasible range of `α` counting as
-/// neighbours (the elbows meet there). Every point of the curve lies within about that margin of
-/// a sample (chord for arc), so the sampled minimum less the margin does not overestimate.
+/// Returns the samples and the margin: the largest Σ-distance between neighbouring samples, the
+/// two elbows' samples at each end of a feasible range of `α` counting as neighbours (the
+/// elbows meet there). A point of the curve lies within half an arc of a sample; taking a whole
+/// chord allows for arcs up to twice their chords (near the folds), so the sampled minimum less
+/// the margin does not overestimate.
 fn self_motion<const N: usize>(nodes: &ArmNodes<N>, pose: &Pose) -> (Vec<Joints<N>>, f64) {
     let links = nodes.arm().links();
     let (l1, l2, l3, l4) = (links[0], links[1], links[2], links[3]);
@@ -167,7 +168,7 @@ fn self_motion<const N: usize>(nodes: &ArmNodes<N>, pose: &Pose) -> (Vec<Joints<
             targets.extend(both);
         }
     }
-    (targets, 0.5 * gap)
+    (targets, gap)
 }
 
 impl<const N: usize> Heuristic<Se2Cell> for JointDistance<'_, N> {

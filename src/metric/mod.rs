@@ -138,7 +138,9 @@ fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
 /// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
 #[inline]
 pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    quadratic_form(tensor, d).max(0.0).sqrt()
+    // Negative rounding clamps to 0; NaN stays NaN, so that the search reports it.
+    let squared = quadratic_form(tensor, d);
+    if squared < 0.0 { 0.0 } else { squared.sqrt() }
 }
 
 /// `dᵀ T d` for a symmetric `T`, written out: this is on the path of every edge cost.

@@ -14,9 +14,10 @@ use crate::search::MetricStats;
 
 /// How a lattice node gets its arm configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum IkPolicy<const N: usize> {
-    /// One configuration per node, whatever the route to it: the one nearest `reference` by the
-    /// rule of [`PlanarArm::solve_canonical`]. Edge costs are then fixed, so the lattice is a graph
+    /// One configuration per node, whatever the route to it: the one
+    /// [`PlanarArm::solve_canonical`] finds from `reference`. Edge costs are then fixed, so the lattice is a graph
     /// in the usual sense: Dijkstra, A\* and lazy searches agree, and costs can be cached. The
     /// default for planning; edges whose end configurations jump between IK branches are
     /// rejected.
@@ -169,6 +170,10 @@ pub struct ArmNodes<const N: usize> {
     /// Kept apart from `stats`: counted on every edge, where copying the whole struct in and out
     /// of its cell would cost more than the count.
     node_cache_hits: Cell<u64>,
+    /// Edge costs computed by the metrics over this table (any number of copies of them).
+    edge_computations: Cell<u64>,
+    /// The entry of a cell that is not in the lattice.
+    foreign: Entry<N>,
 }
 
 impl<const N: usize> ArmNodes<N> {
@@ -177,7 +182,7 @@ impl<const N: usize> ArmNodes<N> {
     /// # Errors
     ///
     /// [`KinematicsError::NonFiniteJoints`] when the policy's configuration has a NaN or infinite
-    /// angle.
+    /// angle, [`KinematicsError::InvalidIkSettings`] for settings out of range.
     pub fn new(
         arm: PlanarArm<N>,
         sigma: Covariance<N>,
@@ -185,6 +190,7 @@ impl<const N: usize> ArmNodes<N> {
         policy: IkPolicy<N>,
         settings: IkSettings,
     ) -> Result<Self, KinematicsError> {
+        settings.validate()?;
         if let Some((joint, &value)) = policy
             .joints()
             .iter()
@@ -211,6 +217,11 @@ impl<const N: usize> ArmNodes<N> {
             }),
             stats: Cell::new(MetricStats::default()),
             node_cache_hits: Cell::new(0),
+            edge_computations: Cell::new(0),
+            foreign: Err(Unusable::NotACell {
+                index: u32::MAX,
+                cells,
+            }),
         })
     }
 
@@ -248,6 +259,7 @@ impl<const N: usize> ArmNodes<N> {
     pub fn stats(&self) -> MetricStats {
         MetricStats {
             node_cache_hits: self.node_cache_hits.get(),
+            edge_computations: self.edge_computations.get(),
             ..self.stats.get()
         }
     }
@@ -305,6 +317,7 @@ impl<const N: usize> ArmNodes<N> {
     ///
     /// The [`Unusable`] reason when the node is not usable.
     pub fn node(&self, cell: Se2Cell) -> Result<Node<N>, Unusable> {
+        self.check(cell)?;
         if !self.is_seeded() {
             return *self.canonical(cell);
         }
@@ -312,9 +325,23 @@ impl<const N: usize> ArmNodes<N> {
         latest.unwrap_or_else(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
     }
 
+    /// `Ok` for a cell of the lattice.
+    fn check(&self, cell: Se2Cell) -> Result<(), Unusable> {
+        if (cell.0 as usize) < self.lattice.len() {
+            Ok(())
+        } else {
+            Err(Unusable::NotACell {
+                index: cell.0,
+                cells: self.lattice.len(),
+            })
+        }
+    }
+
     /// The canonical node of `cell`, computed on first use.
     pub(crate) fn canonical(&self, cell: Se2Cell) -> &Entry<N> {
-        let slot = &self.canonical[cell.0 as usize];
+        let Some(slot) = self.canonical.get(cell.0 as usize) else {
+            return &self.foreign;
+        };
         if let Some(entry) = slot.get() {
             self.node_cache_hits.set(self.node_cache_hits.get() + 1);
             return entry;
@@ -322,9 +349,15 @@ impl<const N: usize> ArmNodes<N> {
         slot.get_or_init(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
     }
 
+    /// Counts an edge cost computed by a metric over this table.
+    pub(crate) fn count_edge(&self) {
+        self.edge_computations.set(self.edge_computations.get() + 1);
+    }
+
     /// Seeded policy: records (and returns) the configuration of `cell` as the search expands
     /// it, found from `parent`'s settled configuration (from the start configuration for `None`).
     pub(crate) fn settle(&self, cell: Se2Cell, parent: Option<Se2Cell>) -> Entry<N> {
+        self.check(cell)?;
         let seed = parent
             .and_then(|p| self.settled(p).ok())
             .map_or(*self.policy.joints(), |node| node.q);
@@ -338,22 +371,25 @@ impl<const N: usize> ArmNodes<N> {
     /// Seeded policy: the settled node of `cell`, settled from the start configuration if the
     /// search has not settled it.
     pub(crate) fn settled(&self, cell: Se2Cell) -> Entry<N> {
+        self.check(cell)?;
         let settled = self.seeded.borrow().settled[cell.0 as usize];
         settled.unwrap_or_else(|| self.settle(cell, None))
     }
 
     /// Seeded policy: the configuration of `cell` reached from `from`, remembered as its latest.
     pub(crate) fn seeded_from(&self, cell: Se2Cell, from: &Node<N>) -> Entry<N> {
+        self.check(cell)?;
         let entry = self.solve(&self.lattice.pose(cell), &from.q);
         self.seeded.borrow_mut().latest[cell.0 as usize] = Some(entry);
         entry
     }
 
-    /// The node data of a pose inside an edge that starts at `near`: canonical IK of the pose, or
-    /// under the seeded policy IK seeded from `near`. Counted as an IK call, not a node.
-    pub(crate) fn interior(&self, pose: &Pose, near: &Node<N>) -> Entry<N> {
+    /// The node data of a pose inside an edge: Newton–Raphson seeded with `seed` (the end
+    /// configurations interpolated to the point, so that the point stays on their branch), under
+    /// either policy. Counted as an IK call, not a node.
+    pub(crate) fn interior(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
         let started = Instant::now();
-        let entry = self.configure(pose, &near.q);
+        let entry = self.configure(pose, seed, true);
         self.count(|s| {
             s.ik_calls += 1;
             s.evaluation_time += started.elapsed();
@@ -370,7 +406,7 @@ impl<const N: usize> ArmNodes<N> {
     /// The [`Unusable`] reason when the pose is not a usable node.
     pub fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Result<Node<N>, Unusable> {
         let started = Instant::now();
-        let entry = self.configure(pose, seed);
+        let entry = self.configure(pose, seed, self.is_seeded());
         self.count(|s| {
             s.node_computations += 1;
             s.ik_calls += 1;
@@ -379,14 +415,14 @@ impl<const N: usize> ArmNodes<N> {
         entry
     }
 
-    /// IK by the policy (`seed` matters only when seeded), conditioning, limits, tensors.
-    fn configure(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
-        let solution = match self.policy {
-            IkPolicy::Canonical { reference } => {
-                self.arm
-                    .canonical_solution(pose, &reference, &self.sigma, &self.settings)?
-            }
-            IkPolicy::Seeded { .. } => self.arm.seeded_solution(pose, seed, &self.settings)?,
+    /// IK (seeded from `seed`, or canonical from the policy's reference), conditioning, limits,
+    /// tensors.
+    fn configure(&self, pose: &Pose, seed: &Joints<N>, seeded: bool) -> Entry<N> {
+        let solution = if seeded {
+            self.arm.seeded_solution(pose, seed, &self.settings)?
+        } else {
+            self.arm
+                .canonical_solution(pose, self.policy.joints(), &self.sigma, &self.settings)?
         };
         let sigma_min = self.arm.validate(&solution, &self.settings)?;
         let (q, jacobian) = solution;

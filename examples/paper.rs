@@ -1,0 +1,306 @@
+//! Reproduces the experiment of *Kinematic Path Planning Under Uncertainty*: Covariant A\*, the
+//! paper's own planner and Euclidean A\* on the paper's two 4-link arms (with and without joint
+//! limits) and on a 3-link arm with an exact oracle; prints one table and draws the figures.
+//!
+//! ```text
+//! cargo run --release --example paper                       # everything, figures into out/
+//! cargo run --release --example paper -- --arm arm1 --json  # one arm, the table as JSON
+//! cargo run --release --example paper -- --help
+//! ```
+//!
+//! The defaults are embedded: `covplan::paper::Scenario` has them, and the README's
+//! "Reproducing the paper" lists them.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Parser, ValueEnum};
+use covplan::kinematics::{IkSettings, Joints};
+use covplan::metric::{inverse_pullback, pushforward};
+use covplan::paper::{Comparison, Planner, Scenario, compare};
+use covplan::render::{Trace, UncertaintyFigure, paths_figure, uncertainty_figure};
+use nalgebra::Matrix2;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Reproduce the paper's comparison of Covariant A* and Euclidean A*: print the table, draw the
+/// figures.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Directory for the figures (SVG).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Which arm to plan for.
+    #[arg(long, value_enum, default_value_t = ArmChoice::All)]
+    arm: ArmChoice,
+    /// Skip the figures.
+    #[arg(long)]
+    no_figures: bool,
+    /// Print the table as JSON instead of Markdown.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ArmChoice {
+    /// The paper's arm 1: four equal links, without and with joint limits.
+    Arm1,
+    /// The paper's arm 2: four links of varying length, without and with joint limits.
+    Arm2,
+    /// A 3-link arm, where the joint-space geodesic is an exact oracle.
+    Three,
+    /// All of them.
+    All,
+}
+
+/// One row of the table.
+struct Row {
+    scenario: &'static str,
+    planner: Planner,
+    own_cost: f64,
+    measures: covplan::planner::PathMeasures,
+    expansions: u64,
+    edge_evaluations: u64,
+    ik_calls: u64,
+    millis: f64,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let started = Instant::now();
+    match run(&args) {
+        Ok((rows, notes)) => {
+            let seconds = started.elapsed().as_secs_f64();
+            if args.json {
+                println!("{}", json(&rows, &notes, seconds));
+            } else {
+                print_table(&rows);
+                for note in &notes {
+                    println!("\n{note}");
+                }
+                println!("\nrun time: {seconds:.2} s");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+type Output = (Vec<Row>, Vec<String>);
+
+fn run(args: &Args) -> Result<Output, Box<dyn std::error::Error>> {
+    let figures = if args.no_figures {
+        None
+    } else {
+        std::fs::create_dir_all(&args.out)
+            .map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
+        Some(args.out.as_path())
+    };
+    let wanted = |choice| args.arm == ArmChoice::All || args.arm == choice;
+    let (mut rows, mut notes) = (Vec::new(), Vec::new());
+    for (choice, figure, limited) in [
+        (ArmChoice::Arm1, "fig2-arm1", false),
+        (ArmChoice::Arm1, "fig2-arm1-limits", true),
+        (ArmChoice::Arm2, "fig3-arm2", false),
+        (ArmChoice::Arm2, "fig3-arm2-limits", true),
+    ] {
+        if wanted(choice) {
+            let scenario = if choice == ArmChoice::Arm1 {
+                Scenario::arm1(limited)?
+            } else {
+                Scenario::arm2(limited)?
+            };
+            report(
+                &scenario,
+                figures.map(|out| out.join(format!("{figure}.svg"))),
+                &mut rows,
+                &mut notes,
+            )?;
+        }
+    }
+    if wanted(ArmChoice::Three) {
+        let scenario = Scenario::three_link()?;
+        report(
+            &scenario,
+            figures.map(|out| out.join("fig4-three-link.svg")),
+            &mut rows,
+            &mut notes,
+        )?;
+        if let Some(out) = figures {
+            draw_uncertainty(&scenario, &out.join("fig1-uncertainty.svg"))?;
+        }
+    }
+    Ok((rows, notes))
+}
+
+/// Compares the planners on `scenario`, adds its rows and notes, and draws its paths to `file`.
+fn report<const N: usize>(
+    scenario: &Scenario<N>,
+    file: Option<PathBuf>,
+    rows: &mut Vec<Row>,
+    notes: &mut Vec<String>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let comparison: Comparison<N> = compare(scenario)?;
+    let goal = comparison.goal;
+    if (goal.x - scenario.goal.x).hypot(goal.y - scenario.goal.y) > 1e-9 {
+        notes.push(format!(
+            "{}: the goal ({:.4}, {:.4}) is not a lattice point of the lattice anchored at the \
+             start; planned to the nearest, ({:.4}, {:.4}).",
+            scenario.name, scenario.goal.x, scenario.goal.y, goal.x, goal.y
+        ));
+    }
+    if let Some(geodesic) = comparison.geodesic {
+        let covariant = comparison.results[0].2.covariant_cost.unwrap_or(f64::NAN);
+        notes.push(format!(
+            "{}: joint-space geodesic {geodesic:.4}; Covariant A* {covariant:.4}; lattice / \
+             geodesic = {:.4}.",
+            scenario.name,
+            covariant / geodesic
+        ));
+    }
+    let mut traces = Vec::new();
+    for (planner, plan, measures) in &comparison.results {
+        rows.push(Row {
+            scenario: scenario.name,
+            planner: *planner,
+            own_cost: plan.cost,
+            measures: *measures,
+            expansions: plan.stats.expansions,
+            edge_evaluations: plan.stats.edge_evaluations,
+            ik_calls: plan.stats.metric.ik_calls,
+            millis: plan.stats.elapsed.as_secs_f64() * 1e3,
+        });
+        traces.push(Trace {
+            label: planner.label().to_string(),
+            colour: match planner {
+                Planner::Covariant => (200, 30, 30),
+                Planner::Replica => (230, 150, 0),
+                Planner::Euclidean => (30, 80, 200),
+            },
+            poses: plan.poses.clone(),
+            arms: spaced(&plan.joints, 8)
+                .map(|q| scenario.arm.joint_positions(q))
+                .collect(),
+        });
+    }
+    if let Some(file) = file {
+        paths_figure(&file, scenario.name, scenario.arm.reach(), &traces)?;
+    }
+    Ok(())
+}
+
+/// `count` items of `items`, evenly spaced from the first to the last.
+fn spaced<T>(items: &[T], count: usize) -> impl Iterator<Item = &T> {
+    let last = items.len().saturating_sub(1);
+    let count = count.min(items.len()).max(2);
+    (0..count).map(move |i| &items[i * last / (count - 1)])
+}
+
+/// Fig. 1: joint samples from N(q, κ²Σ) pushed through forward kinematics, with the 1σ ellipse
+/// of `κ²JΣJᵀ` and the unit ball of M scaled to κ, at the 3-link arm's start configuration.
+fn draw_uncertainty(scenario: &Scenario<3>, file: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    const KAPPA: f64 = 0.05;
+    const SAMPLES: usize = 2000;
+    const SEED: u64 = 1;
+    let arm = &scenario.arm;
+    let q = arm.solve_canonical(
+        &scenario.start,
+        &scenario.posture,
+        &scenario.sigma,
+        &IkSettings::default(),
+    )?;
+    let jacobian = arm.jacobian(&q);
+    let cholesky = scenario
+        .sigma
+        .matrix()
+        .cholesky()
+        .ok_or("Σ has no Cholesky factor")?;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(SEED);
+    let samples = (0..SAMPLES)
+        .map(|_| {
+            let z = Joints::<3>::from_fn(|_, _| StandardNormal.sample(&mut rng));
+            let pose = arm.pose(&(q + cholesky.l() * z * KAPPA));
+            [pose.x, pose.y]
+        })
+        .collect();
+    let c = pushforward(&jacobian, &scenario.sigma);
+    let m = inverse_pullback(&jacobian, &scenario.sigma).ok_or("singular start configuration")?;
+    // In the plane: the marginal covariance of the position, and M on the constant-heading
+    // slice (the metric of the motions that keep the heading).
+    let covariance = Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]) * (KAPPA * KAPPA);
+    let slice = Matrix2::new(m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+    let metric_ball = slice.try_inverse().ok_or("degenerate metric")? * (KAPPA * KAPPA);
+    let figure = UncertaintyFigure {
+        arm: arm.joint_positions(&q),
+        samples,
+        covariance,
+        metric_ball,
+        extent: 0.3,
+    };
+    uncertainty_figure(
+        file,
+        &format!(
+            "3-link arm at (1.2, 1.0, 90°): joint noise N(q, κ²Σ), κ = {KAPPA}, {SAMPLES} samples (seed {SEED})"
+        ),
+        &figure,
+    )?;
+    Ok(())
+}
+
+fn print_table(rows: &[Row]) {
+    println!(
+        "| scenario | planner | own cost | covariant cost | Euclidean length | executed Σ-length | heading changes | turning (°) | direction changes | expansions | edge evaluations | IK calls | time (ms) |"
+    );
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for row in rows {
+        let m = &row.measures;
+        println!(
+            "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {} | {:.0} | {} | {} | {} | {} | {:.1} |",
+            row.scenario,
+            row.planner.label(),
+            row.own_cost,
+            m.covariant_cost
+                .map_or("not traversable".to_string(), |c| format!("{c:.4}")),
+            m.euclidean_length,
+            m.executed_sigma_length,
+            m.heading_changes,
+            m.total_turning.to_degrees(),
+            m.direction_changes,
+            row.expansions,
+            row.edge_evaluations,
+            row.ik_calls,
+            row.millis
+        );
+    }
+}
+
+fn json(rows: &[Row], notes: &[String], seconds: f64) -> String {
+    let rows: Vec<_> = rows
+        .iter()
+        .map(|row| {
+            let m = &row.measures;
+            serde_json::json!({
+                "scenario": row.scenario,
+                "planner": row.planner.label(),
+                "own_cost": row.own_cost,
+                "covariant_cost": m.covariant_cost,
+                "euclidean_length": m.euclidean_length,
+                "executed_sigma_length": m.executed_sigma_length,
+                "heading_changes": m.heading_changes,
+                "total_turning_degrees": m.total_turning.to_degrees(),
+                "direction_changes": m.direction_changes,
+                "edges": m.edges,
+                "expansions": row.expansions,
+                "edge_evaluations": row.edge_evaluations,
+                "ik_calls": row.ik_calls,
+                "time_ms": row.millis,
+            })
+        })
+        .collect();
+    serde_json::json!({ "rows": rows, "notes": notes, "run_time_s": seconds }).to_string()
+}

@@ -1,0 +1,295 @@
+//! The paper's experiment: its arms, queries and planners, and the comparison of their paths.
+//!
+//! *Kinematic Path Planning Under Uncertainty* plans two 4-link arms with Covariant A\* and with
+//! Euclidean A\* between two poses. [`Scenario`] holds one arm and query ([`Scenario::arm1`],
+//! [`Scenario::arm2`], and [`Scenario::three_link`], where an exact oracle exists), and
+//! [`compare`] plans it with the three [`Planner`]s and measures every path on one scale
+//! ([`PathMeasures`]). The `paper` example prints and draws what this computes.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use crate::kinematics::{
+    Covariance, CovarianceError, IkSettings, JointLimits, Joints, KinematicsError, PlanarArm, Pose,
+    Unusable, wrap_joints,
+};
+use crate::lattice::{Se2Error, Se2Lattice};
+use crate::metric::{ArmMetric, ArmNodes, CostRule, EdgeCost, IkPolicy, MetricError, Tensor};
+use crate::planner::{ArmPlan, HeuristicKind, PathMeasures, PlanError, plan};
+
+/// One of the planners the paper compares (and its replica).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Planner {
+    /// Covariant A\* as it should be run: canonical IK, the covariant cost `M` under the trapezoid
+    /// rule, the certified (consistent) heuristic. Optimal on the lattice.
+    Covariant,
+    /// The paper's planner as described: IK seeded from the parent, the left-point rule of its
+    /// eq. 11, its straight-line covariant heuristic (inadmissible).
+    Replica,
+    /// Euclidean A\*: task-space length with heading scale 1 m/rad, canonical IK for node
+    /// validity, the exact straight-line heuristic.
+    Euclidean,
+}
+
+impl Planner {
+    /// All three, in the order of the paper's figures.
+    pub const ALL: [Self; 3] = [Self::Covariant, Self::Replica, Self::Euclidean];
+
+    /// The name printed in tables and legends.
+    pub const fn label(self) -> &'static str {
+        match self {
+            Self::Covariant => "Covariant A*",
+            Self::Replica => "paper replica",
+            Self::Euclidean => "Euclidean A*",
+        }
+    }
+
+    /// The edge cost this planner minimises.
+    pub fn edge_cost(self) -> EdgeCost {
+        match self {
+            Self::Covariant => EdgeCost::default(),
+            Self::Replica => EdgeCost::Covariant {
+                tensor: Tensor::InversePullback,
+                rule: CostRule::LeftPoint,
+            },
+            Self::Euclidean => EdgeCost::Euclidean { heading_scale: 1.0 },
+        }
+    }
+
+    /// Its heuristic.
+    pub fn heuristic(self) -> HeuristicKind {
+        match self {
+            Self::Replica => HeuristicKind::StraightLine,
+            Self::Covariant | Self::Euclidean => HeuristicKind::CertifiedBound,
+        }
+    }
+
+    /// Its IK policy, given the start configuration.
+    pub fn policy<const N: usize>(self, start: Joints<N>) -> IkPolicy<N> {
+        match self {
+            Self::Replica => IkPolicy::Seeded { start },
+            Self::Covariant | Self::Euclidean => IkPolicy::Canonical { reference: start },
+        }
+    }
+}
+
+/// An arm, its joint covariance, a query and the lattice resolution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scenario<const N: usize> {
+    /// A short name for tables and titles.
+    pub name: &'static str,
+    /// The arm (with its joint limits, if any).
+    pub arm: PlanarArm<N>,
+    /// Σ.
+    pub sigma: Covariance<N>,
+    /// The start pose.
+    pub start: Pose,
+    /// The goal pose (planned to the lattice point nearest it).
+    pub goal: Pose,
+    /// The lattice step `h`.
+    pub resolution: f64,
+    /// The posture inverse kinematics starts from to find the start configuration.
+    pub posture: Joints<N>,
+}
+
+/// Why a scenario could not be built or compared.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PaperError {
+    /// A bad arm or limits.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// A bad Σ.
+    #[error(transparent)]
+    Covariance(#[from] CovarianceError),
+    /// The lattice could not be built, or the goal has no cell.
+    #[error(transparent)]
+    Lattice(#[from] Se2Error),
+    /// The start configuration could not be found.
+    #[error("no start configuration: {0}")]
+    Start(Unusable),
+    /// The goal is not a usable node.
+    #[error("the goal is not usable: {0}")]
+    Goal(Unusable),
+    /// The measuring metric could not be built.
+    #[error(transparent)]
+    Metric(#[from] MetricError),
+    /// A planner found no plan.
+    #[error("{planner}: {error}")]
+    Plan {
+        /// Which planner.
+        planner: &'static str,
+        /// Why.
+        error: PlanError,
+    },
+}
+
+/// Σ of the paper's 4-link arms: standard deviations 1, 0.5, 0.25, 0.125 (the base joint the
+/// noisiest, as on a cheap arm).
+const FOUR_LINK_STD_DEVS: [f64; 4] = [1.0, 0.5, 0.25, 0.125];
+
+impl Scenario<4> {
+    /// The paper's arm 1, four equal links `[1, 1, 1, 1]`.
+    ///
+    /// # Errors
+    ///
+    /// Never, for these constants; the `Result` carries the checks of the constructors.
+    pub fn arm1(limited: bool) -> Result<Self, PaperError> {
+        Self::paper(
+            if limited {
+                "arm 1, limits ±160°"
+            } else {
+                "arm 1 (equal links)"
+            },
+            [1.0, 1.0, 1.0, 1.0],
+            limited,
+        )
+    }
+
+    /// The paper's arm 2, four links of varying length `[1.5, 1, 0.75, 0.5]`.
+    ///
+    /// # Errors
+    ///
+    /// Never, for these constants.
+    pub fn arm2(limited: bool) -> Result<Self, PaperError> {
+        Self::paper(
+            if limited {
+                "arm 2, limits ±160°"
+            } else {
+                "arm 2 (varying links)"
+            },
+            [1.5, 1.0, 0.75, 0.5],
+            limited,
+        )
+    }
+
+    /// The query `(0.55R, 0.3R, 90°) → (−0.55R, 0.3R, 90°)` (R the reach) at `h = 0.2`, with
+    /// `|q2..q4| ≤ 160°` when `limited`.
+    fn paper(name: &'static str, links: [f64; 4], limited: bool) -> Result<Self, PaperError> {
+        let mut arm = PlanarArm::new(links)?;
+        if limited {
+            let limit = 160_f64.to_radians();
+            arm = arm.with_limits(JointLimits::symmetric([PI, limit, limit, limit])?);
+        }
+        let reach = arm.reach();
+        Ok(Self {
+            name,
+            arm,
+            sigma: Covariance::from_std_devs(FOUR_LINK_STD_DEVS)?,
+            start: Pose::new(0.55 * reach, 0.3 * reach, FRAC_PI_2),
+            goal: Pose::new(-0.55 * reach, 0.3 * reach, FRAC_PI_2),
+            resolution: 0.2,
+            posture: Joints::from([0.0, 1.0, 1.0, 0.5]),
+        })
+    }
+}
+
+impl Scenario<3> {
+    /// The 3-link arm `[1, 0.8, 0.6]`, Σ = diag(1, 0.5, 0.25)², `(1.2, 1.0, 90°) →
+    /// (−1.2, 1.0, 90°)` at `h = 0.1`, elbow `q2 > 0`: on one elbow the joint-space geodesic is
+    /// the exact optimum of the continuous problem.
+    ///
+    /// # Errors
+    ///
+    /// Never, for these constants.
+    pub fn three_link() -> Result<Self, PaperError> {
+        Ok(Self {
+            name: "3-link arm",
+            arm: PlanarArm::new([1.0, 0.8, 0.6])?,
+            sigma: Covariance::from_std_devs([1.0, 0.5, 0.25])?,
+            start: Pose::new(1.2, 1.0, FRAC_PI_2),
+            goal: Pose::new(-1.2, 1.0, FRAC_PI_2),
+            resolution: 0.1,
+            posture: Joints::from([0.0, 1.0, 0.0]),
+        })
+    }
+}
+
+/// The three planners' paths for one scenario, measured on one scale.
+#[derive(Clone, Debug)]
+pub struct Comparison<const N: usize> {
+    /// The start configuration (canonical IK of the start from the scenario's posture).
+    pub start_joints: Joints<N>,
+    /// The goal actually planned to: the lattice point nearest the scenario's goal.
+    pub goal: Pose,
+    /// Per planner, in the order of [`Planner::ALL`]: its plan and the plan's measures, the
+    /// covariant cost taken on a canonical table under the trapezoid rule for all three.
+    pub results: Vec<(Planner, ArmPlan<N>, PathMeasures)>,
+    /// For 3 links: the joint-space geodesic from the start to the goal configuration.
+    pub geodesic: Option<f64>,
+}
+
+/// Plans `scenario` with each planner (each on a table of its own, so that the IK work counted
+/// is its own) and measures the paths.
+///
+/// The lattice is anchored at the start so that the start is a lattice point; the goal is the
+/// lattice point nearest the scenario's goal.
+///
+/// # Errors
+///
+/// [`PaperError`] naming what failed.
+pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, PaperError> {
+    let settings = IkSettings::default();
+    let start_joints = scenario
+        .arm
+        .solve_canonical(
+            &scenario.start,
+            &scenario.posture,
+            &scenario.sigma,
+            &settings,
+        )
+        .map_err(PaperError::Start)?;
+    let reach = scenario.arm.reach();
+    let lattice = Se2Lattice::covering(
+        scenario.resolution,
+        Se2Lattice::PAPER_HEADINGS,
+        [scenario.start.x, scenario.start.y],
+        [-reach, reach],
+        [-reach, reach],
+    )?;
+    let goal = lattice.pose(lattice.nearest(&scenario.goal)?);
+    let table = |policy| {
+        ArmNodes::new(
+            scenario.arm,
+            scenario.sigma,
+            lattice.clone(),
+            policy,
+            settings,
+        )
+    };
+    let measuring = table(IkPolicy::Canonical {
+        reference: start_joints,
+    })?;
+    let mut reference = ArmMetric::new(&measuring, EdgeCost::default())?;
+    let mut results = Vec::new();
+    for planner in Planner::ALL {
+        let nodes = table(planner.policy(start_joints))?;
+        let found = plan(
+            &nodes,
+            planner.edge_cost(),
+            planner.heuristic(),
+            &scenario.start,
+            &goal,
+        )
+        .map_err(|error| PaperError::Plan {
+            planner: planner.label(),
+            error,
+        })?;
+        let measures = PathMeasures::of(&found, &mut reference);
+        results.push((planner, found, measures));
+    }
+    let geodesic = if N == 3 {
+        let q_goal = measuring
+            .node(lattice.cell_at(&goal)?)
+            .map_err(PaperError::Goal)?
+            .q;
+        Some(scenario.sigma.norm(&wrap_joints(&(q_goal - start_joints))))
+    } else {
+        None
+    };
+    Ok(Comparison {
+        start_joints,
+        goal,
+        results,
+        geodesic,
+    })
+}

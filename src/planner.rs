@@ -1,0 +1,206 @@
+//! Planning an arm between two poses in one call, and measuring the path found.
+//!
+//! [`plan`] runs A\* (or Dijkstra) on an [`ArmNodes`] table with a chosen edge cost and
+//! heuristic and returns an [`ArmPlan`]: the lattice path, the arm configuration at each of its
+//! nodes (the joint path the arm executes), the cost and the statistics. [`PathMeasures`] then
+//! measures any plan the same way, so that plans found under different metrics and IK policies
+//! can be compared on one scale.
+
+use crate::kinematics::{Joints, Pose, Unusable, wrap_joints};
+use crate::lattice::Se2Cell;
+use crate::metric::{
+    ArmMetric, ArmNodes, CertifiedBound, EdgeCost, JointDistance, MetricError, QueryError,
+    StraightLine, weighted_length,
+};
+use crate::search::{AStar, Dijkstra, GoalState, Lattice, Metric, SearchError, Stats};
+
+/// Which heuristic guides the search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum HeuristicKind {
+    /// None: the search is Dijkstra's algorithm.
+    Zero,
+    /// [`CertifiedBound`]: consistent for every metric.
+    #[default]
+    CertifiedBound,
+    /// [`JointDistance`]: 3 or 4 links; admissible only with joint-chord costs.
+    JointDistance,
+    /// [`StraightLine`], the paper's: inadmissible.
+    StraightLine,
+}
+
+/// Why [`plan`] found no plan.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The start or goal cannot be planned from or to.
+    #[error(transparent)]
+    Query(#[from] QueryError),
+    /// The metric or heuristic cannot be built.
+    #[error(transparent)]
+    Metric(#[from] MetricError),
+    /// The search found no path (its statistics are in the error).
+    #[error(transparent)]
+    Search(#[from] SearchError<Se2Cell>),
+    /// A node of the path found could not be solved again for its configuration (a seeded
+    /// replay that diverged from the search's).
+    #[error("node {cell:?} of the path could not be solved again: {reason}")]
+    Replay {
+        /// The node.
+        cell: Se2Cell,
+        /// Why.
+        reason: Unusable,
+    },
+}
+
+/// A plan: the lattice path, the configurations along it, its cost and how it was found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmPlan<const N: usize> {
+    /// The lattice cells from start to goal.
+    pub cells: Vec<Se2Cell>,
+    /// Their poses.
+    pub poses: Vec<Pose>,
+    /// The arm's configuration at each cell: canonical, or under the seeded policy chained by
+    /// Newton–Raphson along the path from the start configuration, as the search computed it.
+    pub joints: Vec<Joints<N>>,
+    /// The cost the search minimised.
+    pub cost: f64,
+    /// The search's statistics (with the metric's work in `stats.metric`).
+    pub stats: Stats,
+}
+
+/// Plans from `start` to `goal` on `nodes` with edge costs `cost`, guided by `heuristic` (A\*,
+/// or Dijkstra for [`HeuristicKind::Zero`]).
+///
+/// # Errors
+///
+/// [`PlanError`]: an endpoint that is not a usable lattice node, a metric that cannot be built
+/// (a bad heading scale, a joint-distance heuristic for an arm that is not 3 or 4 links), or no
+/// path.
+pub fn plan<const N: usize>(
+    nodes: &ArmNodes<N>,
+    cost: EdgeCost,
+    heuristic: HeuristicKind,
+    start: &Pose,
+    goal: &Pose,
+) -> Result<ArmPlan<N>, PlanError> {
+    let (start, goal) = nodes.query(start, goal)?;
+    let metric = ArmMetric::new(nodes, cost)?;
+    let lattice = nodes.lattice();
+    let target = GoalState(goal);
+    let path = match heuristic {
+        HeuristicKind::Zero => Dijkstra::new(lattice, metric).search(&start, target),
+        HeuristicKind::CertifiedBound => {
+            AStar::new(lattice, metric, CertifiedBound::new(&metric, goal)).search(&start, target)
+        }
+        HeuristicKind::JointDistance => {
+            AStar::new(lattice, metric, JointDistance::new(&metric, goal)?).search(&start, target)
+        }
+        HeuristicKind::StraightLine => {
+            AStar::new(lattice, metric, StraightLine::new(&metric, goal)).search(&start, target)
+        }
+    }?;
+    let joints = executed_joints(nodes, &path.states)?;
+    Ok(ArmPlan {
+        poses: path.states.iter().map(|&cell| lattice.pose(cell)).collect(),
+        cells: path.states,
+        joints,
+        cost: path.cost,
+        stats: path.stats,
+    })
+}
+
+/// The configurations along `cells` as the policy gives them: canonical per cell, or seeded IK
+/// chained from the start configuration.
+fn executed_joints<const N: usize>(
+    nodes: &ArmNodes<N>,
+    cells: &[Se2Cell],
+) -> Result<Vec<Joints<N>>, PlanError> {
+    let mut joints: Vec<Joints<N>> = Vec::with_capacity(cells.len());
+    for (i, &cell) in cells.iter().enumerate() {
+        let seed = joints
+            .get(i.wrapping_sub(1))
+            .unwrap_or(nodes.policy().joints());
+        let node = if nodes.is_seeded() {
+            nodes.solve(&nodes.lattice().pose(cell), seed)
+        } else {
+            nodes.node(cell)
+        };
+        joints.push(node.map_err(|reason| PlanError::Replay { cell, reason })?.q);
+    }
+    Ok(joints)
+}
+
+/// One plan measured on common scales.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathMeasures {
+    /// The covariant cost of the path's cells on a reference table under a reference metric
+    /// (see [`PathMeasures::of`]); `None` when one of its edges is not traversable there.
+    pub covariant_cost: Option<f64>,
+    /// Task-space length `Σ sqrt(Δx² + Δy² + Δφ²)` (heading scale 1 m/rad).
+    pub euclidean_length: f64,
+    /// Σ-length of the joint path the arm executes, joints moving in straight lines between the
+    /// plan's configurations: `Σ sqrt(Δqᵀ Σ Δq)`.
+    pub executed_sigma_length: f64,
+    /// Edges that change the heading.
+    pub heading_changes: usize,
+    /// The sum of the heading changes' magnitudes, radians.
+    pub total_turning: f64,
+    /// Changes of the direction of travel in the plane between consecutive moving edges.
+    pub direction_changes: usize,
+    /// Edges.
+    pub edges: usize,
+}
+
+impl PathMeasures {
+    /// Measures `plan`; its covariant cost is that of its cells under `reference` (a metric over
+    /// a canonical table, so every path is priced with the same configurations and rule).
+    pub fn of<const N: usize>(plan: &ArmPlan<N>, reference: &mut ArmMetric<'_, N>) -> Self {
+        let nodes = reference.nodes();
+        let lattice = nodes.lattice();
+        let mut covariant_cost = Some(0.0);
+        let mut measures = Self {
+            covariant_cost: None,
+            euclidean_length: 0.0,
+            executed_sigma_length: 0.0,
+            heading_changes: 0,
+            total_turning: 0.0,
+            direction_changes: 0,
+            edges: plan.cells.len().saturating_sub(1),
+        };
+        let mut direction: Option<[i8; 2]> = None;
+        let mut successors = Vec::new();
+        for (i, pair) in plan.cells.windows(2).enumerate() {
+            let d = plan.poses[i].difference(&plan.poses[i + 1]);
+            measures.euclidean_length += weighted_length(&d, 1.0);
+            measures.executed_sigma_length += nodes
+                .sigma()
+                .norm(&wrap_joints(&(plan.joints[i + 1] - plan.joints[i])));
+            successors.clear();
+            lattice.successors(&pair[0], &mut successors);
+            let step = successors
+                .iter()
+                .find(|(to, _)| *to == pair[1])
+                .map(|s| s.1);
+            covariant_cost = covariant_cost.and_then(|total| {
+                step.and_then(|step| reference.cost(&pair[0], &pair[1], step))
+                    .map(|c| total + c)
+            });
+            if let Some(step) = step {
+                let [di, dj, dk] = lattice.moves()[usize::from(step)].delta;
+                if dk != 0 {
+                    measures.heading_changes += 1;
+                    measures.total_turning += d[2].abs();
+                }
+                if (di, dj) != (0, 0) {
+                    if direction.is_some_and(|before| before != [di, dj]) {
+                        measures.direction_changes += 1;
+                    }
+                    direction = Some([di, dj]);
+                }
+            }
+        }
+        measures.covariant_cost = covariant_cost;
+        measures
+    }
+}

@@ -1,0 +1,288 @@
+//! Pictures, as SVG: an arm's end-effector paths over its workspace with the arm drawn along
+//! them, and the uncertainty figure (joint noise pushed through forward kinematics, with the
+//! covariance ellipse and the metric's unit ball).
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Matrix2;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::kinematics::Pose;
+
+/// Why a picture could not be drawn.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot draw {file}: {source}")]
+pub struct RenderError {
+    /// The file being drawn.
+    pub file: PathBuf,
+    /// What went wrong (an I/O or drawing error).
+    #[source]
+    pub source: Box<dyn std::error::Error + Send + Sync>,
+}
+
+/// One planner's path to draw.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    /// Legend text.
+    pub label: String,
+    /// Line colour `(r, g, b)`.
+    pub colour: (u8, u8, u8),
+    /// The end-effector poses along the path.
+    pub poses: Vec<Pose>,
+    /// The arm (base, joints, end effector) at a few points along the path.
+    pub arms: Vec<Vec<[f64; 2]>>,
+}
+
+type Chart<'a> = ChartContext<
+    'a,
+    SVGBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws `traces` over the workspace of an arm of reach `reach`: one panel with every
+/// end-effector path (start ●, goal ■), then one panel per trace with the arm drawn at its
+/// sampled points, light to dark from start to goal.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn paths_figure(
+    file: &Path,
+    title: &str,
+    reach: f64,
+    traces: &[Trace],
+) -> Result<(), RenderError> {
+    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
+        file: file.to_path_buf(),
+        source,
+    };
+    let panels = 1 + traces.len();
+    let columns = panels.min(2);
+    let rows = panels.div_ceil(columns);
+    let size = (520 * columns as u32, 520 * rows as u32 + 40);
+    let root = SVGBackend::new(file, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let (header, body) = root.split_vertically(40);
+    header
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| fail(e.into()))?;
+    let areas = body.split_evenly((rows, columns));
+    let extent = reach * 1.1;
+    draw_panel(&areas[0], "end-effector paths", extent, reach, |chart| {
+        for trace in traces {
+            let colour = rgb(trace.colour);
+            chart
+                .draw_series(LineSeries::new(
+                    trace.poses.iter().map(|p| (p.x, p.y)),
+                    colour.stroke_width(2),
+                ))?
+                .label(trace.label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            ends(chart, &trace.poses, colour)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    })
+    .map_err(fail)?;
+    for (trace, area) in traces.iter().zip(&areas[1..]) {
+        let colour = rgb(trace.colour);
+        draw_panel(area, &trace.label, extent, reach, |chart| {
+            let count = trace.arms.len().max(2) as f64;
+            for (i, arm) in trace.arms.iter().enumerate() {
+                let shade = 0.25 + 0.75 * i as f64 / (count - 1.0);
+                chart.draw_series(LineSeries::new(
+                    arm.iter().map(|p| (p[0], p[1])),
+                    BLACK.mix(shade).stroke_width(2),
+                ))?;
+                chart.draw_series(
+                    arm.iter()
+                        .map(|p| Circle::new((p[0], p[1]), 3, BLACK.mix(shade).filled())),
+                )?;
+            }
+            chart.draw_series(LineSeries::new(
+                trace.poses.iter().map(|p| (p.x, p.y)),
+                colour.stroke_width(3),
+            ))?;
+            ends(chart, &trace.poses, colour)
+        })
+        .map_err(fail)?;
+    }
+    root.present().map_err(|e| fail(e.into()))
+}
+
+/// A square panel of side `2·extent` around the base with the reach circle, drawn by `draw`.
+fn draw_panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    caption: &str,
+    extent: f64,
+    reach: f64,
+    draw: impl FnOnce(&mut Chart<'_>) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(40)
+        .build_cartesian_2d(-extent..extent, -extent..extent)?;
+    chart.configure_mesh().light_line_style(WHITE).draw()?;
+    chart.draw_series(LineSeries::new(
+        circle([0.0, 0.0], reach, reach),
+        BLACK.mix(0.3),
+    ))?;
+    chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), 5, BLACK.filled())))?;
+    draw(&mut chart)
+}
+
+/// Start (●) and goal (■) markers of a path.
+fn ends(
+    chart: &mut Chart<'_>,
+    poses: &[Pose],
+    colour: RGBColor,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    if let (Some(first), Some(last)) = (poses.first(), poses.last()) {
+        chart.draw_series(std::iter::once(Circle::new(
+            (first.x, first.y),
+            6,
+            colour.filled(),
+        )))?;
+        let s = 0.04 * (last.x.abs() + last.y.abs()).max(1.0);
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(last.x - s, last.y - s), (last.x + s, last.y + s)],
+            colour.filled(),
+        )))?;
+    }
+    Ok(())
+}
+
+/// Points of the ellipse `{centre + A u : |u| = 1}` for a shape matrix `A`; here given as the
+/// semi-axes `(a, b)` along the eigenvectors of a 2 × 2 symmetric matrix.
+fn circle(centre: [f64; 2], a: f64, b: f64) -> impl Iterator<Item = (f64, f64)> + use<> {
+    ellipse(centre, &Matrix2::new(a * a, 0.0, 0.0, b * b))
+}
+
+/// Points of the ellipse `{x : (x − c)ᵀ S⁻¹ (x − c) = 1}` for a symmetric positive definite `S`
+/// (its semi-axes are the square roots of `S`'s eigenvalues, along its eigenvectors).
+pub fn ellipse(centre: [f64; 2], shape: &Matrix2<f64>) -> impl Iterator<Item = (f64, f64)> + use<> {
+    let eigen = shape.symmetric_eigen();
+    let (v, l) = (
+        eigen.eigenvectors,
+        eigen.eigenvalues.map(|e| e.max(0.0).sqrt()),
+    );
+    (0..=96).map(move |i| {
+        let t = f64::from(i) * std::f64::consts::TAU / 96.0;
+        let (u0, u1) = (l[0] * t.cos(), l[1] * t.sin());
+        (
+            centre[0] + v[(0, 0)] * u0 + v[(0, 1)] * u1,
+            centre[1] + v[(1, 0)] * u0 + v[(1, 1)] * u1,
+        )
+    })
+}
+
+/// What the uncertainty figure shows.
+#[derive(Clone, Debug)]
+pub struct UncertaintyFigure {
+    /// The arm at the configuration (base to end effector).
+    pub arm: Vec<[f64; 2]>,
+    /// End-effector positions of joint samples.
+    pub samples: Vec<[f64; 2]>,
+    /// The 2 × 2 position block of the push-forward covariance `JΣJᵀ` (scaled like the samples).
+    pub covariance: Matrix2<f64>,
+    /// The shape matrix of the metric's unit ball in the plane, at the same scale.
+    pub metric_ball: Matrix2<f64>,
+    /// Half the side of the square drawn around the end effector.
+    pub extent: f64,
+}
+
+/// Draws the uncertainty figure: the arm, the end-effector samples, the 1σ ellipse of the
+/// push-forward covariance (red) and the metric's unit ball (blue), in a square around the end
+/// effector, with the whole arm in a second panel.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn uncertainty_figure(
+    file: &Path,
+    title: &str,
+    figure: &UncertaintyFigure,
+) -> Result<(), RenderError> {
+    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
+        file: file.to_path_buf(),
+        source,
+    };
+    let root = SVGBackend::new(file, (1040, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let (header, body) = root.split_vertically(40);
+    header
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| fail(e.into()))?;
+    let areas = body.split_evenly((1, 2));
+    let end = figure.arm.last().copied().unwrap_or([0.0, 0.0]);
+    let reach: f64 = figure
+        .arm
+        .windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum();
+    let draw = |area: &DrawingArea<SVGBackend<'_>, Shift>,
+                caption: &str,
+                centre: [f64; 2],
+                extent: f64,
+                point: u32|
+     -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(
+                centre[0] - extent..centre[0] + extent,
+                centre[1] - extent..centre[1] + extent,
+            )?;
+        chart.configure_mesh().light_line_style(WHITE).draw()?;
+        chart.draw_series(
+            figure
+                .samples
+                .iter()
+                .map(|p| Circle::new((p[0], p[1]), point, BLACK.mix(0.12).filled())),
+        )?;
+        chart.draw_series(LineSeries::new(
+            figure.arm.iter().map(|p| (p[0], p[1])),
+            BLACK.stroke_width(3),
+        ))?;
+        chart
+            .draw_series(LineSeries::new(
+                ellipse(end, &figure.covariance),
+                RED.stroke_width(3),
+            ))?
+            .label("1σ ellipse of JΣJᵀ (where joint noise puts the end effector)")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(3)));
+        chart
+            .draw_series(LineSeries::new(
+                ellipse(end, &figure.metric_ball),
+                BLUE.stroke_width(3),
+            ))?
+            .label("unit ball of M (task motions of equal covariant cost)")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    };
+    draw(&areas[0], "the arm", [0.0, 0.0], reach * 1.1, 1).map_err(fail)?;
+    draw(&areas[1], "around the end effector", end, figure.extent, 2).map_err(fail)?;
+    root.present().map_err(|e| fail(e.into()))
+}
+
+fn rgb((r, g, b): (u8, u8, u8)) -> RGBColor {
+    RGBColor(r, g, b)
+}

@@ -1,0 +1,157 @@
+//! The paper's experiment (`covplan::paper`, run by the `paper` example): the acceptance checks
+//! of the reproduction, and the path measures on hand-built paths.
+
+use std::f64::consts::FRAC_PI_2;
+
+use covplan::kinematics::{IkSettings, Joints, PlanarArm, Pose};
+use covplan::lattice::{Se2Cell, Se2Lattice};
+use covplan::metric::{ArmMetric, ArmNodes, EdgeCost, IkPolicy};
+use covplan::paper::{Comparison, Planner, Scenario, compare};
+use covplan::planner::{ArmPlan, PathMeasures};
+use covplan::search::Stats;
+
+/// Checks what must hold for every scenario: each planner's path exists, Covariant A\*'s
+/// measured cost is its own (same table, same rule), and no other path is cheaper under it.
+fn check<const N: usize>(scenario: &Scenario<N>) -> Comparison<N> {
+    let comparison = compare(scenario).unwrap();
+    let planners: Vec<Planner> = comparison.results.iter().map(|r| r.0).collect();
+    assert_eq!(planners, Planner::ALL);
+    let (_, covariant, measured) = &comparison.results[0];
+    let optimum = measured.covariant_cost.unwrap();
+    assert!(
+        (optimum - covariant.cost).abs() <= 1e-9 * optimum,
+        "{}: measured {optimum}, planned {}",
+        scenario.name,
+        covariant.cost
+    );
+    for (planner, plan, measures) in &comparison.results[1..] {
+        // A path with an edge the canonical table rejects costs +∞ there.
+        let cost = measures.covariant_cost.unwrap_or(f64::INFINITY);
+        assert!(
+            optimum <= cost + 1e-9,
+            "{}: Covariant A* {optimum} > {} {cost}",
+            scenario.name,
+            planner.label()
+        );
+        assert_eq!(plan.cells.first(), covariant.cells.first());
+        assert_eq!(plan.cells.last(), covariant.cells.last());
+        assert_eq!(plan.joints.len(), plan.cells.len());
+    }
+    comparison
+}
+
+#[test]
+fn covariant_astar_is_cheapest_under_its_own_measure_on_the_papers_arms() {
+    for limited in [false, true] {
+        check(&Scenario::arm1(limited).unwrap());
+        check(&Scenario::arm2(limited).unwrap());
+    }
+}
+
+#[test]
+fn three_link_lattice_cost_lies_between_the_geodesic_and_ten_percent_above() {
+    let comparison = check(&Scenario::three_link().unwrap());
+    let geodesic = comparison.geodesic.unwrap();
+    let lattice = comparison.results[0].2.covariant_cost.unwrap();
+    assert!(
+        geodesic <= lattice && lattice <= 1.1 * geodesic,
+        "{lattice} not in [{geodesic}, {}]",
+        1.1 * geodesic
+    );
+}
+
+#[test]
+fn replica_configurations_are_chained_from_the_start() {
+    let scenario = Scenario::arm1(false).unwrap();
+    let comparison = compare(&scenario).unwrap();
+    let (planner, plan, _) = &comparison.results[1];
+    assert_eq!(*planner, Planner::Replica);
+    assert_eq!(plan.joints[0], comparison.start_joints);
+    for (i, q) in plan.joints.iter().enumerate() {
+        let pose = scenario.arm.pose(q);
+        let target = plan.poses[i];
+        assert!((pose.x - target.x).hypot(pose.y - target.y) < 1e-9);
+    }
+}
+
+/// A 3-link plan through `coords` on a small lattice, with canonical configurations.
+fn hand_plan(nodes: &ArmNodes<3>, coords: &[[u32; 3]]) -> ArmPlan<3> {
+    let cells: Vec<Se2Cell> = coords
+        .iter()
+        .map(|&c| nodes.lattice().cell(c).unwrap())
+        .collect();
+    ArmPlan {
+        poses: cells.iter().map(|&c| nodes.lattice().pose(c)).collect(),
+        joints: cells.iter().map(|&c| nodes.node(c).unwrap().q).collect(),
+        cells,
+        cost: 0.0,
+        stats: Stats::default(),
+    }
+}
+
+#[test]
+fn path_measures_count_turns_and_lengths() {
+    let arm = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+    let sigma = covplan::kinematics::Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+    let start = Pose::new(1.2, 1.0, FRAC_PI_2);
+    let reference = arm
+        .solve_canonical(
+            &start,
+            &Joints::from([0.0, 1.0, 0.0]),
+            &sigma,
+            &IkSettings::default(),
+        )
+        .unwrap();
+    let lattice = Se2Lattice::covering(0.1, 4, [1.2, 1.0], [0.8, 1.3], [0.8, 1.3]).unwrap();
+    let nodes = ArmNodes::new(
+        arm,
+        sigma,
+        lattice,
+        IkPolicy::Canonical { reference },
+        IkSettings::default(),
+    )
+    .unwrap();
+    let mut reference_metric = ArmMetric::new(&nodes, EdgeCost::default()).unwrap();
+    let at = |pose: Pose| {
+        nodes
+            .lattice()
+            .coords(nodes.lattice().cell_at(&pose).unwrap())
+    };
+    let [i, j, k] = at(start);
+
+    // Straight along −x, then a diagonal step, then a turn in place by −90°.
+    let plan = hand_plan(
+        &nodes,
+        &[
+            [i, j, k],
+            [i - 1, j, k],
+            [i - 2, j, k],
+            [i - 3, j + 1, k],
+            [i - 3, j + 1, (k + 3) % 4],
+        ],
+    );
+    let measures = PathMeasures::of(&plan, &mut reference_metric);
+    assert_eq!(measures.edges, 4);
+    assert_eq!(measures.heading_changes, 1);
+    assert!((measures.total_turning - FRAC_PI_2).abs() < 1e-12);
+    assert_eq!(
+        measures.direction_changes, 1,
+        "−x then diagonal; the turn in place does not move"
+    );
+    let expected_length = 0.2 + 0.1 * 2_f64.sqrt() + FRAC_PI_2;
+    assert!((measures.euclidean_length - expected_length).abs() < 1e-12);
+    let chord: f64 = plan
+        .joints
+        .windows(2)
+        .map(|w| sigma.norm(&covplan::kinematics::wrap_joints(&(w[1] - w[0]))))
+        .sum();
+    assert!((measures.executed_sigma_length - chord).abs() < 1e-12);
+    assert!(measures.covariant_cost.is_some_and(|c| c > 0.0));
+
+    // Not a path of the lattice: two cells apart, so no edge and no covariant cost.
+    let broken = hand_plan(&nodes, &[[i, j, k], [i - 2, j, k]]);
+    assert_eq!(
+        PathMeasures::of(&broken, &mut reference_metric).covariant_cost,
+        None
+    );
+}
