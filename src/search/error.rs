@@ -76,6 +76,21 @@ pub enum SearchError<S> {
         /// The work done.
         stats: Stats,
     },
+    /// The metric returned a NaN or negative estimate.
+    #[error(
+        "invalid edge estimate {estimate} for {from:?} -> {to:?}: a metric's estimate must be \
+         finite, non-negative and at most the edge's cost"
+    )]
+    InvalidEstimate {
+        /// The edge's source.
+        from: S,
+        /// The edge's target.
+        to: S,
+        /// The value returned.
+        estimate: f64,
+        /// The work done.
+        stats: Stats,
+    },
     /// The heuristic returned a NaN or negative value.
     #[error(
         "invalid heuristic value {value} at {state:?}: a heuristic must return a non-negative \
@@ -137,6 +152,11 @@ pub enum SearchError<S> {
          and a consistent heuristic; use `QueueKind::Auto` or `QueueKind::BinaryHeap`"
     )]
     QueueNeedsMonotoneKeys,
+    /// The LRA\* lookahead is zero.
+    #[error(
+        "LRA* lookahead is 0: it must be at least 1 (1 = LWA*), or `INFINITE_LOOKAHEAD` (LazySP)"
+    )]
+    InvalidLookahead,
     /// The A\* weight is not a finite number ≥ 1.
     #[error("A* weight {weight} is invalid: it must be finite and at least 1 (1 = plain A*)")]
     InvalidWeight {
@@ -154,6 +174,7 @@ impl<S> SearchError<S> {
             | Self::ExpansionLimit { stats, .. }
             | Self::TimeLimit { stats, .. }
             | Self::InvalidCost { stats, .. }
+            | Self::InvalidEstimate { stats, .. }
             | Self::InvalidHeuristic { stats, .. } => Some(stats),
             _ => None,
         }
@@ -166,6 +187,7 @@ impl<S> SearchError<S> {
             | Self::ExpansionLimit { stats, .. }
             | Self::TimeLimit { stats, .. }
             | Self::InvalidCost { stats, .. }
+            | Self::InvalidEstimate { stats, .. }
             | Self::InvalidHeuristic { stats, .. } => Some(stats),
             _ => None,
         }

@@ -10,6 +10,7 @@
 //! | --- | --- | --- |
 //! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
+//! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
 //!
 //! Every algorithm returns [`Path`] (states, cost, [`Stats`]) or a [`SearchError`] which, when the
@@ -26,6 +27,7 @@ mod cache;
 mod closures;
 mod dijkstra;
 mod error;
+mod lra;
 mod queue;
 mod run;
 mod store;
@@ -39,6 +41,7 @@ pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, dijkstra_fn};
 pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
+pub use lra::{INFINITE_LOOKAHEAD, LraStar};
 pub use queue::QueueKind;
 
 /// A node of a lattice.
@@ -406,6 +409,26 @@ pub struct Stats {
     pub elapsed: Duration,
     /// The metric's own counters over this search (all zero for metrics that keep none).
     pub metric: MetricStats,
+    /// What only lazy searches ([`LraStar`]) do; all zero for the others.
+    pub lazy: LazyStats,
+}
+
+/// Counters of a lazy search ([`LraStar`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct LazyStats {
+    /// Frontier vertices taken off their queue: the events that trigger edge evaluations.
+    pub frontier_pops: u64,
+    /// Edge costs the search looked up in its own cache instead of evaluating again.
+    pub cache_hits: u64,
+    /// Vertices cut from the search tree and re-attached after an edge turned out costlier than
+    /// its estimate, or blocked.
+    pub rewired: u64,
+    /// Vertices whose count of unevaluated edges was decreased after an edge turned out to cost
+    /// its estimate.
+    pub updated: u64,
+    /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
+    pub evaluation_time: Duration,
 }
 
 /// A path found by a search.

@@ -80,6 +80,21 @@ pub(crate) struct Settings {
 /// The builder methods for [`Settings`], shared by every search type with a `settings` field.
 macro_rules! settings_builder {
     () => {
+        $crate::search::run::limits_builder!();
+
+        /// Chooses the priority queue.
+        #[must_use]
+        pub fn queue(mut self, queue: $crate::search::QueueKind) -> Self {
+            self.settings.queue = queue;
+            self
+        }
+    };
+}
+pub(crate) use settings_builder;
+
+/// The builder methods for [`Limits`], for every search type with a `settings` field.
+macro_rules! limits_builder {
+    () => {
         /// Sets both limits at once.
         #[must_use]
         pub fn limits(mut self, limits: $crate::search::Limits) -> Self {
@@ -102,16 +117,9 @@ macro_rules! settings_builder {
             self.settings.limits.time_limit = Some(limit);
             self
         }
-
-        /// Chooses the priority queue.
-        #[must_use]
-        pub fn queue(mut self, queue: $crate::search::QueueKind) -> Self {
-            self.settings.queue = queue;
-            self
-        }
     };
 }
-pub(crate) use settings_builder;
+pub(crate) use limits_builder;
 
 /// How often, in expansions, the clock is read for the time limit.
 const CLOCK_PERIOD: u64 = 256;

@@ -1,0 +1,443 @@
+//! LRA\* against Dijkstra on true costs, on random graphs whose edges cost their estimate, more
+//! than it, or are blocked; its evaluation counts and determinism; and on the covariant lattice.
+
+use std::cell::RefCell;
+use std::collections::HashSet;
+
+use covplan::search::{
+    AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, INFINITE_LOOKAHEAD, Lattice, LraStar,
+    Metric, SearchError, Zero,
+};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+const LOOKAHEADS: [u32; 5] = [1, 2, 4, 8, INFINITE_LOOKAHEAD];
+
+/// A directed graph with, per edge, an estimate and a true cost (`None`: blocked).
+#[derive(Clone, Debug, Default)]
+struct Graph {
+    /// `adjacency[u]` = (v, edge id).
+    adjacency: Vec<Vec<(u32, usize)>>,
+    estimates: Vec<f64>,
+    costs: Vec<Option<f64>>,
+}
+
+impl Graph {
+    fn new(vertices: usize) -> Self {
+        Self {
+            adjacency: vec![Vec::new(); vertices],
+            ..Self::default()
+        }
+    }
+
+    /// Adds `u ↔ v` as two directed edges with the same estimate and cost.
+    fn connect(&mut self, u: u32, v: u32, estimate: f64, cost: Option<f64>) {
+        for (a, b) in [(u, v), (v, u)] {
+            self.adjacency[a as usize].push((b, self.estimates.len()));
+            self.estimates.push(estimate);
+            self.costs.push(cost);
+        }
+    }
+}
+
+impl Lattice for Graph {
+    type State = u32;
+    type Edge = usize;
+
+    fn successors(&self, state: &u32, out: &mut Vec<(u32, usize)>) {
+        out.extend_from_slice(&self.adjacency[*state as usize]);
+    }
+    fn index_count(&self) -> Option<usize> {
+        Some(self.adjacency.len())
+    }
+    fn index_of(&self, state: &u32) -> Option<usize> {
+        ((*state as usize) < self.adjacency.len()).then_some(*state as usize)
+    }
+    fn state_at(&self, index: usize) -> Option<u32> {
+        (index < self.adjacency.len()).then_some(index as u32)
+    }
+}
+
+/// The graph's metric, logging every evaluation in order; searches take it by shared
+/// reference, so the log stays readable after them.
+struct Costs<'g> {
+    graph: &'g Graph,
+    log: RefCell<Vec<usize>>,
+}
+
+impl<'g> Costs<'g> {
+    fn new(graph: &'g Graph) -> Self {
+        Self {
+            graph,
+            log: RefCell::new(Vec::new()),
+        }
+    }
+
+    fn evaluations(&self) -> Vec<usize> {
+        self.log.borrow().clone()
+    }
+}
+
+impl Metric<u32, usize> for &Costs<'_> {
+    fn cost(&mut self, _from: &u32, _to: &u32, edge: usize) -> Option<f64> {
+        self.log.borrow_mut().push(edge);
+        self.graph.costs[edge]
+    }
+    fn estimate(&self, _from: &u32, _to: &u32, edge: usize) -> f64 {
+        self.graph.estimates[edge]
+    }
+}
+
+/// PartConn (Dellin & Srinivasa): `n` vertices, each pair an edge with probability `p`; an
+/// edge is blocked with probability 1/2, else costs U[1, 2]; every estimate is 1.
+fn part_conn(n: u32, p: f64, rng: &mut StdRng) -> Graph {
+    let mut graph = Graph::new(n as usize);
+    for u in 0..n {
+        for v in u + 1..n {
+            if rng.random_bool(p) {
+                let cost = (!rng.random_bool(0.5)).then(|| rng.random_range(1.0..2.0));
+                graph.connect(u, v, 1.0, cost);
+            }
+        }
+    }
+    graph
+}
+
+/// A random graph whose edges cost exactly their estimates, U[1, 5].
+fn exact(n: u32, p: f64, rng: &mut StdRng) -> Graph {
+    let mut graph = Graph::new(n as usize);
+    for u in 0..n {
+        for v in u + 1..n {
+            if rng.random_bool(p) {
+                let cost = rng.random_range(1.0..5.0);
+                graph.connect(u, v, cost, Some(cost));
+            }
+        }
+    }
+    graph
+}
+
+/// A `side × side` 8-connected grid (estimate = length) whose middle column is blocked except
+/// at `gap` (no gap: `None`); some other edges cost up to twice their length.
+fn corridor(side: u32, gap: Option<u32>, rng: &mut StdRng) -> Graph {
+    let id = |x: u32, y: u32| y * side + x;
+    let mut graph = Graph::new((side * side) as usize);
+    let wall = side / 2;
+    for y in 0..side {
+        for x in 0..side {
+            for (dx, dy) in [(1, 0), (0, 1), (1, 1), (1, -1_i32)] {
+                let nx = x + dx;
+                let Some(ny) = y
+                    .checked_add_signed(dy)
+                    .filter(|&ny| ny < side && nx < side)
+                else {
+                    continue;
+                };
+                let length = if dx + dy.unsigned_abs() == 2 {
+                    2_f64.sqrt()
+                } else {
+                    1.0
+                };
+                let crosses = (x < wall) != (nx < wall) || x == wall || nx == wall;
+                let open = gap.is_some_and(|g| y == g && ny == g);
+                let cost = if crosses && !open {
+                    None
+                } else if rng.random_bool(0.3) {
+                    Some(length * rng.random_range(1.0..2.0))
+                } else {
+                    Some(length)
+                };
+                graph.connect(id(x, y), id(nx, ny), length, cost);
+            }
+        }
+    }
+    graph
+}
+
+/// Dijkstra's cost on the true costs (`None`: no path).
+fn optimum(graph: &Graph, start: u32, goal: u32) -> Option<f64> {
+    struct True<'g>(&'g Graph);
+    impl Metric<u32, usize> for True<'_> {
+        fn cost(&mut self, _: &u32, _: &u32, edge: usize) -> Option<f64> {
+            self.0.costs[edge]
+        }
+    }
+    Dijkstra::new(graph, True(graph))
+        .search(&start, GoalState(goal))
+        .ok()
+        .map(|path| path.cost)
+}
+
+/// Runs LRA* and checks its path: a chain of edges whose true costs sum to the reported cost,
+/// every one evaluated, and no edge evaluated twice. Returns the cost and the evaluations.
+fn lazy_search(graph: &Graph, start: u32, goal: u32, alpha: u32) -> (Option<f64>, Vec<usize>) {
+    let costs = Costs::new(graph);
+    let result = LraStar::new(graph, &costs, Zero)
+        .lookahead(alpha)
+        .search(&start, GoalState(goal));
+    let evaluations = costs.evaluations();
+    let unique: HashSet<usize> = evaluations.iter().copied().collect();
+    assert_eq!(
+        unique.len(),
+        evaluations.len(),
+        "α = {alpha}: an edge evaluated twice"
+    );
+    match result {
+        Ok(path) => {
+            let mut total = 0.0;
+            for pair in path.states.windows(2) {
+                let (_, edge) = graph.adjacency[pair[0] as usize]
+                    .iter()
+                    .copied()
+                    .filter(|&(v, e)| v == pair[1] && unique.contains(&e))
+                    .min_by(|a, b| graph.costs[a.1].partial_cmp(&graph.costs[b.1]).unwrap())
+                    .expect("every edge of the path evaluated");
+                total += graph.costs[edge].expect("no blocked edge on the path");
+            }
+            assert!((total - path.cost).abs() <= 1e-9 * total.max(1.0));
+            assert_eq!(path.stats.edge_evaluations as usize, evaluations.len());
+            (Some(path.cost), evaluations)
+        }
+        Err(SearchError::NoPath { .. }) => (None, evaluations),
+        Err(error) => panic!("α = {alpha}: {error}"),
+    }
+}
+
+fn assert_same(found: Option<f64>, expected: Option<f64>, what: &str) {
+    match (found, expected) {
+        (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-9 * b.max(1.0), "{what}: {a} vs {b}"),
+        (None, None) => {}
+        _ => panic!("{what}: LRA* {found:?}, Dijkstra {expected:?}"),
+    }
+}
+
+#[test]
+fn every_lookahead_finds_dijkstras_cost_on_part_conn_graphs() {
+    let mut rng = StdRng::seed_from_u64(1);
+    for instance in 0..60 {
+        let graph = part_conn(40, 0.12, &mut rng);
+        let expected = optimum(&graph, 0, 39);
+        for alpha in LOOKAHEADS {
+            let (found, _) = lazy_search(&graph, 0, 39, alpha);
+            assert_same(
+                found,
+                expected,
+                &format!("PartConn #{instance}, α = {alpha}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn exact_estimates_with_infinite_lookahead_evaluate_only_the_path() {
+    let mut rng = StdRng::seed_from_u64(2);
+    for instance in 0..40 {
+        let graph = exact(50, 0.1, &mut rng);
+        let expected = optimum(&graph, 0, 49);
+        for alpha in LOOKAHEADS {
+            let (found, evaluations) = lazy_search(&graph, 0, 49, alpha);
+            assert_same(found, expected, &format!("exact #{instance}, α = {alpha}"));
+            if alpha == INFINITE_LOOKAHEAD
+                && let Some(cost) = found
+            {
+                let path = LraStar::new(&graph, &Costs::new(&graph), Zero)
+                    .lookahead(alpha)
+                    .search(&0, GoalState(49))
+                    .unwrap();
+                assert!((path.cost - cost).abs() < 1e-12);
+                assert_eq!(evaluations.len(), path.states.len() - 1, "#{instance}");
+            }
+        }
+    }
+}
+
+#[test]
+fn blocked_corridors_reroute_or_report_no_path() {
+    let mut rng = StdRng::seed_from_u64(3);
+    for gap in [Some(7), Some(0), None] {
+        let graph = corridor(15, gap, &mut rng);
+        let (start, goal) = (15 * 7, 15 * 7 + 14);
+        let expected = optimum(&graph, start, goal);
+        assert_eq!(expected.is_some(), gap.is_some());
+        for alpha in LOOKAHEADS {
+            let (found, _) = lazy_search(&graph, start, goal, alpha);
+            assert_same(
+                found,
+                expected,
+                &format!("corridor gap {gap:?}, α = {alpha}"),
+            );
+        }
+    }
+}
+
+#[test]
+fn inflated_estimates_cost_at_most_epsilon_times_the_optimum() {
+    let mut rng = StdRng::seed_from_u64(4);
+    let epsilon = 1.5;
+    for _ in 0..30 {
+        let mut graph = exact(40, 0.12, &mut rng);
+        for (estimate, cost) in graph.estimates.iter_mut().zip(&graph.costs) {
+            *estimate = cost.unwrap() * rng.random_range(1.0..epsilon);
+        }
+        let Some(expected) = optimum(&graph, 0, 39) else {
+            continue;
+        };
+        for alpha in LOOKAHEADS {
+            let (found, _) = lazy_search(&graph, 0, 39, alpha);
+            let found = found.unwrap();
+            assert!(
+                found <= epsilon * expected + 1e-9,
+                "α = {alpha}: {found} > ε·{expected}"
+            );
+        }
+    }
+}
+
+#[test]
+fn identical_inputs_give_identical_evaluation_sequences() {
+    let mut rng = StdRng::seed_from_u64(5);
+    let graph = part_conn(60, 0.1, &mut rng);
+    for alpha in LOOKAHEADS {
+        let (a, first) = lazy_search(&graph, 0, 59, alpha);
+        let (b, second) = lazy_search(&graph, 0, 59, alpha);
+        assert_eq!(a, b);
+        assert_eq!(first, second, "α = {alpha}");
+    }
+}
+
+#[test]
+fn lookahead_trades_evaluations_for_upkeep_on_average() {
+    let mut rng = StdRng::seed_from_u64(6);
+    let mut evaluations = [0usize; 5];
+    for _ in 0..40 {
+        let graph = part_conn(60, 0.1, &mut rng);
+        for (i, alpha) in LOOKAHEADS.into_iter().enumerate() {
+            evaluations[i] += lazy_search(&graph, 0, 59, alpha).1.len();
+        }
+    }
+    // Soft: larger lookahead, fewer evaluations (notes §4, "typically"), compared on totals.
+    assert!(evaluations[4] <= evaluations[0], "{evaluations:?}");
+}
+
+#[test]
+fn trivial_and_invalid_inputs() {
+    let mut rng = StdRng::seed_from_u64(7);
+    let graph = exact(10, 0.5, &mut rng);
+    let costs = Costs::new(&graph);
+    let path = LraStar::new(&graph, &costs, Zero)
+        .search(&3, GoalState(3))
+        .unwrap();
+    assert_eq!(
+        (path.states, path.cost, path.stats.edge_evaluations),
+        (vec![3], 0.0, 0)
+    );
+    assert!(matches!(
+        LraStar::new(&graph, &costs, Zero)
+            .lookahead(0)
+            .search(&0, GoalState(9)),
+        Err(SearchError::InvalidLookahead)
+    ));
+    let mut negative = graph.clone();
+    negative.estimates[0] = -1.0;
+    let start = negative
+        .adjacency
+        .iter()
+        .position(|a| a.iter().any(|&(_, e)| e == 0))
+        .unwrap();
+    assert!(matches!(
+        LraStar::new(&negative, &Costs::new(&negative), Zero)
+            .search(&(start as u32), GoalState(99)),
+        Err(SearchError::InvalidEstimate { .. })
+    ));
+    let mut isolated = Graph::new(3);
+    isolated.connect(0, 1, 1.0, Some(1.0));
+    for alpha in LOOKAHEADS {
+        assert!(matches!(
+            LraStar::new(&isolated, &Costs::new(&isolated), Zero)
+                .lookahead(alpha)
+                .search(&0, GoalState(2)),
+            Err(SearchError::NoPath { .. })
+        ));
+    }
+}
+
+#[test]
+fn an_admissible_heuristic_keeps_lra_optimal() {
+    // Grid corridor with a heuristic: straight-line distance in the grid (admissible: every
+    // cost is at least the length).
+    let mut rng = StdRng::seed_from_u64(8);
+    let side = 15;
+    let graph = corridor(side, Some(3), &mut rng);
+    let (start, goal) = (side * 7, side * 7 + 14);
+    let expected = optimum(&graph, start, goal);
+    let h = |v: &u32| {
+        let (x, y) = (f64::from(v % side), f64::from(v / side));
+        let (gx, gy) = (f64::from(goal % side), f64::from(goal / side));
+        (x - gx).hypot(y - gy)
+    };
+    for alpha in LOOKAHEADS {
+        let costs = Costs::new(&graph);
+        let heuristic = FnHeuristic::declared(h, Admissibility::Consistent);
+        let found = LraStar::new(&graph, &costs, heuristic)
+            .lookahead(alpha)
+            .search(&start, GoalState(goal))
+            .map(|p| p.cost)
+            .ok();
+        assert_same(found, expected, &format!("α = {alpha} with h"));
+        let astar = AStar::new(&graph, &Costs::new(&graph), FnHeuristic::new(h))
+            .search(&start, GoalState(goal))
+            .unwrap();
+        assert!(costs.evaluations().len() <= astar.stats.edge_evaluations as usize);
+    }
+}
+
+#[test]
+fn on_the_canonical_covariant_lattice_every_lookahead_finds_astars_cost() {
+    use covplan::kinematics::{Covariance, IkSettings, Joints, PlanarArm, Pose};
+    use covplan::lattice::Se2Lattice;
+    use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy};
+    use std::f64::consts::FRAC_PI_2;
+
+    let arm = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+    let (start, goal) = (
+        Pose::new(1.2, 1.0, FRAC_PI_2),
+        Pose::new(-1.2, 1.0, FRAC_PI_2),
+    );
+    let reference = arm
+        .solve_canonical(
+            &start,
+            &Joints::from([0.0, 1.0, 0.0]),
+            &sigma,
+            &IkSettings::default(),
+        )
+        .unwrap();
+    // Coarse (h = 0.3), so that the debug build's tree checks after every iteration stay quick.
+    let lattice = Se2Lattice::covering(0.3, 4, [1.2, 1.0], [-2.4, 2.4], [-2.4, 2.4]).unwrap();
+    let nodes = ArmNodes::new(
+        arm,
+        sigma,
+        lattice,
+        IkPolicy::Canonical { reference },
+        IkSettings::default(),
+    )
+    .unwrap();
+    let (s, g) = nodes.query(&start, &goal).unwrap();
+    let metric = ArmMetric::new(&nodes, EdgeCost::default()).unwrap();
+    let astar = AStar::new(nodes.lattice(), metric, CertifiedBound::new(&metric, g))
+        .search(&s, GoalState(g))
+        .unwrap();
+    for alpha in LOOKAHEADS {
+        let lazy = LraStar::new(nodes.lattice(), metric, CertifiedBound::new(&metric, g))
+            .lookahead(alpha)
+            .search(&s, GoalState(g))
+            .unwrap();
+        assert!(
+            (lazy.cost - astar.cost).abs() <= 1e-9 * astar.cost,
+            "α = {alpha}: {} vs A* {}",
+            lazy.cost,
+            astar.cost
+        );
+        assert!(lazy.stats.edge_evaluations < astar.stats.edge_evaluations);
+    }
+}
