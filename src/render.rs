@@ -286,3 +286,118 @@ pub fn uncertainty_figure(
 fn rgb((r, g, b): (u8, u8, u8)) -> RGBColor {
     RGBColor(r, g, b)
 }
+
+/// One line of a [`line_chart`]: its legend text and one value per category.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Values, one per category; NaN leaves a gap.
+    pub values: Vec<f64>,
+}
+
+/// Draws `series` against the categories `categories` (evenly spaced on the x axis), with a
+/// logarithmic y axis when `log_y`.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn line_chart(
+    file: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    categories: &[String],
+    series: &[Series],
+    log_y: bool,
+) -> Result<(), RenderError> {
+    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
+        file: file.to_path_buf(),
+        source,
+    };
+    let values = series
+        .iter()
+        .flat_map(|s| s.values.iter().copied())
+        .filter(|v| v.is_finite());
+    let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
+    let (low, high) = if low.is_finite() {
+        (low, high)
+    } else {
+        (0.0, 1.0)
+    };
+    let palette = [
+        RGBColor(200, 30, 30),
+        RGBColor(30, 80, 200),
+        RGBColor(230, 150, 0),
+        RGBColor(40, 150, 60),
+        RGBColor(120, 60, 170),
+        RGBColor(90, 90, 90),
+    ];
+    let root = SVGBackend::new(file, (760, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let x_range = -0.2..(categories.len().max(1) as f64 - 0.8);
+        let labels = |x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                categories.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70);
+        macro_rules! finish {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_label)
+                    .y_desc(y_label)
+                    .x_labels(categories.len().max(2))
+                    .x_label_formatter(&labels)
+                    .draw()?;
+                for (i, line) in series.iter().enumerate() {
+                    let colour = palette[i % palette.len()];
+                    let points: Vec<(f64, f64)> = line
+                        .values
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, v)| v.is_finite())
+                        .map(|(j, &v)| (j as f64, v))
+                        .collect();
+                    chart
+                        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
+                        .label(line.label.as_str())
+                        .legend(move |(x, y)| {
+                            PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                        });
+                    chart.draw_series(
+                        points
+                            .into_iter()
+                            .map(|p| Circle::new(p, 4, colour.filled())),
+                    )?;
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()?;
+            }};
+        }
+        if log_y {
+            let range = (low * 0.8).max(f64::MIN_POSITIVE)..high * 1.25;
+            finish!(builder.build_cartesian_2d(x_range, range.log_scale())?);
+        } else {
+            finish!(builder.build_cartesian_2d(x_range, 0.0..high * 1.1)?);
+        }
+        Ok(())
+    };
+    draw().map_err(fail)?;
+    root.present().map_err(|e| fail(e.into()))
+}

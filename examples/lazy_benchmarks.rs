@@ -1,0 +1,587 @@
+//! LRA\* against A\*: Dellin & Srinivasa's LazySP benchmarks (UnitSquare, PartConn) and the
+//! lookahead sweep on the paper's covariant lattice, with edge evaluation at its real cost and
+//! with an added delay per evaluation (emulating collision checks).
+//!
+//! ```text
+//! cargo run --release --example lazy_benchmarks            # everything, figures into out/
+//! cargo run --release --example lazy_benchmarks -- --quick # fewer problems, no 100 µs delay
+//! ```
+//!
+//! Every lazy result is checked against A\*'s cost on the same problem; a mismatch is an error.
+
+use std::cell::{Cell, RefCell};
+use std::collections::HashSet;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use covplan::kinematics::IkSettings;
+use covplan::lattice::{Se2Cell, Se2Lattice};
+use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy};
+use covplan::paper::Scenario;
+use covplan::render::{Series, line_chart};
+use covplan::search::{
+    AStar, Admissibility, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, LraStar, Metric,
+    MetricStats, Path as Found, SearchError, Stats, Zero,
+};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+/// Lazy Receding-Horizon A* against A*: LazySP benchmarks and the covariant lattice.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Directory for the figures (SVG).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Fewer problems, and no 100 µs delay.
+    #[arg(long)]
+    quick: bool,
+    /// Skip the figures.
+    #[arg(long)]
+    no_figures: bool,
+}
+
+const LOOKAHEADS: [u32; 6] = [1, 2, 4, 8, 16, INFINITE_LOOKAHEAD];
+
+fn lookahead_name(alpha: u32) -> String {
+    if alpha == INFINITE_LOOKAHEAD {
+        "∞".to_string()
+    } else {
+        alpha.to_string()
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Explicit graphs with estimates and true costs (UnitSquare, PartConn)
+// ---------------------------------------------------------------------------------------------
+
+/// An undirected graph stored as directed edges, each with an estimate and a true cost.
+struct Graph {
+    adjacency: Vec<Vec<(u32, u32)>>,
+    estimates: Vec<f64>,
+    costs: Vec<Option<f64>>,
+    /// Coordinates, for the straight-line heuristic (UnitSquare).
+    points: Vec<[f64; 2]>,
+}
+
+impl Graph {
+    fn new(vertices: usize) -> Self {
+        Self {
+            adjacency: vec![Vec::new(); vertices],
+            estimates: Vec::new(),
+            costs: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+
+    /// Adds `u ↔ v`: directed edges `2k` and `2k + 1` for undirected edge `k`.
+    fn connect(&mut self, u: u32, v: u32, estimate: f64, cost: Option<f64>) {
+        for (a, b) in [(u, v), (v, u)] {
+            self.adjacency[a as usize].push((b, self.estimates.len() as u32));
+            self.estimates.push(estimate);
+            self.costs.push(cost);
+        }
+    }
+}
+
+impl Lattice for Graph {
+    type State = u32;
+    type Edge = u32;
+    fn successors(&self, state: &u32, out: &mut Vec<(u32, u32)>) {
+        out.extend_from_slice(&self.adjacency[*state as usize]);
+    }
+    fn index_count(&self) -> Option<usize> {
+        Some(self.adjacency.len())
+    }
+    fn index_of(&self, state: &u32) -> Option<usize> {
+        ((*state as usize) < self.adjacency.len()).then_some(*state as usize)
+    }
+    fn state_at(&self, index: usize) -> Option<u32> {
+        (index < self.adjacency.len()).then_some(index as u32)
+    }
+}
+
+/// The graph's costs, counting the distinct undirected edges evaluated and the time spent.
+struct Costs<'g> {
+    graph: &'g Graph,
+    evaluated: RefCell<HashSet<u32>>,
+    time: Cell<Duration>,
+}
+
+impl<'g> Costs<'g> {
+    fn new(graph: &'g Graph) -> Self {
+        Self {
+            graph,
+            evaluated: RefCell::new(HashSet::new()),
+            time: Cell::new(Duration::ZERO),
+        }
+    }
+}
+
+impl Metric<u32, u32> for &Costs<'_> {
+    fn cost(&mut self, _: &u32, _: &u32, edge: u32) -> Option<f64> {
+        let started = Instant::now();
+        self.evaluated.borrow_mut().insert(edge / 2);
+        let cost = self.graph.costs[edge as usize];
+        self.time.set(self.time.get() + started.elapsed());
+        cost
+    }
+    fn estimate(&self, _: &u32, _: &u32, edge: u32) -> f64 {
+        self.graph.estimates[edge as usize]
+    }
+}
+
+/// The radical inverse of `i` in `base`: the Halton sequence.
+fn halton(mut i: u32, base: u32) -> f64 {
+    let (mut value, mut scale) = (0.0, 1.0);
+    while i > 0 {
+        scale /= f64::from(base);
+        value += f64::from(i % base) * scale;
+        i /= base;
+    }
+    value
+}
+
+/// Whether the segment `a → b` meets the box `[lo, hi]` (Liang–Barsky clipping).
+fn hits(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for axis in 0..2 {
+        let d = b[axis] - a[axis];
+        for (p, q) in [(-d, a[axis] - lo[axis]), (d, hi[axis] - a[axis])] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return false;
+                }
+            } else {
+                let t = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(t);
+                } else {
+                    t1 = t1.min(t);
+                }
+            }
+        }
+    }
+    t0 <= t1
+}
+
+/// One UnitSquare field: the (2,3)-Halton roadmap of 100 points, radius 0.15, with edges
+/// through any of the boxes blocked.
+fn unit_square(boxes: &[([f64; 2], [f64; 2])]) -> Graph {
+    let points: Vec<[f64; 2]> = (1..=100).map(|i| [halton(i, 2), halton(i, 3)]).collect();
+    let mut graph = Graph::new(points.len());
+    for u in 0..points.len() {
+        for v in u + 1..points.len() {
+            let (a, b) = (points[u], points[v]);
+            let length = (a[0] - b[0]).hypot(a[1] - b[1]);
+            if length <= 0.15 {
+                let blocked = boxes.iter().any(|&(lo, hi)| hits(a, b, lo, hi));
+                graph.connect(u as u32, v as u32, length, (!blocked).then_some(length));
+            }
+        }
+    }
+    graph.points = points;
+    graph
+}
+
+/// PartConn: 100 vertices, each pair an edge with probability 0.05, blocked with probability
+/// 1/2, else costing U[1, 2]; every estimate 1.
+fn part_conn(rng: &mut StdRng) -> Graph {
+    let mut graph = Graph::new(100);
+    for u in 0..100 {
+        for v in u + 1..100 {
+            if rng.random_bool(0.05) {
+                let cost = (!rng.random_bool(0.5)).then(|| rng.random_range(1.0..2.0));
+                graph.connect(u, v, 1.0, cost);
+            }
+        }
+    }
+    graph
+}
+
+/// Per planner: evaluations, total and evaluation time over a family of problems.
+#[derive(Default, Clone)]
+struct Tally {
+    evaluations: Vec<f64>,
+    total: Duration,
+    evaluating: Duration,
+}
+
+impl Tally {
+    /// Mean and standard error of the evaluations.
+    fn mean(&self) -> (f64, f64) {
+        let n = self.evaluations.len() as f64;
+        let mean = self.evaluations.iter().sum::<f64>() / n;
+        let variance = self
+            .evaluations
+            .iter()
+            .map(|x| (x - mean).powi(2))
+            .sum::<f64>()
+            / (n - 1.0);
+        (mean, (variance / n).sqrt())
+    }
+}
+
+/// Runs A* and LRA* at every lookahead on one problem, checks their costs agree, and adds to
+/// the tallies (A* first).
+fn compare_on<H: Heuristic<u32> + Copy>(
+    graph: &Graph,
+    start: u32,
+    goal: u32,
+    heuristic: H,
+    tallies: &mut [Tally],
+) -> Result<(), String> {
+    let outcome = |result: Result<Found<u32>, SearchError<u32>>| match result {
+        Ok(path) => Ok((Some(path.cost), path.stats)),
+        Err(SearchError::NoPath { stats }) => Ok((None, stats)),
+        Err(error) => Err(error.to_string()),
+    };
+    let costs = Costs::new(graph);
+    let (reference, stats) =
+        outcome(AStar::new(graph, &costs, heuristic).search(&start, GoalState(goal)))?;
+    record(&mut tallies[0], &costs, &stats);
+    for (i, alpha) in LOOKAHEADS.into_iter().enumerate() {
+        let costs = Costs::new(graph);
+        let (found, stats) = outcome(
+            LraStar::new(graph, &costs, heuristic)
+                .lookahead(alpha)
+                .search(&start, GoalState(goal)),
+        )?;
+        let agree = match (found, reference) {
+            (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * b.max(1.0),
+            (None, None) => true,
+            _ => false,
+        };
+        if !agree {
+            return Err(format!("α = {alpha}: LRA* {found:?}, A* {reference:?}"));
+        }
+        record(&mut tallies[i + 1], &costs, &stats);
+    }
+    Ok(())
+}
+
+fn record(tally: &mut Tally, costs: &Costs<'_>, stats: &Stats) {
+    tally
+        .evaluations
+        .push(costs.evaluated.borrow().len() as f64);
+    tally.total += stats.elapsed;
+    tally.evaluating += costs.time.get();
+}
+
+fn planners() -> Vec<String> {
+    std::iter::once("A*".to_string())
+        .chain(
+            LOOKAHEADS
+                .iter()
+                .map(|&a| format!("LRA* α = {}", lookahead_name(a))),
+        )
+        .collect()
+}
+
+fn print_tallies(title: &str, tallies: &[Tally]) {
+    println!("\n{title}\n");
+    println!("| planner | edge evaluations (mean ± s.e.) | total time (ms) | evaluating (ms) |");
+    println!("|---|---:|---:|---:|");
+    for (name, tally) in planners().iter().zip(tallies) {
+        let (mean, error) = tally.mean();
+        println!(
+            "| {name} | {mean:.2} ± {error:.2} | {:.1} | {:.1} |",
+            tally.total.as_secs_f64() * 1e3,
+            tally.evaluating.as_secs_f64() * 1e3
+        );
+    }
+}
+
+fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, String> {
+    const SEED: u64 = 1;
+    let mut rng = StdRng::seed_from_u64(SEED);
+    let pairs: Vec<(u32, u32)> = (0..pairs)
+        .map(|_| {
+            loop {
+                let (s, g) = (rng.random_range(0..100), rng.random_range(0..100));
+                if s != g {
+                    break (s, g);
+                }
+            }
+        })
+        .collect();
+    let mut tallies = vec![Tally::default(); 1 + LOOKAHEADS.len()];
+    for _ in 0..fields {
+        let boxes: Vec<([f64; 2], [f64; 2])> = (0..10)
+            .map(|_| {
+                let lo = [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
+                let side = [rng.random_range(0.1..0.3), rng.random_range(0.1..0.3)];
+                (lo, [lo[0] + side[0], lo[1] + side[1]])
+            })
+            .collect();
+        let graph = unit_square(&boxes);
+        for &(start, goal) in &pairs {
+            let heuristic = Straight {
+                points: &graph.points,
+                target: graph.points[goal as usize],
+            };
+            compare_on(&graph, start, goal, heuristic, &mut tallies)?;
+        }
+    }
+    print_tallies(
+        &format!(
+            "UnitSquare: {fields} fields × {} start/goal pairs (seed {SEED}); published LazySP-Forward: 27.29",
+            pairs.len()
+        ),
+        &tallies,
+    );
+    Ok(tallies)
+}
+
+/// The straight-line distance to the goal: consistent, since every edge costs at least its
+/// length.
+#[derive(Clone, Copy)]
+struct Straight<'g> {
+    points: &'g [[f64; 2]],
+    target: [f64; 2],
+}
+
+impl Heuristic<u32> for Straight<'_> {
+    fn estimate(&mut self, state: &u32) -> f64 {
+        let p = self.points[*state as usize];
+        (p[0] - self.target[0]).hypot(p[1] - self.target[1])
+    }
+    fn admissibility(&self) -> Admissibility {
+        Admissibility::Consistent
+    }
+}
+
+fn part_conn_benchmark(graphs: usize) -> Result<Vec<Tally>, String> {
+    const SEED: u64 = 42;
+    let mut rng = StdRng::seed_from_u64(SEED);
+    let mut tallies = vec![Tally::default(); 1 + LOOKAHEADS.len()];
+    for _ in 0..graphs {
+        let graph = part_conn(&mut rng);
+        compare_on(&graph, 0, 99, Zero, &mut tallies)?;
+    }
+    print_tallies(
+        &format!(
+            "PartConn: {graphs} graphs, start 0, goal 99 (seed {SEED}); published LazySP-Forward: 35.86"
+        ),
+        &tallies,
+    );
+    Ok(tallies)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The covariant lattice
+// ---------------------------------------------------------------------------------------------
+
+/// A metric that spins for `delay` on every evaluation, as a collision check would.
+struct Delayed<M> {
+    inner: M,
+    delay: Duration,
+}
+
+impl<M: Metric<Se2Cell, u8>> Metric<Se2Cell, u8> for Delayed<M> {
+    fn cost(&mut self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> Option<f64> {
+        let started = Instant::now();
+        let cost = self.inner.cost(from, to, edge);
+        while started.elapsed() < self.delay {
+            std::hint::spin_loop();
+        }
+        cost
+    }
+    fn estimate(&self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> f64 {
+        self.inner.estimate(from, to, edge)
+    }
+    fn stats(&self) -> MetricStats {
+        self.inner.stats()
+    }
+}
+
+/// One planner's run on the covariant lattice.
+struct Sweep {
+    evaluations: u64,
+    millis: f64,
+    ik_calls: u64,
+}
+
+fn covariant_sweep<const N: usize>(
+    scenario: &Scenario<N>,
+    delay: Duration,
+) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
+    let settings = IkSettings::default();
+    let start_q = scenario.arm.solve_canonical(
+        &scenario.start,
+        &scenario.posture,
+        &scenario.sigma,
+        &settings,
+    )?;
+    let reach = scenario.arm.reach();
+    let lattice = Se2Lattice::covering(
+        scenario.resolution,
+        Se2Lattice::PAPER_HEADINGS,
+        [scenario.start.x, scenario.start.y],
+        [-reach, reach],
+        [-reach, reach],
+    )?;
+    let goal = lattice.pose(lattice.nearest(&scenario.goal)?);
+    let mut runs = Vec::new();
+    let mut reference = None;
+    for alpha in std::iter::once(None).chain(LOOKAHEADS.map(Some)) {
+        // A fresh table per run, so that each counts its own inverse kinematics.
+        let nodes = ArmNodes::new(
+            scenario.arm,
+            scenario.sigma,
+            lattice.clone(),
+            IkPolicy::Canonical { reference: start_q },
+            settings,
+        )?;
+        let (s, g) = nodes.query(&scenario.start, &goal)?;
+        let metric = ArmMetric::new(&nodes, EdgeCost::default())?;
+        let heuristic = CertifiedBound::new(&metric, g);
+        let delayed = Delayed {
+            inner: metric,
+            delay,
+        };
+        let path = match alpha {
+            None => AStar::new(nodes.lattice(), delayed, heuristic).search(&s, GoalState(g))?,
+            Some(alpha) => LraStar::new(nodes.lattice(), delayed, heuristic)
+                .lookahead(alpha)
+                .search(&s, GoalState(g))?,
+        };
+        let optimum = *reference.get_or_insert(path.cost);
+        if (path.cost - optimum).abs() > 1e-9 * optimum {
+            return Err(format!(
+                "{}: α = {alpha:?} cost {} ≠ A* {optimum}",
+                scenario.name, path.cost
+            )
+            .into());
+        }
+        runs.push(Sweep {
+            evaluations: path.stats.edge_evaluations,
+            millis: path.stats.elapsed.as_secs_f64() * 1e3,
+            ik_calls: path.stats.metric.ik_calls,
+        });
+    }
+    Ok(runs)
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let started = Instant::now();
+    let figures = if args.no_figures {
+        None
+    } else {
+        std::fs::create_dir_all(&args.out)?;
+        Some(args.out.as_path())
+    };
+    let (fields, pairs, graphs) = if args.quick {
+        (6, 10, 200)
+    } else {
+        (30, 30, 1000)
+    };
+    let unit = unit_square_benchmark(fields, pairs)?;
+    let part = part_conn_benchmark(graphs)?;
+    let categories: Vec<String> = planners()
+        .iter()
+        .map(|p| p.replace("LRA* α = ", "α = "))
+        .collect();
+    if let Some(out) = figures {
+        let series = [("UnitSquare", &unit), ("PartConn", &part)].map(|(label, tallies)| Series {
+            label: label.to_string(),
+            values: tallies.iter().map(|t| t.mean().0).collect(),
+        });
+        line_chart(
+            &out.join("lazy-dellin.svg"),
+            "LazySP benchmarks: mean edge evaluations",
+            ("planner", "edge evaluations"),
+            &categories,
+            &series,
+            true,
+        )?;
+    }
+
+    let delays: Vec<u64> = if args.quick {
+        vec![0, 10]
+    } else {
+        vec![0, 10, 100]
+    };
+    covariant_report(&delays, figures, &categories)?;
+    println!("\nrun time: {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The covariant sweep of one arm, by name.
+fn sweep_named(name: &str, delay: Duration) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
+    match name {
+        "arm 1" => covariant_sweep(&Scenario::arm1(false)?, delay),
+        "arm 2" => covariant_sweep(&Scenario::arm2(false)?, delay),
+        _ => covariant_sweep(&Scenario::three_link()?, delay),
+    }
+}
+
+/// Sweeps the lookahead on the covariant lattice for each arm and delay; prints and draws it.
+fn covariant_report(
+    delays: &[u64],
+    figures: Option<&std::path::Path>,
+    categories: &[String],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut evaluation_series = Vec::new();
+    let mut time_series = Vec::new();
+    println!(
+        "\nCovariant lattice (canonical IK, trapezoid M, certified-bound estimates and heuristic)\n"
+    );
+    println!("| arm | delay (µs) | planner | edge evaluations | IK calls | total time (ms) |");
+    println!("|---|---:|---|---:|---:|---:|");
+    for name in ["arm 1", "arm 2", "3-link"] {
+        for &delay in delays {
+            let runs = sweep_named(name, Duration::from_micros(delay))?;
+            for (planner, run) in planners().iter().zip(&runs) {
+                println!(
+                    "| {name} | {delay} | {planner} | {} | {} | {:.1} |",
+                    run.evaluations, run.ik_calls, run.millis
+                );
+            }
+            if delay == 0 {
+                evaluation_series.push(Series {
+                    label: name.to_string(),
+                    values: runs.iter().map(|r| r.evaluations as f64).collect(),
+                });
+            }
+            if name == "arm 1" {
+                time_series.push(Series {
+                    label: format!("arm 1, {delay} µs per evaluation"),
+                    values: runs.iter().map(|r| r.millis).collect(),
+                });
+            }
+        }
+    }
+    if let Some(out) = figures {
+        line_chart(
+            &out.join("lazy-covariant-evaluations.svg"),
+            "Covariant lattice: edge evaluations",
+            ("planner", "edge evaluations"),
+            categories,
+            &evaluation_series,
+            false,
+        )?;
+        line_chart(
+            &out.join("lazy-covariant-time.svg"),
+            "Covariant lattice, arm 1: total planning time",
+            ("planner", "time (ms)"),
+            categories,
+            &time_series,
+            true,
+        )?;
+    }
+    Ok(())
+}
