@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use covplan::kinematics::IkSettings;
-use covplan::lattice::{Se2Cell, Se2Lattice};
+use covplan::lattice::Se2Cell;
 use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy};
 use covplan::paper::Scenario;
 use covplan::render::{Series, line_chart};
@@ -409,21 +409,8 @@ fn covariant_sweep<const N: usize>(
     delay: Duration,
 ) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
     let settings = IkSettings::default();
-    let start_q = scenario.arm.solve_canonical(
-        &scenario.start,
-        &scenario.posture,
-        &scenario.sigma,
-        &settings,
-    )?;
-    let reach = scenario.arm.reach();
-    let lattice = Se2Lattice::covering(
-        scenario.resolution,
-        Se2Lattice::PAPER_HEADINGS,
-        [scenario.start.x, scenario.start.y],
-        [-reach, reach],
-        [-reach, reach],
-    )?;
-    let goal = lattice.pose(lattice.nearest(&scenario.goal)?);
+    let start_q = scenario.start_joints()?;
+    let (lattice, goal) = scenario.lattice()?;
     let mut runs = Vec::new();
     let mut reference = None;
     for alpha in std::iter::once(None).chain(LOOKAHEADS.map(Some)) {

@@ -204,6 +204,42 @@ impl Scenario<3> {
     }
 }
 
+impl<const N: usize> Scenario<N> {
+    /// The start configuration: canonical IK of the start pose from the scenario's posture.
+    ///
+    /// # Errors
+    ///
+    /// The [`Unusable`] reason when the start is not usable.
+    pub fn start_joints(&self) -> Result<Joints<N>, Unusable> {
+        self.arm.solve_canonical(
+            &self.start,
+            &self.posture,
+            &self.sigma,
+            &IkSettings::default(),
+        )
+    }
+
+    /// The lattice of the scenario, `K` = 4 headings over `[−R, R]²`, anchored at the start so
+    /// that the start is a lattice point; and the goal planned to, the lattice point nearest
+    /// the scenario's goal.
+    ///
+    /// # Errors
+    ///
+    /// [`Se2Error`] when the lattice cannot be built or the goal lies outside it.
+    pub fn lattice(&self) -> Result<(Se2Lattice, Pose), Se2Error> {
+        let reach = self.arm.reach();
+        let lattice = Se2Lattice::covering(
+            self.resolution,
+            Se2Lattice::PAPER_HEADINGS,
+            [self.start.x, self.start.y],
+            [-reach, reach],
+            [-reach, reach],
+        )?;
+        let goal = lattice.pose(lattice.nearest(&self.goal)?);
+        Ok((lattice, goal))
+    }
+}
+
 /// The three planners' paths for one scenario, measured on one scale.
 #[derive(Clone, Debug)]
 pub struct Comparison<const N: usize> {
@@ -229,24 +265,8 @@ pub struct Comparison<const N: usize> {
 /// [`PaperError`] naming what failed.
 pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, PaperError> {
     let settings = IkSettings::default();
-    let start_joints = scenario
-        .arm
-        .solve_canonical(
-            &scenario.start,
-            &scenario.posture,
-            &scenario.sigma,
-            &settings,
-        )
-        .map_err(PaperError::Start)?;
-    let reach = scenario.arm.reach();
-    let lattice = Se2Lattice::covering(
-        scenario.resolution,
-        Se2Lattice::PAPER_HEADINGS,
-        [scenario.start.x, scenario.start.y],
-        [-reach, reach],
-        [-reach, reach],
-    )?;
-    let goal = lattice.pose(lattice.nearest(&scenario.goal)?);
+    let start_joints = scenario.start_joints().map_err(PaperError::Start)?;
+    let (lattice, goal) = scenario.lattice()?;
     let table = |policy| {
         ArmNodes::new(
             scenario.arm,
