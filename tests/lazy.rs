@@ -441,3 +441,65 @@ fn on_the_canonical_covariant_lattice_every_lookahead_finds_astars_cost() {
         assert!(lazy.stats.edge_evaluations < astar.stats.edge_evaluations);
     }
 }
+
+#[test]
+fn an_inconsistent_admissible_heuristic_keeps_lra_optimal() {
+    // h = the exact cost to go on true costs scaled by a random factor in [0, 1] per vertex:
+    // admissible but not consistent, so LRA* meets cheaper lazy paths to vertices it has already
+    // expanded and must re-open them without losing their successors' edges.
+    let mut rng = StdRng::seed_from_u64(9);
+    let mut reopened = 0;
+    for instance in 0..80 {
+        let graph = if instance % 2 == 0 {
+            exact(40, 0.15, &mut rng)
+        } else {
+            part_conn(40, 0.12, &mut rng)
+        };
+        let to_go: Vec<f64> = (0..40)
+            .map(|v| {
+                optimum(&graph, v, 39).map_or(f64::INFINITY, |c| c * rng.random_range(0.0..1.0))
+            })
+            .collect();
+        let expected = optimum(&graph, 0, 39);
+        for alpha in LOOKAHEADS {
+            let heuristic =
+                FnHeuristic::declared(|v: &u32| to_go[*v as usize], Admissibility::Admissible);
+            let costs = Costs::new(&graph);
+            let result = LraStar::new(&graph, &costs, heuristic)
+                .lookahead(alpha)
+                .search(&0, GoalState(39));
+            if let Ok(path) = &result {
+                reopened += path.stats.reopened;
+            }
+            let found = result.map(|path| path.cost).ok();
+            assert_same(
+                found,
+                expected,
+                &format!("#{instance}, α = {alpha}, exact h"),
+            );
+        }
+    }
+    assert!(
+        reopened > 0,
+        "the heuristic never made LRA* re-open a vertex"
+    );
+}
+
+#[test]
+fn route_dependent_metrics_are_refused() {
+    struct RouteDependent;
+    impl Metric<u32, usize> for RouteDependent {
+        fn cost(&mut self, _: &u32, _: &u32, _: usize) -> Option<f64> {
+            Some(1.0)
+        }
+        fn route_dependent(&self) -> bool {
+            true
+        }
+    }
+    let mut graph = Graph::new(2);
+    graph.connect(0, 1, 1.0, Some(1.0));
+    assert!(matches!(
+        LraStar::new(&graph, RouteDependent, Zero).search(&0, GoalState(1)),
+        Err(SearchError::RouteDependentMetric)
+    ));
+}

@@ -152,6 +152,12 @@ pub enum SearchError<S> {
          and a consistent heuristic; use `QueueKind::Auto` or `QueueKind::BinaryHeap`"
     )]
     QueueNeedsMonotoneKeys,
+    /// Lazy search needs edge costs that do not depend on the route to an edge.
+    #[error(
+        "LRA* needs a metric whose costs do not depend on the route (edges evaluated once and \
+         cached); this metric's do (e.g. seeded IK): use the canonical IK policy, or A*"
+    )]
+    RouteDependentMetric,
     /// The LRA\* lookahead is zero.
     #[error(
         "LRA* lookahead is 0: it must be at least 1 (1 = LWA*), or `INFINITE_LOOKAHEAD` (LazySP)"

@@ -3,7 +3,7 @@
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use rustc_hash::FxHashMap;
 
@@ -134,7 +134,9 @@ where
     ///
     /// # Errors
     ///
-    /// [`SearchError::InvalidLookahead`] for a lookahead of 0, [`SearchError::NoPath`], the
+    /// [`SearchError::InvalidLookahead`] for a lookahead of 0,
+    /// [`SearchError::RouteDependentMetric`] for a metric whose costs depend on the route,
+    /// [`SearchError::NoPath`], the
     /// limit errors, [`SearchError::InvalidCost`], [`SearchError::InvalidEstimate`],
     /// [`SearchError::InvalidHeuristic`], and the input errors.
     pub fn search(
@@ -144,6 +146,9 @@ where
     ) -> Result<Path<L::State>, SearchError<L::State>> {
         if self.lookahead == 0 {
             return Err(SearchError::InvalidLookahead);
+        }
+        if self.metric.route_dependent() {
+            return Err(SearchError::RouteDependentMetric);
         }
         let before = self.metric.stats();
         let run = Run {
@@ -247,8 +252,7 @@ struct Lazy<E> {
     costs: FxHashMap<u64, Option<f64>>,
     incoming: Vec<Incoming<E>>,
     stats: Stats,
-    evaluation_time: Duration,
-    /// Every slot given a record, for the invariant checks.
+    /// Every slot given a record, for the invariant checks (debug builds).
     touched: Vec<Slot>,
 }
 
@@ -306,7 +310,6 @@ where
             costs: FxHashMap::default(),
             incoming: Vec::new(),
             stats: Stats::default(),
-            evaluation_time: Duration::ZERO,
             touched: Vec::new(),
         };
         let start =
@@ -315,7 +318,9 @@ where
                 .ok_or_else(|| SearchError::StartNotInLattice {
                     start: self.start.clone(),
                 })?;
-        lazy.touched.push(start);
+        if cfg!(debug_assertions) {
+            lazy.touched.push(start);
+        }
         if self.goal.is_goal(self.start) {
             budget.stop(&mut lazy.stats);
             return Ok(Path {
@@ -343,7 +348,6 @@ where
                 &mut lazy.stats,
             ) else {
                 budget.stop(&mut lazy.stats);
-                lazy.stats.lazy.evaluation_time = lazy.evaluation_time;
                 return Err(SearchError::NoPath { stats: lazy.stats });
             };
             lazy.stats.lazy.frontier_pops += 1;
@@ -351,7 +355,6 @@ where
             if vertex.goal && vertex.budget == 0 {
                 let states = store.trace(self.lattice, x, |v| v.parent)?;
                 budget.stop(&mut lazy.stats);
-                lazy.stats.lazy.evaluation_time = lazy.evaluation_time;
                 return Ok(Path {
                     states,
                     cost: vertex.g,
@@ -464,15 +467,26 @@ where
                 if store.record(v).h == f64::INFINITY {
                     continue;
                 }
-                if target.in_tree {
+                let cut = if target.in_tree {
+                    // A cheaper lazy path to a tree vertex: its descendants' costs are stale,
+                    // so they are cut and re-attached (as after a costlier edge), which keeps
+                    // every expanded vertex's edges into them represented.
                     Self::detach(store, v);
                     let cut = Self::subtree(store, v);
-                    for &w in &cut[1..] {
+                    for &w in &cut {
                         Self::remove(store, w);
                     }
-                }
+                    lazy.stats.reopened += u64::from(target.expanded);
+                    cut
+                } else {
+                    Vec::new()
+                };
                 Self::attach(store, v, u, (*edge, index), weight, evaluated);
                 self.place(store, lazy, v);
+                if cut.len() > 1 {
+                    lazy.stats.lazy.rewired += cut.len() as u64 - 1;
+                    self.reattach(store, lazy, &cut[1..]);
+                }
             }
         }
     }
@@ -508,7 +522,11 @@ where
         estimate: f64,
     ) {
         let vertex = store.record(to);
-        if vertex.incoming == u32::MAX && !vertex.in_tree && vertex.h.is_nan() {
+        if cfg!(debug_assertions)
+            && vertex.incoming == u32::MAX
+            && !vertex.in_tree
+            && vertex.h.is_nan()
+        {
             lazy.touched.push(to);
         }
         lazy.incoming.push(Incoming {
@@ -554,7 +572,7 @@ where
                 &mut lazy.stats,
                 budget,
             );
-            lazy.evaluation_time += started.elapsed();
+            lazy.stats.lazy.evaluation_time += started.elapsed();
             let cost = cost?;
             lazy.costs
                 .insert(edge_key(vertex.parent, vertex.edge_index), cost);
@@ -587,7 +605,14 @@ where
             lazy.stats.lazy.updated += 1;
             let vertex = store.record(w);
             vertex.budget -= 1;
-            if !vertex.expanded {
+            // Keys do not change; only a frontier vertex with lookahead left moves (and the
+            // vertex just popped goes back).
+            let moves = match vertex.queue {
+                Queue::None => !vertex.expanded,
+                Queue::Frontier => !vertex.goal && vertex.budget < self.alpha,
+                Queue::Extend => false,
+            };
+            if moves {
                 self.place(store, lazy, w);
             }
         }
@@ -607,8 +632,20 @@ where
             Self::remove(store, w);
         }
         lazy.stats.lazy.rewired += cut.len() as u64;
+        self.reattach(store, lazy, &cut);
+    }
+
+    /// Re-attaches each vertex of `cut` (all out of the tree) to its best parent among the
+    /// expanded tree vertices, through an edge recorded in its incoming list (an evaluated one
+    /// at its cost), and queues it; a vertex without one waits for the search to reach it again.
+    fn reattach<St: Store<L, Vertex<L::Edge>>>(
+        &self,
+        store: &mut St,
+        lazy: &mut Lazy<L::Edge>,
+        cut: &[Slot],
+    ) {
         let mut parents = Vec::with_capacity(cut.len());
-        for &w in &cut {
+        for &w in cut {
             let mut best: Option<Candidate<L::Edge>> = None;
             let mut next = store.record(w).incoming;
             while next != u32::MAX {

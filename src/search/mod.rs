@@ -419,10 +419,12 @@ pub struct Stats {
 pub struct LazyStats {
     /// Frontier vertices taken off their queue: the events that trigger edge evaluations.
     pub frontier_pops: u64,
-    /// Edge costs the search looked up in its own cache instead of evaluating again.
+    /// Times the search used an evaluated edge's cached cost instead of its estimate (when it
+    /// generated the edge again).
     pub cache_hits: u64,
-    /// Vertices cut from the search tree and re-attached after an edge turned out costlier than
-    /// its estimate, or blocked.
+    /// Vertices cut from the search tree, to be re-attached where a parent outside the cut
+    /// exists: below an edge that turned out costlier than its estimate (or cheaper, or
+    /// blocked), or below a vertex that found a cheaper parent.
     pub rewired: u64,
     /// Vertices whose count of unevaluated edges was decreased after an edge turned out to cost
     /// its estimate.
