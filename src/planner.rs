@@ -117,10 +117,8 @@ fn executed_joints<const N: usize>(
     cells: &[Se2Cell],
 ) -> Result<Vec<Joints<N>>, PlanError> {
     let mut joints: Vec<Joints<N>> = Vec::with_capacity(cells.len());
-    for (i, &cell) in cells.iter().enumerate() {
-        let seed = joints
-            .get(i.wrapping_sub(1))
-            .unwrap_or(nodes.policy().joints());
+    for &cell in cells {
+        let seed = joints.last().unwrap_or(nodes.policy().joints());
         let node = if nodes.is_seeded() {
             nodes.solve(&nodes.lattice().pose(cell), seed)
         } else {

@@ -133,10 +133,7 @@ fn draw_panel(
         .y_label_area_size(40)
         .build_cartesian_2d(-extent..extent, -extent..extent)?;
     chart.configure_mesh().light_line_style(WHITE).draw()?;
-    chart.draw_series(LineSeries::new(
-        circle([0.0, 0.0], reach, reach),
-        BLACK.mix(0.3),
-    ))?;
+    chart.draw_series(LineSeries::new(circle([0.0, 0.0], reach), BLACK.mix(0.3)))?;
     chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), 5, BLACK.filled())))?;
     draw(&mut chart)
 }
@@ -162,10 +159,9 @@ fn ends(
     Ok(())
 }
 
-/// Points of the ellipse `{centre + A u : |u| = 1}` for a shape matrix `A`; here given as the
-/// semi-axes `(a, b)` along the eigenvectors of a 2 × 2 symmetric matrix.
-fn circle(centre: [f64; 2], a: f64, b: f64) -> impl Iterator<Item = (f64, f64)> + use<> {
-    ellipse(centre, &Matrix2::new(a * a, 0.0, 0.0, b * b))
+/// Points of the circle of `radius` around `centre`.
+fn circle(centre: [f64; 2], radius: f64) -> impl Iterator<Item = (f64, f64)> + use<> {
+    ellipse(centre, &Matrix2::from_diagonal_element(radius * radius))
 }
 
 /// Points of the ellipse `{x : (x − c)ᵀ S⁻¹ (x − c) = 1}` for a symmetric positive definite `S`
