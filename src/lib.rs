@@ -7,5 +7,6 @@ pub mod paper;
 pub mod planner;
 pub mod render;
 pub mod search;
+pub mod uncertainty;
 
 pub use petgraph;

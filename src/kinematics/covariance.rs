@@ -77,6 +77,8 @@ pub struct Covariance<const N: usize> {
     smallest_eigenvalue: f64,
     /// The diagonal when Σ is diagonal: norms then take `N` products instead of `N²`.
     diagonal: Option<Joints<N>>,
+    /// The lower Cholesky factor `L`, `Σ = L Lᵀ`.
+    factor: SMatrix<f64, N, N>,
 }
 
 impl<const N: usize> Covariance<N> {
@@ -124,6 +126,7 @@ impl<const N: usize> Covariance<N> {
             inverse: cholesky.inverse(),
             smallest_eigenvalue,
             diagonal: is_diagonal.then(|| matrix.diagonal()),
+            factor: cholesky.l(),
         })
     }
 
@@ -169,6 +172,12 @@ impl<const N: usize> Covariance<N> {
     /// Σ⁻¹.
     pub fn inverse(&self) -> &SMatrix<f64, N, N> {
         &self.inverse
+    }
+
+    /// The lower Cholesky factor `L` of `Σ = L Lᵀ`: `L z` with `z ~ N(0, I)` is a sample of
+    /// `N(0, Σ)`.
+    pub fn cholesky(&self) -> &SMatrix<f64, N, N> {
+        &self.factor
     }
 
     /// The smallest eigenvalue `λ_min(Σ)`.

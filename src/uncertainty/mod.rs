@@ -1,0 +1,96 @@
+//! Monte Carlo execution of a planned joint path under joint noise, and the first-order
+//! prediction it is checked against.
+//!
+//! Execution is open loop: the arm applies the commanded joint steps `δq_k` plus noise `η_k`,
+//! and nothing corrects them, so the final joint error is `e = Σ_k η_k` and the final pose error
+//! is `fk(q_f + e) − fk(q_f)` (heading wrapped), to first order `J_f Cov(e) J_fᵀ`. The path
+//! matters only through the joint motions it needs (notes §6.1). Four noise models
+//! ([`NoiseModel`]):
+//!
+//! | model | per-step noise | `Cov(e)` |
+//! | --- | --- | --- |
+//! | **R**, rate-independent | `η_k ~ N(0, κ‖δq_k‖_Σ Σ)` over the path's steps | `κ L_Σ Σ` |
+//! | **G**, joint gain, `K` ticks of equal Σ-length | `η_j = δq_j ⊙ ξ_j`, `ξ_j ~ N(0, κΣ)` | `κ Σ_j D_j Σ D_j`, `D_j = diag(δq_j)` |
+//! | **P**, per-joint travel diffusion | `η_k ~ N(0, κ diag(Σ_ii |δq_k,i|))` | `κ Σ_k diag(Σ_ii |δq_k,i|)` |
+//! | **A**, motion-independent jitter, `K` ticks | `η_j ~ N(0, κΣ)` | `κ K Σ` (the null control) |
+//!
+//! Trials are simulated step by step, each from its own random stream derived from the seed and
+//! the trial's number, in parallel (rayon): the results do not depend on the number of threads.
+
+mod simulate;
+
+pub use simulate::{PoseStatistics, Simulation, UncertaintyError, predicted_covariance, simulate};
+
+use crate::kinematics::Joints;
+
+/// How joint noise accrues along a path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum NoiseModel {
+    /// **R**: each step adds noise of covariance `κ‖δq‖_Σ Σ`: proportional to its Σ-length,
+    /// whatever its speed. Every dispersion measure scales with the covariant length.
+    RateIndependent {
+        /// `κ`, the noise intensity.
+        kappa: f64,
+    },
+    /// **G**: the path is replayed in `ticks` ticks of equal Σ-length, each tick's joint motion
+    /// `δq` multiplied by a gain error `1 + ξ`, `ξ ~ N(0, κΣ)`.
+    JointGain {
+        /// `κ`.
+        kappa: f64,
+        /// `K`, the number of ticks.
+        ticks: usize,
+    },
+    /// **P**: each joint diffuses in proportion to its own travel, `κ Σ_ii |δq_i|`.
+    TravelDiffusion {
+        /// `κ`.
+        kappa: f64,
+    },
+    /// **A**: `ticks` ticks of noise `N(0, κΣ)` whatever the motion: the same for every path.
+    Jitter {
+        /// `κ`.
+        kappa: f64,
+        /// `K`, the number of ticks.
+        ticks: usize,
+    },
+}
+
+impl NoiseModel {
+    /// The model's letter in the notes: R, G, P or A.
+    pub const fn letter(&self) -> char {
+        match self {
+            Self::RateIndependent { .. } => 'R',
+            Self::JointGain { .. } => 'G',
+            Self::TravelDiffusion { .. } => 'P',
+            Self::Jitter { .. } => 'A',
+        }
+    }
+
+    /// `κ`.
+    pub const fn kappa(&self) -> f64 {
+        match *self {
+            Self::RateIndependent { kappa }
+            | Self::JointGain { kappa, .. }
+            | Self::TravelDiffusion { kappa }
+            | Self::Jitter { kappa, .. } => kappa,
+        }
+    }
+
+    /// The same model with intensity `kappa`.
+    #[must_use]
+    pub const fn with_kappa(self, kappa: f64) -> Self {
+        match self {
+            Self::RateIndependent { .. } => Self::RateIndependent { kappa },
+            Self::JointGain { ticks, .. } => Self::JointGain { kappa, ticks },
+            Self::TravelDiffusion { .. } => Self::TravelDiffusion { kappa },
+            Self::Jitter { ticks, .. } => Self::Jitter { kappa, ticks },
+        }
+    }
+}
+
+/// The joint steps of a path of configurations, each wrapped to (−π, π].
+pub(crate) fn steps<const N: usize>(path: &[Joints<N>]) -> Vec<Joints<N>> {
+    path.windows(2)
+        .map(|w| crate::kinematics::wrap_joints(&(w[1] - w[0])))
+        .collect()
+}
