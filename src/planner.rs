@@ -164,11 +164,18 @@ impl PathMeasures {
             heading_changes: 0,
             total_turning: 0.0,
             direction_changes: 0,
-            edges: plan.cells.len().saturating_sub(1),
+            edges: 0,
         };
+        // Public fields: measure only as far as cells, poses and configurations all go.
+        let len = plan
+            .cells
+            .len()
+            .min(plan.poses.len())
+            .min(plan.joints.len());
+        measures.edges = len.saturating_sub(1);
         let mut direction: Option<[i8; 2]> = None;
         let mut successors = Vec::new();
-        for (i, pair) in plan.cells.windows(2).enumerate() {
+        for (i, pair) in plan.cells[..len].windows(2).enumerate() {
             let d = plan.poses[i].difference(&plan.poses[i + 1]);
             measures.euclidean_length += weighted_length(&d, 1.0);
             measures.executed_sigma_length += nodes

@@ -25,6 +25,10 @@ fn check<const N: usize>(scenario: &Scenario<N>) -> Comparison<N> {
         covariant.cost
     );
     for (planner, plan, measures) in &comparison.results[1..] {
+        if *planner == Planner::Euclidean {
+            // Same canonical table: its path is one Covariant A* could have taken.
+            assert!(measures.covariant_cost.is_some(), "{}", scenario.name);
+        }
         // A path with an edge the canonical table rejects costs +∞ there.
         let cost = measures.covariant_cost.unwrap_or(f64::INFINITY);
         assert!(
@@ -58,6 +62,40 @@ fn three_link_lattice_cost_lies_between_the_geodesic_and_ten_percent_above() {
         "{lattice} not in [{geodesic}, {}]",
         1.1 * geodesic
     );
+}
+
+#[test]
+fn joint_limits_bind_only_the_replica_on_arm_one() {
+    let widest = |limited: bool| {
+        let comparison = compare(&Scenario::arm1(limited).unwrap()).unwrap();
+        comparison
+            .results
+            .iter()
+            .map(|(planner, plan, _)| {
+                let bend = plan
+                    .joints
+                    .iter()
+                    .map(|q| q[1].abs().max(q[2].abs()).max(q[3].abs()))
+                    .fold(0.0, f64::max);
+                (*planner, bend.to_degrees())
+            })
+            .collect::<Vec<_>>()
+    };
+    // Without limits the replica's seeded configurations bend a joint past 160°; the canonical
+    // planners' do not, so the limits change only the replica's path.
+    for (planner, degrees) in widest(false) {
+        assert_eq!(
+            degrees > 160.0,
+            planner == Planner::Replica,
+            "{planner:?}: {degrees:.1}°"
+        );
+    }
+    for (planner, degrees) in widest(true) {
+        assert!(
+            degrees <= 160.0 + 1e-9,
+            "{planner:?}: {degrees:.1}° with limits"
+        );
+    }
 }
 
 #[test]
