@@ -110,6 +110,28 @@ fn replica_configurations_are_chained_from_the_start() {
         let target = plan.poses[i];
         assert!((pose.x - target.x).hypot(pose.y - target.y) < 1e-9);
     }
+    // The replayed configurations are the search's: its left-point cost, re-priced on them,
+    // is the cost it reported (re-openings included).
+    let replayed: f64 = plan
+        .joints
+        .windows(2)
+        .zip(plan.poses.windows(2))
+        .map(|(q, p)| {
+            let m =
+                covplan::metric::inverse_pullback(&scenario.arm.jacobian(&q[0]), &scenario.sigma)
+                    .unwrap();
+            covplan::metric::tensor_length(&m, &p[0].difference(&p[1]))
+        })
+        .sum();
+    assert!(
+        (replayed - plan.cost).abs() < 1e-9 * plan.cost,
+        "{replayed} vs {}",
+        plan.cost
+    );
+    assert!(
+        plan.stats.reopened > 0,
+        "the inadmissible heuristic re-opens states"
+    );
 }
 
 /// A 3-link plan through `coords` on a small lattice, with canonical configurations.
