@@ -23,12 +23,20 @@ fn benches(c: &mut Criterion) {
         })
         .collect();
     let mut group = c.benchmark_group("montecarlo-20000x200");
-    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
     for model in [
         NoiseModel::RateIndependent { kappa: 1e-6 },
-        NoiseModel::JointGain { kappa: 1e-6, ticks: 200 },
+        NoiseModel::JointGain {
+            kappa: 1e-6,
+            ticks: 200,
+        },
         NoiseModel::TravelDiffusion { kappa: 1e-6 },
-        NoiseModel::Jitter { kappa: 1e-6, ticks: 200 },
+        NoiseModel::Jitter {
+            kappa: 1e-6,
+            ticks: 200,
+        },
     ] {
         group.bench_function(model.letter().to_string(), |b| {
             b.iter(|| black_box(simulate(&arm, &sigma, &path, model, 20_000, 1).expect("run")));

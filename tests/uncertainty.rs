@@ -215,3 +215,63 @@ fn bad_input_is_an_error() {
         Err(UncertaintyError::NonFinitePath { index: 1 })
     );
 }
+
+#[test]
+fn comparisons_give_ratios_with_intervals() {
+    use covplan::uncertainty::compare_paths;
+    let arm = PlanarArm::new([1.0, 1.0, 1.0, 1.0]).unwrap();
+    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25, 0.125]).unwrap();
+    let (start, end) = (
+        Joints::from([0.2, 0.9, 0.4, 0.3]),
+        Joints::from([1.4, 0.6, 0.9, -0.2]),
+    );
+    let straight: Vec<Joints<4>> = (0..=20)
+        .map(|i| start + (end - start) * (f64::from(i) / 20.0))
+        .collect();
+    let detour: Vec<Joints<4>> = (0..=30)
+        .map(|i| {
+            let t = f64::from(i) / 30.0;
+            start
+                + (end - start) * t
+                + Joints::from([0.0, 0.8, -0.5, 0.3]) * (std::f64::consts::PI * t).sin()
+        })
+        .collect();
+    // The null control: same final configuration, ratio 1 inside its interval.
+    let jitter = NoiseModel::Jitter {
+        kappa: 1e-6,
+        ticks: 100,
+    };
+    let null = compare_paths(&arm, &sigma, &straight, &detour, jitter, 2000, 100, 9).unwrap();
+    assert!(
+        null.position_trace.contains(1.0),
+        "{:?}",
+        null.position_trace
+    );
+    assert!((null.final_traces[0] - null.final_traces[1]).abs() < 1e-9);
+    // Motion-proportional noise: the detour is worse, clearly; under joint-gain noise with equal
+    // ticks the pairs share their random numbers, and the prediction lies in the interval.
+    let rate = NoiseModel::RateIndependent { kappa: 1e-6 };
+    let comparison = compare_paths(&arm, &sigma, &straight, &detour, rate, 2000, 100, 9).unwrap();
+    assert!(
+        comparison.position_trace.high < 1.0,
+        "{:?}",
+        comparison.position_trace
+    );
+    let gain = NoiseModel::JointGain {
+        kappa: 1e-6,
+        ticks: 100,
+    };
+    let paired = compare_paths(&arm, &sigma, &straight, &detour, gain, 2000, 100, 9).unwrap();
+    let predicted = paired.a.predicted.position_trace() / paired.b.predicted.position_trace();
+    assert!(
+        paired.position_trace.contains(predicted),
+        "predicted {predicted}, simulated {:?}",
+        paired.position_trace
+    );
+    assert!(comparison.position_trace.low <= comparison.position_trace.value);
+    assert!(comparison.position_trace.value <= comparison.position_trace.high);
+    assert_eq!(
+        compare_paths(&arm, &sigma, &straight, &detour, rate, 100, 0, 9).unwrap_err(),
+        UncertaintyError::NoResamples
+    );
+}

@@ -16,9 +16,13 @@
 //!
 //! Trials are simulated step by step, each from its own random stream derived from the seed and
 //! the trial's number, in parallel (rayon): the results do not depend on the number of threads.
+//! [`compare_paths`] runs two paths under the same noise and gives their ratios with bootstrap
+//! confidence intervals.
 
+mod compare;
 mod simulate;
 
+pub use compare::{PathComparison, Ratio, compare_paths};
 pub use simulate::{PoseStatistics, Simulation, UncertaintyError, predicted_covariance, simulate};
 
 use crate::kinematics::Joints;

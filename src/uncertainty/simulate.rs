@@ -16,6 +16,9 @@ pub enum UncertaintyError {
     /// No trials asked for.
     #[error("a simulation needs at least one trial")]
     NoTrials,
+    /// A comparison with no bootstrap resamples.
+    #[error("a comparison needs at least one bootstrap resample")]
+    NoResamples,
     /// The noise intensity must be finite and non-negative.
     #[error("noise intensity κ = {value} is invalid: it must be finite and non-negative")]
     InvalidKappa {
