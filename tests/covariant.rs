@@ -306,6 +306,19 @@ fn three_link_agreement_includes_the_exact_joint_distance() {
     );
 }
 
+/// Every edge of the lattice: `(from, to, move)`.
+fn edges(lattice: &Se2Lattice) -> Vec<(Se2Cell, Se2Cell, u8)> {
+    let mut all = Vec::new();
+    let mut successors = Vec::new();
+    for index in 0..lattice.len() {
+        let from = Se2Cell(index as u32);
+        successors.clear();
+        lattice.successors(&from, &mut successors);
+        all.extend(successors.iter().map(|&(to, step)| (from, to, step)));
+    }
+    all
+}
+
 /// The exact cost to go to `goal` from every cell, by Dijkstra over the reversed edges of the
 /// lattice (written here, independent of the crate's searches).
 fn cost_to_go<M: Metric<Se2Cell, u8>>(
@@ -314,15 +327,9 @@ fn cost_to_go<M: Metric<Se2Cell, u8>>(
     goal: Se2Cell,
 ) -> Vec<f64> {
     let mut reverse = vec![Vec::new(); lattice.len()];
-    let mut successors = Vec::new();
-    for index in 0..lattice.len() {
-        let from = Se2Cell(index as u32);
-        successors.clear();
-        lattice.successors(&from, &mut successors);
-        for &(to, step) in &successors {
-            if let Some(cost) = metric.cost(&from, &to, step) {
-                reverse[to.0 as usize].push((from.0 as usize, cost));
-            }
+    for (from, to, step) in edges(lattice) {
+        if let Some(cost) = metric.cost(&from, &to, step) {
+            reverse[to.0 as usize].push((from.0 as usize, cost));
         }
     }
     let mut best = vec![f64::INFINITY; lattice.len()];
@@ -366,19 +373,13 @@ fn check_claim<H: Heuristic<Se2Cell>, M: Metric<Se2Cell, u8>>(
         );
     }
     if claim.is_consistent() {
-        let mut successors = Vec::new();
-        for index in 0..lattice.len() {
-            let from = Se2Cell(index as u32);
-            successors.clear();
-            lattice.successors(&from, &mut successors);
-            for &(to, step) in &successors {
-                if let Some(cost) = metric.cost(&from, &to, step) {
-                    let (a, b) = (h[from.0 as usize], h[to.0 as usize]);
-                    assert!(
-                        a <= cost + b + 1e-9,
-                        "{label}: h({from:?}) = {a} > {cost} + {b}"
-                    );
-                }
+        for (from, to, step) in edges(lattice) {
+            if let Some(cost) = metric.cost(&from, &to, step) {
+                let (a, b) = (h[from.0 as usize], h[to.0 as usize]);
+                assert!(
+                    a <= cost + b + 1e-9,
+                    "{label}: h({from:?}) = {a} > {cost} + {b}"
+                );
             }
         }
     }
@@ -477,20 +478,14 @@ fn estimates_never_exceed_true_costs() {
     for tensor in [Tensor::InversePullback, Tensor::Submersion] {
         for rule in RULES {
             let mut metric = ArmMetric::new(&nodes, EdgeCost::Covariant { tensor, rule }).unwrap();
-            let mut successors = Vec::new();
-            for index in 0..nodes.lattice().len() {
-                let from = Se2Cell(index as u32);
-                successors.clear();
-                nodes.lattice().successors(&from, &mut successors);
-                for &(to, step) in &successors {
-                    if let Some(cost) = metric.cost(&from, &to, step) {
-                        evaluated += 1;
-                        let estimate = metric.estimate(&from, &to, step);
-                        assert!(
-                            estimate > 0.0 && estimate <= cost,
-                            "{rule:?}: {estimate} > {cost}"
-                        );
-                    }
+            for (from, to, step) in edges(nodes.lattice()) {
+                if let Some(cost) = metric.cost(&from, &to, step) {
+                    evaluated += 1;
+                    let estimate = metric.estimate(&from, &to, step);
+                    assert!(
+                        estimate > 0.0 && estimate <= cost,
+                        "{rule:?}: {estimate} > {cost}"
+                    );
                 }
             }
         }
@@ -515,25 +510,20 @@ fn canonical_edges_between_elbow_branches_are_rejected() {
     let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
     let nodes = canonical_nodes(arm, sigma, lattice, reference);
     let mut metric = ArmMetric::new(&nodes, covariant(CostRule::Trapezoid)).unwrap();
-    let mut successors = Vec::new();
     let (mut across, mut within) = (0, 0);
-    for index in 0..nodes.lattice().len() {
-        let from = Se2Cell(index as u32);
-        let Ok(a) = nodes.node(from) else { continue };
-        successors.clear();
-        nodes.lattice().successors(&from, &mut successors);
-        for &(to, step) in &successors {
-            let Ok(b) = nodes.node(to) else { continue };
-            if a.q[1].signum() != b.q[1].signum() {
-                across += 1;
-                assert_eq!(
-                    metric.cost(&from, &to, step),
-                    None,
-                    "{from:?} -> {to:?} jumps elbows"
-                );
-            } else if metric.cost(&from, &to, step).is_some() {
-                within += 1;
-            }
+    for (from, to, step) in edges(nodes.lattice()) {
+        let (Ok(a), Ok(b)) = (nodes.node(from), nodes.node(to)) else {
+            continue;
+        };
+        if a.q[1].signum() != b.q[1].signum() {
+            across += 1;
+            assert_eq!(
+                metric.cost(&from, &to, step),
+                None,
+                "{from:?} -> {to:?} jumps elbows"
+            );
+        } else if metric.cost(&from, &to, step).is_some() {
+            within += 1;
         }
     }
     assert!(

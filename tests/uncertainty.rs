@@ -117,8 +117,9 @@ fn rate_independent_noise_scales_with_the_covariant_length() {
     );
 }
 
-#[test]
-fn jitter_is_the_same_for_every_path_to_the_same_configuration() {
+/// The equal 4-link arm, its Σ, and two joint paths between the same configurations: a straight
+/// line in 20 steps and a detour in 30.
+fn two_paths() -> (PlanarArm<4>, Covariance<4>, Vec<Joints<4>>, Vec<Joints<4>>) {
     let arm = PlanarArm::new([1.0, 1.0, 1.0, 1.0]).unwrap();
     let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25, 0.125]).unwrap();
     let (start, end) = (
@@ -136,6 +137,12 @@ fn jitter_is_the_same_for_every_path_to_the_same_configuration() {
                 + Joints::from([0.0, 0.8, -0.5, 0.3]) * (std::f64::consts::PI * t).sin()
         })
         .collect();
+    (arm, sigma, straight, detour)
+}
+
+#[test]
+fn jitter_is_the_same_for_every_path_to_the_same_configuration() {
+    let (arm, sigma, straight, detour) = two_paths();
     let model = NoiseModel::Jitter {
         kappa: 1e-6,
         ticks: 200,
@@ -219,23 +226,7 @@ fn bad_input_is_an_error() {
 #[test]
 fn comparisons_give_ratios_with_intervals() {
     use covplan::uncertainty::compare_paths;
-    let arm = PlanarArm::new([1.0, 1.0, 1.0, 1.0]).unwrap();
-    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25, 0.125]).unwrap();
-    let (start, end) = (
-        Joints::from([0.2, 0.9, 0.4, 0.3]),
-        Joints::from([1.4, 0.6, 0.9, -0.2]),
-    );
-    let straight: Vec<Joints<4>> = (0..=20)
-        .map(|i| start + (end - start) * (f64::from(i) / 20.0))
-        .collect();
-    let detour: Vec<Joints<4>> = (0..=30)
-        .map(|i| {
-            let t = f64::from(i) / 30.0;
-            start
-                + (end - start) * t
-                + Joints::from([0.0, 0.8, -0.5, 0.3]) * (std::f64::consts::PI * t).sin()
-        })
-        .collect();
+    let (arm, sigma, straight, detour) = two_paths();
     // The null control: same final configuration, ratio 1 inside its interval.
     let jitter = NoiseModel::Jitter {
         kappa: 1e-6,
