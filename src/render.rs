@@ -397,3 +397,86 @@ pub fn line_chart(
     draw().map_err(fail)?;
     root.present().map_err(|e| fail(e.into()))
 }
+
+/// One group of points of a [`scatter_figure`]: its legend text, colour, the points and the 2 × 2
+/// covariance whose 1σ ellipse is drawn around their mean.
+#[derive(Clone, Debug)]
+pub struct Cloud {
+    /// Legend text.
+    pub label: String,
+    /// Colour `(r, g, b)`.
+    pub colour: (u8, u8, u8),
+    /// The points.
+    pub points: Vec<[f64; 2]>,
+    /// The covariance of the ellipse.
+    pub covariance: Matrix2<f64>,
+}
+
+/// Draws point clouds with their 1σ ellipses, in a square of half-side `extent` around the
+/// origin.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn scatter_figure(
+    file: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    extent: f64,
+    clouds: &[Cloud],
+) -> Result<(), RenderError> {
+    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
+        file: file.to_path_buf(),
+        source,
+    };
+    let root = SVGBackend::new(file, (640, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-extent..extent, -extent..extent)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .light_line_style(WHITE)
+            .draw()?;
+        for cloud in clouds {
+            let colour = rgb(cloud.colour);
+            chart.draw_series(
+                cloud
+                    .points
+                    .iter()
+                    .map(|p| Circle::new((p[0], p[1]), 1, colour.mix(0.25).filled())),
+            )?;
+        }
+        for cloud in clouds {
+            let colour = rgb(cloud.colour);
+            let n = cloud.points.len().max(1) as f64;
+            let mean = cloud
+                .points
+                .iter()
+                .fold([0.0, 0.0], |m, p| [m[0] + p[0] / n, m[1] + p[1] / n]);
+            chart
+                .draw_series(LineSeries::new(
+                    ellipse(mean, &cloud.covariance),
+                    colour.stroke_width(3),
+                ))?
+                .label(cloud.label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    };
+    draw().map_err(fail)?;
+    root.present().map_err(|e| fail(e.into()))
+}

@@ -1,0 +1,166 @@
+//! Does the covariant path leave the end effector less uncertain? Monte Carlo execution of the
+//! Covariant A\* and Euclidean A\* paths of the paper's scenarios under the four noise models,
+//! with ratios and 95 % bootstrap intervals, and the scatter of arm 1's final errors.
+//!
+//! ```text
+//! cargo run --release --example montecarlo                 # 20 000 trials, figure into out/
+//! cargo run --release --example montecarlo -- --trials 2000 --no-figures
+//! ```
+//!
+//! Both paths start from the same configuration; κ is set per model so that the Euclidean path's
+//! predicted RMS position error is 1 cm (the small-noise regime); G and A use 200 ticks.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Parser;
+use covplan::kinematics::Joints;
+use covplan::paper::{Planner, Scenario, compare};
+use covplan::render::{Cloud, scatter_figure};
+use covplan::uncertainty::{
+    NoiseModel, PathComparison, Ratio, compare_paths, predicted_covariance,
+};
+use nalgebra::Matrix2;
+
+/// Monte Carlo validation of the paper's uncertainty claim.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Trials per path and model.
+    #[arg(long, default_value_t = 20_000)]
+    trials: usize,
+    /// Bootstrap resamples per ratio.
+    #[arg(long, default_value_t = 1000)]
+    resamples: usize,
+    /// Seed of every random stream.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Directory for the figure (SVG).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Skip the figure.
+    #[arg(long)]
+    no_figures: bool,
+}
+
+const MODELS: [NoiseModel; 4] = [
+    NoiseModel::RateIndependent { kappa: 1.0 },
+    NoiseModel::JointGain {
+        kappa: 1.0,
+        ticks: 200,
+    },
+    NoiseModel::TravelDiffusion { kappa: 1.0 },
+    NoiseModel::Jitter {
+        kappa: 1.0,
+        ticks: 200,
+    },
+];
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let started = Instant::now();
+    println!(
+        "{} trials per path and model, {} bootstrap resamples, seed {}\n",
+        args.trials, args.resamples, args.seed
+    );
+    println!(
+        "| scenario | model | covariant / Euclidean position trace [95 % CI] | heading variance [95 % CI] | `trace(J_f Σ J_fᵀ)` covariant, Euclidean | sim / predicted (Euclidean) |"
+    );
+    println!("|---|---|---|---|---|---:|");
+    for limited in [false, true] {
+        let arm1 = report(&Scenario::arm1(limited)?, args)?;
+        if !limited && !args.no_figures {
+            draw(&arm1, args)?;
+        }
+        report(&Scenario::arm2(limited)?, args)?;
+    }
+    report(&Scenario::three_link()?, args)?;
+    println!("\nrun time: {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn interval(ratio: &Ratio) -> String {
+    format!("{:.3} [{:.3}, {:.3}]", ratio.value, ratio.low, ratio.high)
+}
+
+/// Compares the scenario's covariant and Euclidean paths under every model; returns the
+/// comparison under model R for the figure.
+fn report<const N: usize>(
+    scenario: &Scenario<N>,
+    args: &Args,
+) -> Result<PathComparison, Box<dyn std::error::Error>> {
+    let comparison = compare(scenario)?;
+    let path = |wanted: Planner| -> Vec<Joints<N>> {
+        comparison
+            .results
+            .iter()
+            .find(|(planner, ..)| *planner == wanted)
+            .map(|(_, plan, _)| plan.joints.clone())
+            .unwrap_or_default()
+    };
+    let (covariant, euclidean) = (path(Planner::Covariant), path(Planner::Euclidean));
+    let mut first = None;
+    for model in MODELS {
+        let unit = predicted_covariance(&scenario.arm, &scenario.sigma, &euclidean, model)?;
+        let model = model.with_kappa(1e-4 / (unit[(0, 0)] + unit[(1, 1)]));
+        let result = compare_paths(
+            &scenario.arm,
+            &scenario.sigma,
+            &covariant,
+            &euclidean,
+            model,
+            args.trials,
+            args.resamples,
+            args.seed,
+        )?;
+        println!(
+            "| {} | {} | {} | {} | {:.3}, {:.3} | {:.3} |",
+            scenario.name,
+            model.letter(),
+            interval(&result.position_trace),
+            interval(&result.heading_variance),
+            result.final_traces[0],
+            result.final_traces[1],
+            result.b.simulated.position_trace() / result.b.predicted.position_trace()
+        );
+        first.get_or_insert(result);
+    }
+    first.ok_or_else(|| "no model".into())
+}
+
+/// The final end-effector errors of both paths under model R, with their covariance ellipses.
+fn draw(comparison: &PathComparison, args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(&args.out)?;
+    let cloud = |label: &str, colour, run: &covplan::uncertainty::Simulation| {
+        let c = run.simulated.covariance;
+        Cloud {
+            label: format!("{label}: trace {:.2} cm²", (c[(0, 0)] + c[(1, 1)]) * 1e4),
+            colour,
+            points: run.errors.iter().take(4000).map(|e| [e[0], e[1]]).collect(),
+            covariance: Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]),
+        }
+    };
+    let clouds = [
+        cloud("Covariant A*", (200, 30, 30), &comparison.a),
+        cloud("Euclidean A*", (30, 80, 200), &comparison.b),
+    ];
+    scatter_figure(
+        &args.out.join("montecarlo-arm1.svg"),
+        "Arm 1, model R: final end-effector error (m), 1σ ellipses",
+        ("Δx (m)", "Δy (m)"),
+        0.035,
+        &clouds,
+    )?;
+    Ok(())
+}
