@@ -19,8 +19,9 @@ use covplan::kinematics::Joints;
 use covplan::paper::{Planner, Scenario, compare};
 use covplan::render::{Cloud, scatter_figure};
 use covplan::uncertainty::{
-    NoiseModel, PathComparison, Ratio, compare_paths, predicted_covariance,
+    NoiseModel, PathComparison, Ratio, compare_paths, joint_path, predicted_covariance,
 };
+use indicatif::{ProgressBar, ProgressStyle};
 use nalgebra::Matrix2;
 
 /// Monte Carlo validation of the paper's uncertainty claim.
@@ -75,17 +76,21 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         args.trials, args.resamples, args.seed
     );
     println!(
-        "| scenario | model | covariant / Euclidean position trace [95 % CI] | heading variance [95 % CI] | `trace(J_f Σ J_fᵀ)` covariant, Euclidean | sim / predicted (Euclidean) |"
+        "| scenario | model | covariant / Euclidean position trace [95 % CI] | heading variance [95 % CI] | `trace(J_f Σ J_fᵀ)` covariant, Euclidean | simulated / predicted trace, covariant, Euclidean |"
     );
-    println!("|---|---|---|---|---|---:|");
+    println!("|---|---|---|---|---|---|");
+    let progress = ProgressBar::new(5 * MODELS.len() as u64).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} comparisons, {elapsed} (ETA {eta})")?,
+    );
     for limited in [false, true] {
-        let arm1 = report(&Scenario::arm1(limited)?, args)?;
+        let arm1 = report(&Scenario::arm1(limited)?, args, &progress)?;
         if !limited && !args.no_figures {
             draw(&arm1, args)?;
         }
-        report(&Scenario::arm2(limited)?, args)?;
+        report(&Scenario::arm2(limited)?, args, &progress)?;
     }
-    report(&Scenario::three_link()?, args)?;
+    report(&Scenario::three_link()?, args, &progress)?;
+    progress.finish_and_clear();
     println!("\nrun time: {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }
@@ -99,17 +104,19 @@ fn interval(ratio: &Ratio) -> String {
 fn report<const N: usize>(
     scenario: &Scenario<N>,
     args: &Args,
+    progress: &ProgressBar,
 ) -> Result<PathComparison, Box<dyn std::error::Error>> {
     let comparison = compare(scenario)?;
-    let path = |wanted: Planner| -> Vec<Joints<N>> {
-        comparison
+    let (lattice, _) = scenario.lattice()?;
+    let path = |wanted: Planner| -> Result<Vec<Joints<N>>, Box<dyn std::error::Error>> {
+        let (_, plan, _) = comparison
             .results
             .iter()
             .find(|(planner, ..)| *planner == wanted)
-            .map(|(_, plan, _)| plan.joints.clone())
-            .unwrap_or_default()
+            .ok_or("planner missing from the comparison")?;
+        Ok(joint_path(plan, &lattice)?)
     };
-    let (covariant, euclidean) = (path(Planner::Covariant), path(Planner::Euclidean));
+    let (covariant, euclidean) = (path(Planner::Covariant)?, path(Planner::Euclidean)?);
     let mut first = None;
     for model in MODELS {
         let unit = predicted_covariance(&scenario.arm, &scenario.sigma, &euclidean, model)?;
@@ -124,16 +131,20 @@ fn report<const N: usize>(
             args.resamples,
             args.seed,
         )?;
-        println!(
-            "| {} | {} | {} | {} | {:.3}, {:.3} | {:.3} |",
-            scenario.name,
-            model.letter(),
-            interval(&result.position_trace),
-            interval(&result.heading_variance),
-            result.final_traces[0],
-            result.final_traces[1],
-            result.b.simulated.position_trace() / result.b.predicted.position_trace()
-        );
+        progress.inc(1);
+        progress.suspend(|| {
+            println!(
+                "| {} | {} | {} | {} | {:.3}, {:.3} | {:.3}, {:.3} |",
+                scenario.name,
+                model.letter(),
+                interval(&result.position_trace),
+                interval(&result.heading_variance),
+                result.final_traces[0],
+                result.final_traces[1],
+                result.a.simulated.position_trace() / result.a.predicted.position_trace(),
+                result.b.simulated.position_trace() / result.b.predicted.position_trace()
+            );
+        });
         first.get_or_insert(result);
     }
     first.ok_or_else(|| "no model".into())

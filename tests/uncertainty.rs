@@ -88,8 +88,10 @@ fn check_against_prediction<const N: usize>(scenario: &Scenario<N>) {
 
 #[test]
 fn simulation_matches_the_first_order_prediction_on_the_papers_scenarios() {
-    check_against_prediction(&Scenario::arm1(false).unwrap());
-    check_against_prediction(&Scenario::arm2(true).unwrap());
+    for limited in [false, true] {
+        check_against_prediction(&Scenario::arm1(limited).unwrap());
+        check_against_prediction(&Scenario::arm2(limited).unwrap());
+    }
     check_against_prediction(&Scenario::three_link().unwrap());
 }
 
@@ -264,5 +266,36 @@ fn comparisons_give_ratios_with_intervals() {
     assert_eq!(
         compare_paths(&arm, &sigma, &straight, &detour, rate, 100, 0, 9).unwrap_err(),
         UncertaintyError::NoResamples
+    );
+}
+
+#[test]
+fn a_plan_must_be_a_chain_of_lattice_edges() {
+    use covplan::uncertainty::joint_path;
+    let scenario = Scenario::three_link().unwrap();
+    let start = scenario.start_joints().unwrap();
+    let (lattice, goal) = scenario.lattice().unwrap();
+    let nodes = ArmNodes::new(
+        scenario.arm,
+        scenario.sigma,
+        lattice.clone(),
+        IkPolicy::Canonical { reference: start },
+        covplan::kinematics::IkSettings::default(),
+    )
+    .unwrap();
+    let mut found = plan(
+        &nodes,
+        EdgeCost::default(),
+        HeuristicKind::CertifiedBound,
+        &scenario.start,
+        &goal,
+    )
+    .unwrap();
+    assert_eq!(joint_path(&found, &lattice).unwrap(), found.joints);
+    found.cells.remove(3);
+    found.joints.remove(3);
+    assert_eq!(
+        joint_path(&found, &lattice),
+        Err(UncertaintyError::NotAChain { index: 2 })
     );
 }

@@ -92,6 +92,29 @@ impl NoiseModel {
     }
 }
 
+/// The joint path of a plan, after checking that its cells are a chain of lattice edges and that
+/// it has a configuration per cell.
+///
+/// # Errors
+///
+/// [`UncertaintyError::NotAChain`] naming the first pair of cells that are not neighbours (or
+/// where the configurations run out).
+pub fn joint_path<const N: usize>(
+    plan: &crate::planner::ArmPlan<N>,
+    lattice: &crate::lattice::Se2Lattice,
+) -> Result<Vec<Joints<N>>, UncertaintyError> {
+    use crate::search::Lattice;
+    let mut successors = Vec::new();
+    for (index, pair) in plan.cells.windows(2).enumerate() {
+        successors.clear();
+        lattice.successors(&pair[0], &mut successors);
+        if !successors.iter().any(|(to, _)| *to == pair[1]) || index + 1 >= plan.joints.len() {
+            return Err(UncertaintyError::NotAChain { index });
+        }
+    }
+    Ok(plan.joints.clone())
+}
+
 /// The joint steps of a path of configurations, each wrapped to (−π, π].
 pub(crate) fn steps<const N: usize>(path: &[Joints<N>]) -> Vec<Joints<N>> {
     path.windows(2)

@@ -31,6 +31,16 @@ pub enum UncertaintyError {
     /// A path with no configuration.
     #[error("the joint path is empty: it needs at least the start configuration")]
     EmptyPath,
+    /// Two consecutive cells of a plan that are not lattice neighbours.
+    #[error(
+        "cells {index} and {} of the plan are not lattice neighbours: a plan must be a chain of \
+         lattice edges",
+        index + 1
+    )]
+    NotAChain {
+        /// The first of the two cells.
+        index: usize,
+    },
     /// A configuration with a NaN or infinite angle.
     #[error("configuration {index} of the joint path is not finite")]
     NonFinitePath {
