@@ -53,10 +53,7 @@ pub fn paths_figure(
     reach: f64,
     traces: &[Trace],
 ) -> Result<(), RenderError> {
-    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
-        file: file.to_path_buf(),
-        source,
-    };
+    let fail = failure(file);
     let panels = 1 + traces.len();
     let columns = panels.min(2);
     let rows = panels.div_ceil(columns);
@@ -209,10 +206,7 @@ pub fn uncertainty_figure(
     title: &str,
     figure: &UncertaintyFigure,
 ) -> Result<(), RenderError> {
-    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
-        file: file.to_path_buf(),
-        source,
-    };
+    let fail = failure(file);
     let root = SVGBackend::new(file, (1040, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.into()))?;
     let (header, body) = root.split_vertically(40);
@@ -279,6 +273,16 @@ pub fn uncertainty_figure(
     root.present().map_err(|e| fail(e.into()))
 }
 
+/// What turns an error while drawing `file` into a [`RenderError`].
+fn failure(
+    file: &Path,
+) -> impl Fn(Box<dyn std::error::Error + Send + Sync>) -> RenderError + Copy + '_ {
+    move |source| RenderError {
+        file: file.to_path_buf(),
+        source,
+    }
+}
+
 fn rgb((r, g, b): (u8, u8, u8)) -> RGBColor {
     RGBColor(r, g, b)
 }
@@ -306,10 +310,7 @@ pub fn line_chart(
     series: &[Series],
     log_y: bool,
 ) -> Result<(), RenderError> {
-    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
-        file: file.to_path_buf(),
-        source,
-    };
+    let fail = failure(file);
     let values = series
         .iter()
         .flat_map(|s| s.values.iter().copied())
@@ -425,10 +426,7 @@ pub fn scatter_figure(
     extent: f64,
     clouds: &[Cloud],
 ) -> Result<(), RenderError> {
-    let fail = |source: Box<dyn std::error::Error + Send + Sync>| RenderError {
-        file: file.to_path_buf(),
-        source,
-    };
+    let fail = failure(file);
     let root = SVGBackend::new(file, (640, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.into()))?;
     let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {

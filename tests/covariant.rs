@@ -111,6 +111,15 @@ fn canonical_nodes<const N: usize>(
     .unwrap()
 }
 
+/// A canonical table of the 3-link arm on the lattice of step `h` around its base,
+/// referenced at the showcase start configuration.
+fn showcase_nodes(h: f64) -> ArmNodes<3> {
+    let (arm, sigma) = three_link();
+    let reference = showcase_start(&arm, &sigma);
+    let lattice = Se2Lattice::around_base(arm.reach(), h, 4).unwrap();
+    canonical_nodes(arm, sigma, lattice, reference)
+}
+
 /// A start configuration for the 4-link query (IK from a bent posture).
 fn four_link_start(arm: &PlanarArm<4>, start: &Pose) -> Joints<4> {
     arm.solve_seeded(
@@ -282,10 +291,7 @@ fn dijkstra_and_astar_with_every_admissible_heuristic_agree_on_the_papers_arms()
 
 #[test]
 fn three_link_agreement_includes_the_exact_joint_distance() {
-    let (arm, sigma) = three_link();
-    let reference = showcase_start(&arm, &sigma);
-    let lattice = Se2Lattice::around_base(arm.reach(), 0.1, 4).unwrap();
-    let nodes = canonical_nodes(arm, sigma, lattice, reference);
+    let nodes = showcase_nodes(0.1);
     let (start, goal) = nodes.query(&SHOWCASE.0, &SHOWCASE.1).unwrap();
     let metric = ArmMetric::new(&nodes, covariant(CostRule::JointChord)).unwrap();
     let joint = JointDistance::new(&metric, goal).unwrap();
@@ -388,10 +394,7 @@ fn check_claim<H: Heuristic<Se2Cell>, M: Metric<Se2Cell, u8>>(
 
 #[test]
 fn heuristics_keep_their_promises_against_the_true_cost_to_go() {
-    let (arm, sigma) = three_link();
-    let reference = showcase_start(&arm, &sigma);
-    let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
-    let nodes = canonical_nodes(arm, sigma, lattice, reference);
+    let nodes = showcase_nodes(0.2);
     let goal = nodes
         .lattice()
         .cell_at(&Pose::new(-1.2, 1.0, FRAC_PI_2))
@@ -470,10 +473,7 @@ fn four_link_joint_distance_is_admissible_with_chord_costs() {
 
 #[test]
 fn estimates_never_exceed_true_costs() {
-    let (arm, sigma) = three_link();
-    let reference = showcase_start(&arm, &sigma);
-    let lattice = Se2Lattice::around_base(arm.reach(), 0.3, 4).unwrap();
-    let nodes = canonical_nodes(arm, sigma, lattice, reference);
+    let nodes = showcase_nodes(0.3);
     let mut evaluated = 0;
     for tensor in [Tensor::InversePullback, Tensor::Submersion] {
         for rule in RULES {
@@ -534,10 +534,7 @@ fn canonical_edges_between_elbow_branches_are_rejected() {
 
 #[test]
 fn the_node_table_caches_and_counts() {
-    let (arm, sigma) = three_link();
-    let reference = showcase_start(&arm, &sigma);
-    let lattice = Se2Lattice::around_base(arm.reach(), 0.1, 4).unwrap();
-    let nodes = canonical_nodes(arm, sigma, lattice, reference);
+    let nodes = showcase_nodes(0.1);
     let (start, goal) = nodes.query(&SHOWCASE.0, &SHOWCASE.1).unwrap();
     let metric = ArmMetric::new(&nodes, covariant(CostRule::Trapezoid)).unwrap();
     let first = Dijkstra::new(nodes.lattice(), metric)
@@ -697,10 +694,7 @@ fn joint_limits_make_nodes_unusable_and_change_the_plan() {
 
 #[test]
 fn queries_report_what_is_wrong_with_an_endpoint() {
-    let (arm, sigma) = three_link();
-    let reference = showcase_start(&arm, &sigma);
-    let lattice = Se2Lattice::around_base(arm.reach(), 0.1, 4).unwrap();
-    let nodes = canonical_nodes(arm, sigma, lattice, reference);
+    let nodes = showcase_nodes(0.1);
     let error = nodes
         .query(&Pose::new(1.25, 1.0, FRAC_PI_2), &SHOWCASE.1)
         .unwrap_err();
@@ -739,8 +733,8 @@ fn queries_report_what_is_wrong_with_an_endpoint() {
         Err(covplan::metric::MetricError::InvalidHeadingScale { .. })
     ));
     let bad = ArmNodes::new(
-        arm,
-        sigma,
+        *nodes.arm(),
+        *nodes.sigma(),
         Se2Lattice::around_base(2.4, 0.1, 4).unwrap(),
         IkPolicy::Canonical {
             reference: Joints::from([0.0, f64::NAN, 0.0]),
