@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod collision;
 pub mod kinematics;
 pub mod lattice;
 pub mod metric;

@@ -12,7 +12,10 @@ use crate::metric::{
     ArmMetric, ArmNodes, CertifiedBound, EdgeCost, JointDistance, MetricError, QueryError,
     StraightLine, weighted_length,
 };
-use crate::search::{AStar, Dijkstra, GoalState, Lattice, Metric, SearchError, Stats};
+use crate::search::{
+    AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path, SearchError,
+    Stats, Zero,
+};
 
 /// Which heuristic guides the search.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -69,14 +72,43 @@ pub struct ArmPlan<const N: usize> {
     pub stats: Stats,
 }
 
+/// Which search [`plan_with`] runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Algorithm {
+    /// [`Dijkstra`]: no heuristic.
+    Dijkstra,
+    /// [`AStar`] with the chosen heuristic.
+    #[default]
+    AStar,
+    /// [`LraStar`] with the chosen heuristic and lookahead `α ≥ 1`
+    /// ([`INFINITE_LOOKAHEAD`](crate::search::INFINITE_LOOKAHEAD) for LazySP). Needs the
+    /// canonical IK policy: it refuses route-dependent costs.
+    Lra {
+        /// `α`.
+        lookahead: u32,
+    },
+}
+
+/// Everything [`plan_with`] needs besides the nodes and the query.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlanSettings {
+    /// The search.
+    pub algorithm: Algorithm,
+    /// What edges cost.
+    pub cost: EdgeCost,
+    /// The heuristic of A\* and LRA\* (Dijkstra uses none).
+    pub heuristic: HeuristicKind,
+    /// When the search gives up.
+    pub limits: Limits,
+}
+
 /// Plans from `start` to `goal` on `nodes` with edge costs `cost`, guided by `heuristic` (A\*,
-/// or Dijkstra for [`HeuristicKind::Zero`]).
+/// or Dijkstra for [`HeuristicKind::Zero`]): [`plan_with`] without limits.
 ///
 /// # Errors
 ///
-/// [`PlanError`]: an endpoint that is not a usable lattice node, a metric that cannot be built
-/// (a bad heading scale, a joint-distance heuristic for an arm that is not 3 or 4 links), or no
-/// path.
+/// As [`plan_with`].
 pub fn plan<const N: usize>(
     nodes: &ArmNodes<N>,
     cost: EdgeCost,
@@ -84,23 +116,56 @@ pub fn plan<const N: usize>(
     start: &Pose,
     goal: &Pose,
 ) -> Result<ArmPlan<N>, PlanError> {
+    let algorithm = if heuristic == HeuristicKind::Zero {
+        Algorithm::Dijkstra
+    } else {
+        Algorithm::AStar
+    };
+    let settings = PlanSettings {
+        algorithm,
+        cost,
+        heuristic,
+        limits: Limits::default(),
+    };
+    plan_with(nodes, &settings, start, goal)
+}
+
+/// Plans from `start` to `goal` on `nodes` as `settings` say.
+///
+/// # Errors
+///
+/// [`PlanError`]: an endpoint that is not a usable lattice node (out of reach, colliding, ...),
+/// a metric that cannot be built (a bad heading scale, a joint-distance heuristic for an arm
+/// that is not 3 or 4 links), or a search that ends without a path (no path, a limit; its
+/// statistics are in the error).
+pub fn plan_with<const N: usize>(
+    nodes: &ArmNodes<N>,
+    settings: &PlanSettings,
+    start: &Pose,
+    goal: &Pose,
+) -> Result<ArmPlan<N>, PlanError> {
     let (start, goal) = nodes.query(start, goal)?;
-    let metric = ArmMetric::new(nodes, cost)?;
-    let lattice = nodes.lattice();
-    let target = GoalState(goal);
-    let path = match heuristic {
-        HeuristicKind::Zero => Dijkstra::new(lattice, metric).search(&start, target),
+    let metric = ArmMetric::new(nodes, settings.cost)?;
+    let path = match settings.heuristic {
+        _ if settings.algorithm == Algorithm::Dijkstra => Dijkstra::new(nodes.lattice(), metric)
+            .limits(settings.limits)
+            .search(&start, GoalState(goal)),
+        HeuristicKind::Zero => search(nodes, metric, Zero, settings, start, goal),
         HeuristicKind::CertifiedBound => {
-            AStar::new(lattice, metric, CertifiedBound::new(&metric, goal)).search(&start, target)
+            let heuristic = CertifiedBound::new(&metric, goal);
+            search(nodes, metric, heuristic, settings, start, goal)
         }
         HeuristicKind::JointDistance => {
-            AStar::new(lattice, metric, JointDistance::new(&metric, goal)?).search(&start, target)
+            let heuristic = JointDistance::new(&metric, goal)?;
+            search(nodes, metric, heuristic, settings, start, goal)
         }
         HeuristicKind::StraightLine => {
-            AStar::new(lattice, metric, StraightLine::new(&metric, goal)).search(&start, target)
+            let heuristic = StraightLine::new(&metric, goal);
+            search(nodes, metric, heuristic, settings, start, goal)
         }
     }?;
     let joints = executed_joints(nodes, &path.states)?;
+    let lattice = nodes.lattice();
     Ok(ArmPlan {
         poses: path.states.iter().map(|&cell| lattice.pose(cell)).collect(),
         cells: path.states,
@@ -108,6 +173,27 @@ pub fn plan<const N: usize>(
         cost: path.cost,
         stats: path.stats,
     })
+}
+
+/// A\* or LRA\* with `heuristic`.
+fn search<const N: usize, H: Heuristic<Se2Cell>>(
+    nodes: &ArmNodes<N>,
+    metric: ArmMetric<'_, N>,
+    heuristic: H,
+    settings: &PlanSettings,
+    start: Se2Cell,
+    goal: Se2Cell,
+) -> Result<Path<Se2Cell>, SearchError<Se2Cell>> {
+    let lattice = nodes.lattice();
+    match settings.algorithm {
+        Algorithm::Lra { lookahead } => LraStar::new(lattice, metric, heuristic)
+            .lookahead(lookahead)
+            .limits(settings.limits)
+            .search(&start, GoalState(goal)),
+        Algorithm::Dijkstra | Algorithm::AStar => AStar::new(lattice, metric, heuristic)
+            .limits(settings.limits)
+            .search(&start, GoalState(goal)),
+    }
 }
 
 /// The configurations along `cells` as the policy gives them: canonical per cell, or seeded IK

@@ -3,7 +3,8 @@
 use super::Pose;
 
 /// Why a pose cannot be a node of a plan: the arm cannot reach it, inverse kinematics did not
-/// converge, the configuration found is too close to a singularity, or it breaks a joint limit.
+/// converge, the configuration found is too close to a singularity, breaks a joint limit, or
+/// collides.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum Unusable {
@@ -66,6 +67,13 @@ pub enum Unusable {
         lower: f64,
         /// Upper limit.
         upper: f64,
+    },
+    /// The configuration collides with an obstacle or with itself (see
+    /// [`Workspace`](crate::collision::Workspace)).
+    #[error("the arm collides there: {contact}")]
+    Collision {
+        /// What touches what.
+        contact: crate::collision::Contact,
     },
 }
 

@@ -55,7 +55,9 @@ const BOUND_HEADING_SCALE: f64 = 1.0;
 
 /// The [`Metric`] of an arm on the SE(2) lattice: an edge costs what [`EdgeCost`] says, and is
 /// not traversable when either end node (or, for rules with interior points, a point inside it)
-/// is unusable, or, under the canonical policy, when it jumps between IK branches.
+/// is unusable, when the motion along it collides with an obstacle of the table's
+/// [workspace](ArmNodes::with_workspace), or, under the canonical policy, when it jumps between
+/// IK branches.
 ///
 /// Node data comes from a shared [`ArmNodes`] table, so a node is solved once however many
 /// edges and heuristics ask for it; the table also keeps the counters, so copies of a metric
@@ -182,6 +184,34 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         })
     }
 
+    /// The cost of `edge` from `from` to `to`.
+    fn evaluate(&self, from: Se2Cell, to: Se2Cell, edge: u8) -> Option<f64> {
+        let d = self
+            .nodes
+            .lattice()
+            .moves()
+            .get(usize::from(edge))?
+            .increment;
+        if self.nodes.is_seeded() {
+            let a = self.nodes.settled(from).ok()?;
+            let b = self.nodes.seeded_from(to, &a).ok()?;
+            return self.traversable(from, &a, &b, &d);
+        }
+        let a = self.nodes.canonical(from).as_ref().ok()?;
+        let b = self.nodes.canonical(to).as_ref().ok()?;
+        if self.jumps(from, a, b, &d) {
+            return None;
+        }
+        self.traversable(from, a, b, &d)
+    }
+
+    /// The cost of the edge `a → b`, or `None` if its motion collides: the collision test, the
+    /// most expensive part, last.
+    fn traversable(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
+        let cost = self.between(from, a, b, d)?;
+        (!self.nodes.motion_collides(&a.q, &b.q)).then_some(cost)
+    }
+
     /// The pose a fraction `t` along the edge out of `from` with increment `d`.
     fn along(&self, from: Se2Cell, d: &[f64; 3], t: f64) -> Pose {
         let pose = self.nodes.lattice().pose(from);
@@ -213,24 +243,9 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
 impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
     fn cost(&mut self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> Option<f64> {
-        self.nodes.count_edge();
-        let d = self
-            .nodes
-            .lattice()
-            .moves()
-            .get(usize::from(edge))?
-            .increment;
-        if self.nodes.is_seeded() {
-            let a = self.nodes.settled(*from).ok()?;
-            let b = self.nodes.seeded_from(*to, &a).ok()?;
-            return self.between(*from, &a, &b, &d);
-        }
-        let a = self.nodes.canonical(*from).as_ref().ok()?;
-        let b = self.nodes.canonical(*to).as_ref().ok()?;
-        if self.jumps(*from, a, b, &d) {
-            return None;
-        }
-        self.between(*from, a, b, &d)
+        let cost = self.evaluate(*from, *to, edge);
+        self.nodes.count_edge(*from, *to, cost);
+        cost
     }
 
     fn estimate(&self, _from: &Se2Cell, _to: &Se2Cell, edge: u8) -> f64 {

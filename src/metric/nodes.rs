@@ -6,6 +6,7 @@ use std::time::Instant;
 use nalgebra::Matrix3;
 
 use super::{Tensor, inverse_pullback, submersion};
+use crate::collision::Workspace;
 use crate::kinematics::{
     Covariance, IkSettings, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable,
 };
@@ -174,6 +175,22 @@ pub struct ArmNodes<const N: usize> {
     edge_computations: Cell<u64>,
     /// The entry of a cell that is not in the lattice.
     foreign: Entry<N>,
+    /// Obstacles and the collision model, if any.
+    workspace: Option<Workspace>,
+    /// Every edge cost computed, when asked to keep them.
+    edge_log: Option<RefCell<Vec<EvaluatedEdge>>>,
+}
+
+/// An edge whose true cost a metric over an [`ArmNodes`] table computed (see
+/// [`ArmNodes::recording_edges`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvaluatedEdge {
+    /// Its source.
+    pub from: Se2Cell,
+    /// Its target.
+    pub to: Se2Cell,
+    /// Its cost; `None` when it is not traversable.
+    pub cost: Option<f64>,
 }
 
 impl<const N: usize> ArmNodes<N> {
@@ -222,7 +239,66 @@ impl<const N: usize> ArmNodes<N> {
                 index: u32::MAX,
                 cells,
             }),
+            workspace: None,
+            edge_log: None,
         })
+    }
+
+    /// Keeps every edge cost the metrics over this table compute, for
+    /// [`evaluated_edges`](Self::evaluated_edges): the graph a search actually paid for, to
+    /// export or check.
+    #[must_use]
+    pub fn recording_edges(mut self) -> Self {
+        self.edge_log = Some(RefCell::new(Vec::new()));
+        self
+    }
+
+    /// The edge costs computed so far, in the order they were computed (an edge computed twice
+    /// appears twice); empty unless the table is [`recording_edges`](Self::recording_edges).
+    pub fn evaluated_edges(&self) -> Vec<EvaluatedEdge> {
+        self.edge_log
+            .as_ref()
+            .map(|log| log.borrow().clone())
+            .unwrap_or_default()
+    }
+
+    /// Counts an edge cost computed by a metric over this table, and keeps it if recording.
+    pub(crate) fn count_edge(&self, from: Se2Cell, to: Se2Cell, cost: Option<f64>) {
+        self.edge_computations.set(self.edge_computations.get() + 1);
+        if let Some(log) = &self.edge_log {
+            log.borrow_mut().push(EvaluatedEdge { from, to, cost });
+        }
+    }
+
+    /// Puts the arm among obstacles: a node whose configuration collides is unusable
+    /// ([`Unusable::Collision`]), and an edge whose motion collides is not traversable (see
+    /// [`collision`](crate::collision) for how motions are checked). The tests are counted in
+    /// [`MetricStats::collision_checks`] and [`MetricStats::collision_time`].
+    #[must_use]
+    pub fn with_workspace(mut self, workspace: Workspace) -> Self {
+        self.workspace = Some(workspace);
+        self
+    }
+
+    /// The obstacles, if any.
+    pub fn workspace(&self) -> Option<&Workspace> {
+        self.workspace.as_ref()
+    }
+
+    /// Whether the motion from `a` to `b` (joints along the straight joint-space segment between
+    /// them) collides; `false` without a workspace.
+    pub(crate) fn motion_collides(&self, a: &Joints<N>, b: &Joints<N>) -> bool {
+        let Some(workspace) = &self.workspace else {
+            return false;
+        };
+        let started = Instant::now();
+        let (contact, checked) = workspace.motion_collision(&self.arm, a, b);
+        self.count(|s| {
+            s.collision_checks += u64::from(checked);
+            s.colliding_edges += u64::from(contact.is_some());
+            s.collision_time += started.elapsed();
+        });
+        contact.is_some()
     }
 
     /// The arm.
@@ -349,11 +425,6 @@ impl<const N: usize> ArmNodes<N> {
         slot.get_or_init(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
     }
 
-    /// Counts an edge cost computed by a metric over this table.
-    pub(crate) fn count_edge(&self) {
-        self.edge_computations.set(self.edge_computations.get() + 1);
-    }
-
     /// Seeded policy: records (and returns) the configuration of `cell` as the search expands
     /// it, found from `parent`'s settled configuration (from the start configuration for `None`).
     pub(crate) fn settle(&self, cell: Se2Cell, parent: Option<Se2Cell>) -> Entry<N> {
@@ -399,7 +470,7 @@ impl<const N: usize> ArmNodes<N> {
 
     /// The node data of `pose` computed now, not cached: inverse kinematics by the policy (from
     /// `seed` under the seeded policy; canonical IK ignores it), the conditioning test, the
-    /// joint limits and both tensors. What a new node costs; counted as a node computation.
+    /// joint limits, both tensors and the collision test. What a new node costs; counted as a node computation.
     ///
     /// # Errors
     ///
@@ -407,12 +478,25 @@ impl<const N: usize> ArmNodes<N> {
     pub fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Result<Node<N>, Unusable> {
         let started = Instant::now();
         let entry = self.configure(pose, seed, self.is_seeded());
+        let solved = Instant::now();
+        let contact = match (&entry, &self.workspace) {
+            (Ok(node), Some(workspace)) => workspace.collision(&self.arm, &node.q),
+            _ => None,
+        };
+        let checked = u64::from(entry.is_ok() && self.workspace.is_some());
         self.count(|s| {
             s.node_computations += 1;
             s.ik_calls += 1;
-            s.evaluation_time += started.elapsed();
+            s.evaluation_time += solved - started;
+            s.collision_checks += checked;
+            if checked > 0 {
+                s.collision_time += solved.elapsed();
+            }
         });
-        entry
+        match contact {
+            Some(contact) => Err(Unusable::Collision { contact }),
+            None => entry,
+        }
     }
 
     /// IK (seeded from `seed`, or canonical from the policy's reference), conditioning, limits,

@@ -206,6 +206,14 @@ pub struct MetricStats {
     /// Time spent in those computations (measured around node and interior-point work, not
     /// around each cheap cost formula, whose clock reads would cost more than the formula).
     pub evaluation_time: Duration,
+    /// Configurations tested for collision, at nodes and along edges.
+    pub collision_checks: u64,
+    /// Edges found not traversable because the motion along them collides (nodes that collide
+    /// are not counted here: they are unusable, and so are their edges).
+    pub colliding_edges: u64,
+    /// Time spent in collision tests (included in neither `evaluation_time` nor any other
+    /// counter).
+    pub collision_time: Duration,
 }
 
 impl MetricStats {
@@ -219,6 +227,9 @@ impl MetricStats {
             node_cache_hits: self.node_cache_hits - earlier.node_cache_hits,
             ik_calls: self.ik_calls - earlier.ik_calls,
             evaluation_time: self.evaluation_time.saturating_sub(earlier.evaluation_time),
+            collision_checks: self.collision_checks - earlier.collision_checks,
+            colliding_edges: self.colliding_edges - earlier.colliding_edges,
+            collision_time: self.collision_time.saturating_sub(earlier.collision_time),
         }
     }
 }
