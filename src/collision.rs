@@ -240,6 +240,11 @@ impl Workspace {
         self.resolution
     }
 
+    /// Whether any configuration can collide: there are obstacles or a self-collision test.
+    pub fn can_collide(&self) -> bool {
+        !self.obstacles.is_empty() || self.self_collision
+    }
+
     /// The half-width of a link in every check: half the thickness plus half the resolution.
     fn margin(&self) -> f64 {
         0.5 * (self.thickness + self.resolution)
@@ -292,7 +297,9 @@ impl Workspace {
             lever += links[i];
             travel += step[i].abs() * lever;
         }
-        let intervals = (travel / self.resolution).ceil().clamp(1.0, f64::from(u32::MAX));
+        let intervals = (travel / self.resolution)
+            .ceil()
+            .clamp(1.0, f64::from(u32::MAX));
         let intervals = intervals as u32;
         for k in 1..intervals {
             let q = from + step * (f64::from(k) / f64::from(intervals));
@@ -373,9 +380,15 @@ fn prepare(index: usize, obstacle: &Obstacle) -> Result<(Shape, Bounds), Collisi
             positive(size[1])?;
             let (sin, cos) = angle.sin_cos();
             let (hx, hy) = (0.5 * size[0], 0.5 * size[1]);
-            let corner = |u: f64, v: f64| [center[0] + u * cos - v * sin, center[1] + u * sin + v * cos];
+            let corner =
+                |u: f64, v: f64| [center[0] + u * cos - v * sin, center[1] + u * sin + v * cos];
             Shape::Convex {
-                vertices: vec![corner(-hx, -hy), corner(hx, -hy), corner(hx, hy), corner(-hx, hy)],
+                vertices: vec![
+                    corner(-hx, -hy),
+                    corner(hx, -hy),
+                    corner(hx, hy),
+                    corner(-hx, hy),
+                ],
             }
         }
         Obstacle::Polygon { vertices } => {
@@ -400,7 +413,12 @@ fn prepare(index: usize, obstacle: &Obstacle) -> Result<(Shape, Bounds), Collisi
             center[1] + radius,
         ],
         Shape::Convex { vertices } => vertices.iter().fold(
-            [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+            [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ],
             |[x0, y0, x1, y1], v| [x0.min(v[0]), y0.min(v[1]), x1.max(v[0]), y1.max(v[1])],
         ),
     };
@@ -557,7 +575,10 @@ mod tests {
             5.0
         );
         // A degenerate segment (a point) at distance 2 from a segment's interior.
-        assert_eq!(point_segment_distance([1.0, 2.0], [0.0, 0.0], [3.0, 0.0]), 2.0);
+        assert_eq!(
+            point_segment_distance([1.0, 2.0], [0.0, 0.0], [3.0, 0.0]),
+            2.0
+        );
     }
 
     #[test]
@@ -605,7 +626,10 @@ mod tests {
         let (Shape::Convex { vertices }, bounds) = prepare(0, &diamond).unwrap() else {
             panic!("a box is a polygon");
         };
-        for (got, want) in vertices.iter().zip([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]]) {
+        for (got, want) in vertices
+            .iter()
+            .zip([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
+        {
             assert!((got[0] - want[0]).abs() < 1e-15 && (got[1] - want[1]).abs() < 1e-15);
         }
         for (got, want) in bounds.iter().zip([-1.0, -1.0, 1.0, 1.0]) {

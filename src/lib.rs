@@ -7,6 +7,7 @@ pub mod metric;
 pub mod paper;
 pub mod planner;
 pub mod render;
+pub mod scenario;
 pub mod search;
 pub mod uncertainty;
 

@@ -1,5 +1,5 @@
 //! Pictures, as SVG: an arm's end-effector paths over its workspace with the arm drawn along
-//! them, and the uncertainty figure (joint noise pushed through forward kinematics, with the
+//! them (among obstacles, if any), and the uncertainty figure (joint noise pushed through forward kinematics, with the
 //! covariance ellipse and the metric's unit ball).
 
 use std::path::{Path, PathBuf};
@@ -8,6 +8,7 @@ use nalgebra::Matrix2;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::collision::{Outline, Workspace};
 use crate::kinematics::Pose;
 
 /// Why a picture could not be drawn.
@@ -92,27 +93,82 @@ pub fn paths_figure(
     for (trace, area) in traces.iter().zip(&areas[1..]) {
         let colour = rgb(trace.colour);
         draw_panel(area, &trace.label, extent, reach, |chart| {
-            let count = trace.arms.len().max(2) as f64;
-            for (i, arm) in trace.arms.iter().enumerate() {
-                let shade = 0.25 + 0.75 * i as f64 / (count - 1.0);
-                chart.draw_series(LineSeries::new(
-                    arm.iter().map(|p| (p[0], p[1])),
-                    BLACK.mix(shade).stroke_width(2),
-                ))?;
-                chart.draw_series(
-                    arm.iter()
-                        .map(|p| Circle::new((p[0], p[1]), 3, BLACK.mix(shade).filled())),
-                )?;
-            }
-            chart.draw_series(LineSeries::new(
-                trace.poses.iter().map(|p| (p.x, p.y)),
-                colour.stroke_width(3),
-            ))?;
-            ends(chart, &trace.poses, colour)
+            draw_arms(chart, trace, colour)
         })
         .map_err(fail)?;
     }
     root.present().map_err(|e| fail(e.into()))
+}
+
+/// Draws `trace` among the obstacles of `workspace` (grey), over the workspace of an arm of
+/// reach `reach`: the arm at the trace's sampled points, light to dark from start to goal, and
+/// the end-effector path (start ●, goal ■). Without a path (`trace.poses` empty) it draws the
+/// obstacles and `trace.arms` alone, such as the arm at the start and goal.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn workspace_figure(
+    file: &Path,
+    title: &str,
+    reach: f64,
+    workspace: &Workspace,
+    trace: &Trace,
+) -> Result<(), RenderError> {
+    let fail = failure(file);
+    let root = SVGBackend::new(file, (640, 680)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let (header, body) = root.split_vertically(40);
+    header
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| fail(e.into()))?;
+    draw_panel(&body, &trace.label, reach * 1.1, reach, |chart| {
+        let grey = RGBColor(150, 150, 150);
+        for outline in workspace.outlines() {
+            match outline {
+                Outline::Disc(centre, radius) => {
+                    chart.draw_series(std::iter::once(Polygon::new(
+                        circle(centre, radius).collect::<Vec<_>>(),
+                        grey.filled(),
+                    )))?;
+                }
+                Outline::Polygon(vertices) => {
+                    chart.draw_series(std::iter::once(Polygon::new(
+                        vertices.iter().map(|v| (v[0], v[1])).collect::<Vec<_>>(),
+                        grey.filled(),
+                    )))?;
+                }
+            }
+        }
+        draw_arms(chart, trace, rgb(trace.colour))
+    })
+    .map_err(fail)?;
+    root.present().map_err(|e| fail(e.into()))
+}
+
+/// The arms of `trace`, light to dark, then its path in `colour` with its ends.
+fn draw_arms(
+    chart: &mut Chart<'_>,
+    trace: &Trace,
+    colour: RGBColor,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let count = trace.arms.len().max(2) as f64;
+    for (i, arm) in trace.arms.iter().enumerate() {
+        let shade = 0.25 + 0.75 * i as f64 / (count - 1.0);
+        chart.draw_series(LineSeries::new(
+            arm.iter().map(|p| (p[0], p[1])),
+            BLACK.mix(shade).stroke_width(2),
+        ))?;
+        chart.draw_series(
+            arm.iter()
+                .map(|p| Circle::new((p[0], p[1]), 3, BLACK.mix(shade).filled())),
+        )?;
+    }
+    chart.draw_series(LineSeries::new(
+        trace.poses.iter().map(|p| (p.x, p.y)),
+        colour.stroke_width(3),
+    ))?;
+    ends(chart, &trace.poses, colour)
 }
 
 /// A square panel of side `2·extent` around the base with the reach circle, drawn by `draw`.

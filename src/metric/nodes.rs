@@ -273,14 +273,15 @@ impl<const N: usize> ArmNodes<N> {
     /// Puts the arm among obstacles: a node whose configuration collides is unusable
     /// ([`Unusable::Collision`]), and an edge whose motion collides is not traversable (see
     /// [`collision`](crate::collision) for how motions are checked). The tests are counted in
-    /// [`MetricStats::collision_checks`] and [`MetricStats::collision_time`].
+    /// [`MetricStats::collision_checks`] and [`MetricStats::collision_time`]. A workspace in
+    /// which nothing [can collide](Workspace::can_collide) is dropped, so costs nothing.
     #[must_use]
     pub fn with_workspace(mut self, workspace: Workspace) -> Self {
-        self.workspace = Some(workspace);
+        self.workspace = workspace.can_collide().then_some(workspace);
         self
     }
 
-    /// The obstacles, if any.
+    /// The obstacles, if any can collide.
     pub fn workspace(&self) -> Option<&Workspace> {
         self.workspace.as_ref()
     }

@@ -190,7 +190,7 @@ impl<S, E, M: Metric<S, E> + ?Sized> Metric<S, E> for &mut M {
 /// Counters of the work a metric did: what it computed, what it answered from its caches.
 ///
 /// Searches report the difference over one search in [`Stats::metric`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[non_exhaustive]
 pub struct MetricStats {
     /// Edge costs computed (not answered from an edge cache).
@@ -205,6 +205,7 @@ pub struct MetricStats {
     pub ik_calls: u64,
     /// Time spent in those computations (measured around node and interior-point work, not
     /// around each cheap cost formula, whose clock reads would cost more than the formula).
+    #[serde(rename = "evaluation_time_seconds", serialize_with = "seconds")]
     pub evaluation_time: Duration,
     /// Configurations tested for collision, at nodes and along edges.
     pub collision_checks: u64,
@@ -213,6 +214,7 @@ pub struct MetricStats {
     pub colliding_edges: u64,
     /// Time spent in collision tests (included in neither `evaluation_time` nor any other
     /// counter).
+    #[serde(rename = "collision_time_seconds", serialize_with = "seconds")]
     pub collision_time: Duration,
 }
 
@@ -397,8 +399,13 @@ impl Limits {
     }
 }
 
+/// Serialises a duration as seconds.
+fn seconds<S: serde::Serializer>(duration: &Duration, serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.serialize_f64(duration.as_secs_f64())
+}
+
 /// Counters of the work a search did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[non_exhaustive]
 pub struct Stats {
     /// States taken off the queue and expanded (their successors generated).
@@ -417,6 +424,7 @@ pub struct Stats {
     /// Calls to [`Heuristic::estimate`].
     pub heuristic_evaluations: u64,
     /// Wall-clock time of the search.
+    #[serde(rename = "elapsed_seconds", serialize_with = "seconds")]
     pub elapsed: Duration,
     /// The metric's own counters over this search (all zero for metrics that keep none).
     pub metric: MetricStats,
@@ -425,7 +433,7 @@ pub struct Stats {
 }
 
 /// Counters of a lazy search ([`LraStar`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[non_exhaustive]
 pub struct LazyStats {
     /// Frontier vertices taken off their queue: the events that trigger edge evaluations.
@@ -441,6 +449,7 @@ pub struct LazyStats {
     /// its estimate.
     pub updated: u64,
     /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
+    #[serde(rename = "evaluation_time_seconds", serialize_with = "seconds")]
     pub evaluation_time: Duration,
 }
 

@@ -1,0 +1,214 @@
+//! Plans a scenario file: `cargo run --release --example plan -- scenarios/narrow-passage.toml`.
+//!
+//! Options override the file's `[planner]` table. `--json` prints one JSON object (`solved`,
+//! `cost`, `path`, `stats`, `settings`, ...); `--svg FILE` draws the workspace, the obstacles,
+//! the path and the arm along it; `--export-edges FILE` writes every edge whose true cost the
+//! search evaluated as CSV.
+//!
+//! Exit codes: 0 solved; 1 a bad scenario, option value or query (the message says what to
+//! fix); 2 bad command-line usage; 3 no path exists; 4 a limit stopped the search. Statistics
+//! are printed in every case the search ran.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::Parser;
+use covplan::metric::CostRule;
+use covplan::planner::HeuristicKind;
+use covplan::render::{Trace, workspace_figure};
+use covplan::scenario::{
+    Choice, MetricKind, PolicyKind, Problem, SearchKind, Solution, Status, parse_lookahead,
+};
+
+/// Plan an arm's path through a scenario file's lattice, among its obstacles.
+#[derive(Parser, Debug)]
+#[command(version)]
+struct Args {
+    /// The scenario file (TOML); see `scenarios/` and the `covplan::scenario` docs.
+    scenario: PathBuf,
+    /// The search: dijkstra | astar | lra.
+    #[arg(long, value_parser = SearchKind::parse)]
+    algorithm: Option<SearchKind>,
+    /// LRA*'s lookahead: an integer >= 1, or inf (LazySP).
+    #[arg(long, value_parser = parse_lookahead)]
+    lookahead: Option<u32>,
+    /// The edge cost: covariant | mstar | euclidean.
+    #[arg(long, value_parser = MetricKind::parse)]
+    metric: Option<MetricKind>,
+    /// How covariant costs are integrated: left | trapezoid | midpoint | gl2 | chord.
+    #[arg(long, value_parser = CostRule::parse)]
+    rule: Option<CostRule>,
+    /// The IK policy: canonical | seeded.
+    #[arg(long, value_parser = PolicyKind::parse)]
+    ik: Option<PolicyKind>,
+    /// The heuristic: certified | joint-distance | straight-line | none.
+    #[arg(long, value_parser = HeuristicKind::parse)]
+    heuristic: Option<HeuristicKind>,
+    /// Stop after this many expansions.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    max_expansions: Option<u64>,
+    /// Stop after this many seconds.
+    #[arg(long, value_parser = positive_seconds)]
+    time_limit: Option<Duration>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Draw the workspace, obstacles, path and arm to this SVG file.
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// Write the evaluated edges as CSV to this file.
+    #[arg(long)]
+    export_edges: Option<PathBuf>,
+}
+
+fn positive_seconds(text: &str) -> Result<Duration, String> {
+    text.parse::<f64>()
+        .ok()
+        .and_then(|s| Duration::try_from_secs_f64(s).ok())
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| format!("`{text}`: seconds, finite and > 0"))
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(status) => match status {
+            Status::Solved => ExitCode::SUCCESS,
+            Status::NoPath => ExitCode::from(3),
+            _ => ExitCode::from(4),
+        },
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<Status, String> {
+    let mut problem = Problem::load(&args.scenario).map_err(|e| e.to_string())?;
+    let planning = &mut problem.planning;
+    planning.search = args.algorithm.unwrap_or(planning.search);
+    if let Some(lookahead) = args.lookahead {
+        if planning.search != SearchKind::Lra {
+            return Err("--lookahead applies only to --algorithm lra".into());
+        }
+        planning.lookahead = lookahead;
+    }
+    planning.metric = args.metric.unwrap_or(planning.metric);
+    planning.rule = args.rule.unwrap_or(planning.rule);
+    planning.policy = args.ik.unwrap_or(planning.policy);
+    planning.heuristic = args.heuristic.unwrap_or(planning.heuristic);
+    if args.max_expansions.is_some() {
+        planning.limits.max_expansions = args.max_expansions;
+    }
+    if args.time_limit.is_some() {
+        planning.limits.time_limit = args.time_limit;
+    }
+
+    let solution = problem
+        .solve(args.export_edges.is_some())
+        .map_err(|e| format!("{}: {e}", args.scenario.display()))?;
+    if args.json {
+        let json = serde_json::to_string_pretty(&solution).map_err(|e| e.to_string())?;
+        println!("{json}");
+    } else {
+        print_summary(&solution);
+    }
+    if let Some(file) = &args.export_edges {
+        std::fs::write(file, solution.edges_csv())
+            .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+        eprintln!(
+            "wrote {} evaluated edges to {}",
+            solution.evaluated_edges.len(),
+            file.display()
+        );
+    }
+    if let Some(file) = &args.svg {
+        draw(&problem, &solution, file).map_err(|e| e.to_string())?;
+        eprintln!("drew {}", file.display());
+    }
+    Ok(solution.status)
+}
+
+fn print_summary(solution: &Solution) {
+    let s = &solution.settings;
+    let lookahead = match s.lookahead {
+        Some(alpha) => format!(" α={}", serde_json::to_string(&alpha).unwrap_or_default()),
+        None => String::new(),
+    };
+    println!("scenario   {}", solution.scenario);
+    println!(
+        "planner    {}{lookahead}, metric {} ({} rule), IK {}, heuristic {}",
+        s.algorithm, s.metric, s.rule, s.ik, s.heuristic
+    );
+    println!(
+        "lattice    {} × {} × {} at h = {}; {} obstacles, links {} thick, checked every {} m",
+        s.lattice_size[0],
+        s.lattice_size[1],
+        s.lattice_size[2],
+        s.lattice_resolution,
+        s.obstacles,
+        s.thickness,
+        s.collision_resolution
+    );
+    match solution.cost {
+        Some(cost) => println!(
+            "result     solved: cost {cost:.6}, {} edges",
+            solution.path.len().saturating_sub(1)
+        ),
+        None => println!("result     not solved: {:?}", solution.status),
+    }
+    let st = &solution.stats;
+    let m = &st.metric;
+    println!(
+        "search     {:.3} s; {} expansions, {} edge evaluations, {} heap pushes",
+        st.elapsed.as_secs_f64(),
+        st.expansions,
+        st.edge_evaluations,
+        st.heap_pushes
+    );
+    println!(
+        "metric     {} nodes solved ({:.3} s), {} configurations checked for collision \
+         ({:.3} s), {} edges collide",
+        m.node_computations,
+        m.evaluation_time.as_secs_f64(),
+        m.collision_checks,
+        m.collision_time.as_secs_f64(),
+        m.colliding_edges
+    );
+}
+
+/// The workspace with the path and the arm at a dozen points along it.
+fn draw(
+    problem: &Problem,
+    solution: &Solution,
+    file: &std::path::Path,
+) -> Result<(), covplan::render::RenderError> {
+    let path = &solution.path;
+    let samples = 12.min(path.len());
+    let arms = (0..samples)
+        .map(|i| {
+            path[i * (path.len() - 1) / (samples - 1).max(1)]
+                .joints
+                .clone()
+        })
+        .collect();
+    let trace = Trace {
+        label: match solution.cost {
+            Some(cost) => format!(
+                "{} ({}), cost {cost:.4}",
+                solution.settings.algorithm, solution.settings.metric
+            ),
+            None => format!("{:?}", solution.status),
+        },
+        colour: (200, 40, 40),
+        poses: path
+            .iter()
+            .map(|w| covplan::kinematics::Pose::new(w.x, w.y, w.phi))
+            .collect(),
+        arms,
+    };
+    let reach = problem.links().iter().sum();
+    workspace_figure(file, problem.name(), reach, problem.workspace(), &trace)
+}

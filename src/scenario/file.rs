@@ -1,0 +1,181 @@
+//! The TOML layout of a scenario file, as serde reads it, and where its keys are.
+
+use serde::Deserialize;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+/// A whole file. Every table rejects keys it does not know.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct File {
+    pub(super) name: Option<String>,
+    pub(super) arm: ArmFile,
+    pub(super) sigma: SigmaFile,
+    pub(super) lattice: LatticeFile,
+    pub(super) start: PoseFile,
+    pub(super) goal: PoseFile,
+    #[serde(default)]
+    pub(super) obstacles: Vec<ObstacleFile>,
+    #[serde(default)]
+    pub(super) collision: CollisionFile,
+    #[serde(default)]
+    pub(super) planner: PlannerFile,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct ArmFile {
+    pub(super) links: Vec<f64>,
+    pub(super) limits: Option<Vec<[f64; 2]>>,
+    pub(super) posture: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SigmaFile {
+    pub(super) std_devs: Option<Vec<f64>>,
+    pub(super) matrix: Option<Vec<Vec<f64>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LatticeFile {
+    pub(super) resolution: f64,
+    pub(super) headings: Option<i64>,
+    pub(super) x: Option<[f64; 2]>,
+    pub(super) y: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PoseFile {
+    pub(super) x: f64,
+    pub(super) y: f64,
+    pub(super) phi: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub(super) enum ObstacleFile {
+    Circle {
+        center: [f64; 2],
+        radius: f64,
+    },
+    Box {
+        center: [f64; 2],
+        size: [f64; 2],
+        #[serde(default)]
+        angle: f64,
+    },
+    Polygon {
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct CollisionFile {
+    pub(super) thickness: Option<f64>,
+    pub(super) resolution: Option<f64>,
+    pub(super) self_collision: Option<bool>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PlannerFile {
+    pub(super) algorithm: Option<String>,
+    pub(super) lookahead: Option<LookaheadFile>,
+    pub(super) metric: Option<String>,
+    pub(super) rule: Option<String>,
+    pub(super) ik: Option<String>,
+    pub(super) heuristic: Option<String>,
+    pub(super) heading_scale: Option<f64>,
+    pub(super) max_expansions: Option<i64>,
+    pub(super) time_limit: Option<f64>,
+}
+
+/// A lookahead: a count, or a word (`"inf"`).
+#[derive(Debug)]
+pub(super) enum LookaheadFile {
+    Count(i64),
+    Word(String),
+}
+
+impl<'de> Deserialize<'de> for LookaheadFile {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = LookaheadFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an integer >= 1 or \"inf\"")
+            }
+            fn visit_i64<E>(self, value: i64) -> Result<LookaheadFile, E> {
+                Ok(LookaheadFile::Count(value))
+            }
+            fn visit_u64<E: serde::de::Error>(self, value: u64) -> Result<LookaheadFile, E> {
+                i64::try_from(value)
+                    .map(LookaheadFile::Count)
+                    .map_err(|_| E::custom("lookahead too large"))
+            }
+            fn visit_str<E>(self, value: &str) -> Result<LookaheadFile, E> {
+                Ok(LookaheadFile::Word(value.to_owned()))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+/// One step of a key path: a table key or an array index.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(super) enum Step {
+    Key(String),
+    Index(usize),
+}
+
+/// A key path written the way a user would look for it: `obstacles[2].circle.radius`.
+pub(super) fn dotted(path: &[Step]) -> String {
+    let mut out = String::new();
+    for step in path {
+        match step {
+            Step::Key(key) => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+            }
+            Step::Index(index) => out.push_str(&format!("[{index}]")),
+        }
+    }
+    out
+}
+
+/// The byte offset where the value at `path` (or the deepest part of it that exists) starts.
+pub(super) fn offset_of(text: &str, path: &[Step]) -> Option<usize> {
+    let root = DeTable::parse(text).ok()?;
+    let mut current: Option<&Spanned<DeValue<'_>>> = None;
+    let mut offset = None;
+    for step in path {
+        let next = match (step, current.map(Spanned::get_ref)) {
+            (Step::Key(key), None) => root.get_ref().get(key.as_str()),
+            (Step::Key(key), Some(DeValue::Table(table))) => table.get(key.as_str()),
+            (Step::Index(index), Some(DeValue::Array(array))) => array.get(*index),
+            _ => None,
+        };
+        let Some(next) = next else { break };
+        offset = Some(next.span().start);
+        current = Some(next);
+    }
+    offset
+}
+
+/// The 1-based line and column of byte `offset` in `text`.
+pub(super) fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}

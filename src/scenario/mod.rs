@@ -1,0 +1,877 @@
+//! Scenario files: an arm, its workspace, a query and planner settings in TOML, planned without
+//! writing Rust.
+//!
+//! [`Problem::load`] reads and checks a file; [`Problem::solve`] plans it and returns a
+//! [`Solution`] (JSON with serde, an SVG with [`render::workspace_figure`](crate::render::workspace_figure),
+//! the evaluated edges as CSV). The `plan` example is the command line over these. The folder
+//! `scenarios/` holds the paper's scenarios and some with obstacles.
+//!
+//! # The file
+//!
+//! Lengths are in metres, **angles in degrees**, Σ in rad². Every table rejects keys it does not
+//! know. Only `[arm]`, `[sigma]`, `[lattice]`, `[start]` and `[goal]` are required:
+//!
+//! ```toml
+//! name = "narrow passage"          # optional; defaults to the file's stem
+//!
+//! [arm]
+//! links = [1.0, 0.8, 0.6]          # 2 to 8 links, each > 0
+//! limits = [[-180, 180], [-150, 150], [-150, 150]]   # optional, per joint
+//! posture = [0, 60, 0]             # optional: the IK seed of the start configuration
+//!
+//! [sigma]                          # one of the two:
+//! std_devs = [1.0, 0.5, 0.25]      # Σ = diag(std_devs²)
+//! # matrix = [[1, 0, 0], [0, 0.25, 0], [0, 0, 0.0625]]   # symmetric positive definite
+//!
+//! [lattice]
+//! resolution = 0.1                 # the step h, > 0
+//! headings = 4                     # optional, 1 to 360
+//! x = [-2.4, 2.4]                  # optional bounds; default [-reach, reach]
+//! y = [-2.4, 2.4]                  # (the lattice is anchored at the start pose)
+//!
+//! [start]
+//! x = 1.2
+//! y = 1.0
+//! phi = 90
+//!
+//! [goal]                           # planned to the lattice point nearest it
+//! x = -1.2
+//! y = 1.0
+//! phi = 90
+//!
+//! [[obstacles]]
+//! circle = { center = [0.0, 2.0], radius = 0.3 }
+//! [[obstacles]]
+//! box = { center = [0.0, -1.0], size = [0.4, 1.0], angle = 30 }   # angle optional
+//! [[obstacles]]
+//! polygon = { vertices = [[1.5, -1.5], [2.0, -1.5], [1.8, -1.0]] } # convex
+//!
+//! [collision]                      # optional
+//! thickness = 0.05                 # link diameter, >= 0
+//! resolution = 0.05                # checking resolution along edges, > 0
+//! self_collision = true
+//!
+//! [planner]                        # optional; these are the defaults
+//! algorithm = "astar"              # dijkstra | astar | lra
+//! lookahead = 1                    # lra only: an integer >= 1, or "inf"
+//! metric = "covariant"             # covariant (M) | mstar (M*) | euclidean
+//! rule = "trapezoid"               # left | trapezoid | midpoint | gl2 | chord
+//! ik = "canonical"                 # canonical | seeded
+//! heuristic = "certified"          # certified | joint-distance | straight-line | none
+//! heading_scale = 1.0              # euclidean metric: metres per radian, > 0
+//! # max_expansions = 1000000       # optional limits
+//! # time_limit = 10.0              # seconds
+//! ```
+//!
+//! # Errors
+//!
+//! A [`ScenarioError`] names the file, the line and the key, and for a value out of range the
+//! allowed range: `scenarios/x.toml:14: `lattice.resolution` = -0.1 is out of range: it must
+//! be finite and > 0`.
+//!
+//! # Example
+//!
+//! ```
+//! use covplan::scenario::Problem;
+//!
+//! let problem = Problem::load("scenarios/three-link.toml")?;
+//! let solution = problem.solve(false)?;
+//! assert!(solution.solved);
+//! assert_eq!(solution.path.first().unwrap().cell, solution.start_cell);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod file;
+mod solve;
+
+use std::path::Path;
+use std::time::Duration;
+
+use file::{File, LookaheadFile, ObstacleFile, Step, dotted, line_and_column, offset_of};
+pub use solve::{EdgeRow, LookaheadReport, SettingsReport, Solution, SolveError, Status, Waypoint};
+
+use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Obstacle, Workspace};
+use crate::kinematics::Pose;
+use crate::metric::{CostRule, EdgeCost, Tensor};
+use crate::planner::{Algorithm, HeuristicKind, PlanSettings};
+use crate::search::{INFINITE_LOOKAHEAD, Limits};
+
+/// The most links a scenario's arm may have (arms are sized at compile time; these are the
+/// sizes compiled in).
+pub const MAX_LINKS: usize = 8;
+
+/// The most cells a scenario's lattice may have: the node table takes a few hundred bytes a
+/// cell, allocated up front.
+pub const MAX_CELLS: u64 = 50_000_000;
+
+/// A value a setting can take, with the name files and command lines use for it.
+pub trait Choice: Copy + PartialEq + Sized + 'static {
+    /// Every value and its name.
+    const CHOICES: &'static [(&'static str, Self)];
+
+    /// The value called `name`.
+    ///
+    /// # Errors
+    ///
+    /// A message that lists the names allowed.
+    fn parse(name: &str) -> Result<Self, String> {
+        Self::CHOICES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, value)| value)
+            .ok_or_else(|| format!("`{name}` is not one of {}", Self::names()))
+    }
+
+    /// The name of the value.
+    fn name(self) -> &'static str {
+        Self::CHOICES
+            .iter()
+            .find(|(_, value)| *value == self)
+            .map_or("?", |(name, _)| name)
+    }
+
+    /// The names allowed, `a | b | c`.
+    fn names() -> String {
+        Self::CHOICES
+            .iter()
+            .map(|(name, _)| *name)
+            .collect::<Vec<_>>()
+            .join(" | ")
+    }
+}
+
+/// Which search plans a scenario.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum SearchKind {
+    /// Dijkstra's algorithm.
+    Dijkstra,
+    /// A\*.
+    #[default]
+    AStar,
+    /// Lazy Receding-Horizon A\* with [`Planning::lookahead`].
+    Lra,
+}
+
+impl Choice for SearchKind {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("dijkstra", Self::Dijkstra),
+        ("astar", Self::AStar),
+        ("lra", Self::Lra),
+    ];
+}
+
+/// Which edge cost a scenario minimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum MetricKind {
+    /// The covariant length under the paper's `M`.
+    #[default]
+    Covariant,
+    /// The covariant length under `M*`.
+    MStar,
+    /// Task-space length with [`Planning::heading_scale`].
+    Euclidean,
+}
+
+impl Choice for MetricKind {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("covariant", Self::Covariant),
+        ("mstar", Self::MStar),
+        ("euclidean", Self::Euclidean),
+    ];
+}
+
+impl Choice for CostRule {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("left", Self::LeftPoint),
+        ("trapezoid", Self::Trapezoid),
+        ("midpoint", Self::Midpoint),
+        ("gl2", Self::GaussLegendre2),
+        ("chord", Self::JointChord),
+    ];
+}
+
+impl Choice for HeuristicKind {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("certified", Self::CertifiedBound),
+        ("joint-distance", Self::JointDistance),
+        ("straight-line", Self::StraightLine),
+        ("none", Self::Zero),
+    ];
+}
+
+/// How nodes get their configurations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum PolicyKind {
+    /// [`IkPolicy::Canonical`](crate::metric::IkPolicy::Canonical) from the start
+    /// configuration.
+    #[default]
+    Canonical,
+    /// [`IkPolicy::Seeded`](crate::metric::IkPolicy::Seeded) from the start configuration.
+    Seeded,
+}
+
+impl Choice for PolicyKind {
+    const CHOICES: &'static [(&'static str, Self)] =
+        &[("canonical", Self::Canonical), ("seeded", Self::Seeded)];
+}
+
+/// The planner settings of a scenario: the file's `[planner]` table, which a command line may
+/// override field by field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Planning {
+    /// The search.
+    pub search: SearchKind,
+    /// LRA\*'s lookahead `α ≥ 1` ([`INFINITE_LOOKAHEAD`] for LazySP); ignored by the others.
+    pub lookahead: u32,
+    /// The edge cost.
+    pub metric: MetricKind,
+    /// How covariant costs are integrated along an edge.
+    pub rule: CostRule,
+    /// The Euclidean metric's heading scale, metres per radian.
+    pub heading_scale: f64,
+    /// The IK policy.
+    pub policy: PolicyKind,
+    /// The heuristic of A\* and LRA\*.
+    pub heuristic: HeuristicKind,
+    /// When the search gives up.
+    pub limits: Limits,
+}
+
+impl Default for Planning {
+    fn default() -> Self {
+        Self {
+            search: SearchKind::default(),
+            lookahead: 1,
+            metric: MetricKind::default(),
+            rule: CostRule::default(),
+            heading_scale: 1.0,
+            policy: PolicyKind::default(),
+            heuristic: HeuristicKind::default(),
+            limits: Limits::default(),
+        }
+    }
+}
+
+impl Planning {
+    /// The settings of [`plan_with`](crate::planner::plan_with).
+    pub fn plan_settings(&self) -> PlanSettings {
+        let algorithm = match self.search {
+            SearchKind::Dijkstra => Algorithm::Dijkstra,
+            SearchKind::AStar => Algorithm::AStar,
+            SearchKind::Lra => Algorithm::Lra {
+                lookahead: self.lookahead,
+            },
+        };
+        let cost = match self.metric {
+            MetricKind::Covariant => EdgeCost::Covariant {
+                tensor: Tensor::InversePullback,
+                rule: self.rule,
+            },
+            MetricKind::MStar => EdgeCost::Covariant {
+                tensor: Tensor::Submersion,
+                rule: self.rule,
+            },
+            MetricKind::Euclidean => EdgeCost::Euclidean {
+                heading_scale: self.heading_scale,
+            },
+        };
+        PlanSettings {
+            algorithm,
+            cost,
+            heuristic: self.heuristic,
+            limits: self.limits,
+        }
+    }
+}
+
+/// Parses a lookahead as a command line or file writes it: an integer ≥ 1, or `inf`.
+///
+/// # Errors
+///
+/// A message saying what is allowed.
+pub fn parse_lookahead(text: &str) -> Result<u32, String> {
+    if text == "inf" {
+        return Ok(INFINITE_LOOKAHEAD);
+    }
+    match text.parse::<u32>() {
+        Ok(alpha) if (1..INFINITE_LOOKAHEAD).contains(&alpha) => Ok(alpha),
+        _ => Err(format!(
+            "lookahead `{text}`: it must be an integer from 1 to {} or \"inf\"",
+            INFINITE_LOOKAHEAD - 1
+        )),
+    }
+}
+
+/// Where in a scenario file something is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Location {
+    /// The file (or the origin given to [`Problem::from_toml`]).
+    pub file: String,
+    /// The line, from 1, when known.
+    pub line: Option<usize>,
+    /// The key, dotted with array indices: `obstacles[2].circle.radius`.
+    pub key: String,
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{line}", self.file)?,
+            None => write!(f, "{}", self.file)?,
+        }
+        if !self.key.is_empty() {
+            write!(f, ": `{}`", self.key)?;
+        }
+        Ok(())
+    }
+}
+
+/// What is wrong with a scenario file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file cannot be read.
+    #[error("{file}: cannot read it: {source}")]
+    Read {
+        /// The file.
+        file: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML.
+    #[error("{file}:{line}:{column}: not valid TOML: {message}")]
+    Syntax {
+        /// The file.
+        file: String,
+        /// The line, from 1.
+        line: usize,
+        /// The column, from 1.
+        column: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// A key that is unknown, missing, of the wrong type, or a value that is not allowed.
+    #[error("{at}: {message}")]
+    Invalid {
+        /// Where.
+        at: Location,
+        /// What is wrong and what to write instead.
+        message: String,
+    },
+    /// A number outside its allowed range.
+    #[error("{at} = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// Where.
+        at: Location,
+        /// The value given.
+        value: String,
+        /// The allowed range.
+        allowed: String,
+    },
+}
+
+/// A planning problem read from a scenario file and checked: an arm, Σ, a lattice, obstacles, a
+/// query and planner settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    name: String,
+    links: Vec<f64>,
+    /// Per joint, radians.
+    limits: Option<Vec<[f64; 2]>>,
+    /// Radians.
+    posture: Vec<f64>,
+    /// Row-major, `N × N`.
+    sigma: Vec<f64>,
+    resolution: f64,
+    headings: u32,
+    x: [f64; 2],
+    y: [f64; 2],
+    start: Pose,
+    goal: Pose,
+    workspace: Workspace,
+    /// The planner settings; override them freely before [`solve`](Self::solve).
+    pub planning: Planning,
+}
+
+impl Problem {
+    /// Reads and checks the scenario file at `path`; its stem is the default name.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError`] naming the file, line and key.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        let stem = path
+            .file_stem()
+            .map_or_else(|| file.clone(), |s| s.to_string_lossy().into_owned());
+        let mut problem = Self::from_toml(&text, &file)?;
+        if problem.name.is_empty() {
+            problem.name = stem;
+        }
+        Ok(problem)
+    }
+
+    /// Parses and checks a scenario from `text`; `origin` names it in errors.
+    ///
+    /// # Errors
+    ///
+    /// [`ScenarioError`] naming `origin`, the line and the key.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let reader = Reader { text, origin };
+        let deserializer =
+            toml::Deserializer::parse(text).map_err(|error| reader.syntax(&error))?;
+        let file: File =
+            serde_path_to_error::deserialize(deserializer).map_err(|error| reader.shape(&error))?;
+        reader.check(file)
+    }
+
+    /// The scenario's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The link lengths.
+    pub fn links(&self) -> &[f64] {
+        &self.links
+    }
+
+    /// The joint limits, radians, if any.
+    pub fn limits(&self) -> Option<&[[f64; 2]]> {
+        self.limits.as_deref()
+    }
+
+    /// The posture inverse kinematics starts from to find the start configuration, radians.
+    pub fn posture(&self) -> &[f64] {
+        &self.posture
+    }
+
+    /// Σ, row-major.
+    pub fn sigma(&self) -> &[f64] {
+        &self.sigma
+    }
+
+    /// The lattice step, its number of headings and its bounds.
+    pub fn lattice_spec(&self) -> (f64, u32, [f64; 2], [f64; 2]) {
+        (self.resolution, self.headings, self.x, self.y)
+    }
+
+    /// The start pose (radians).
+    pub fn start(&self) -> Pose {
+        self.start
+    }
+
+    /// The goal pose as given (the lattice point nearest it is planned to).
+    pub fn goal(&self) -> Pose {
+        self.goal
+    }
+
+    /// The obstacles and collision model.
+    pub fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+}
+
+/// Checks a parsed file against the text it came from, so that errors can name lines.
+struct Reader<'t> {
+    text: &'t str,
+    origin: &'t str,
+}
+
+/// A key path from literals: `path!["lattice", "resolution"]`, `path!["obstacles", 2usize]`.
+macro_rules! path {
+    ($($step:expr),* $(,)?) => { vec![$(Step::from($step)),*] };
+}
+
+impl From<&str> for Step {
+    fn from(key: &str) -> Self {
+        Self::Key(key.to_owned())
+    }
+}
+
+impl From<usize> for Step {
+    fn from(index: usize) -> Self {
+        Self::Index(index)
+    }
+}
+
+impl Reader<'_> {
+    fn at(&self, path: &[Step]) -> Location {
+        Location {
+            file: self.origin.to_owned(),
+            line: offset_of(self.text, path).map(|offset| line_and_column(self.text, offset).0),
+            key: dotted(path),
+        }
+    }
+
+    fn invalid(&self, path: &[Step], message: impl Into<String>) -> ScenarioError {
+        ScenarioError::Invalid {
+            at: self.at(path),
+            message: message.into(),
+        }
+    }
+
+    fn out_of_range(&self, path: &[Step], value: impl ToString, allowed: &str) -> ScenarioError {
+        ScenarioError::OutOfRange {
+            at: self.at(path),
+            value: value.to_string(),
+            allowed: allowed.to_owned(),
+        }
+    }
+
+    fn syntax(&self, error: &toml::de::Error) -> ScenarioError {
+        let (line, column) = line_and_column(self.text, error.span().map_or(0, |s| s.start));
+        ScenarioError::Syntax {
+            file: self.origin.to_owned(),
+            line,
+            column,
+            message: error.message().trim().to_owned(),
+        }
+    }
+
+    /// An error of the file's shape: an unknown, missing or mistyped key.
+    fn shape(&self, error: &serde_path_to_error::Error<toml::de::Error>) -> ScenarioError {
+        let path: Vec<Step> = error
+            .path()
+            .iter()
+            .filter_map(|segment| match segment {
+                serde_path_to_error::Segment::Seq { index } => Some(Step::Index(*index)),
+                serde_path_to_error::Segment::Map { key } => Some(Step::Key(key.clone())),
+                serde_path_to_error::Segment::Enum { variant } => Some(Step::Key(variant.clone())),
+                serde_path_to_error::Segment::Unknown => None,
+            })
+            .collect();
+        let mut at = self.at(&path);
+        // The parser knows where a mistyped value or an unknown key is; trust it over the path.
+        if let Some(span) = error.inner().span() {
+            at.line = Some(line_and_column(self.text, span.start).0);
+        }
+        ScenarioError::Invalid {
+            at,
+            message: error.inner().message().trim().to_owned(),
+        }
+    }
+
+    /// Checks every value of `file` and builds the problem.
+    fn check(&self, file: File) -> Result<Problem, ScenarioError> {
+        let n = file.arm.links.len();
+        if !(2..=MAX_LINKS).contains(&n) {
+            return Err(self.out_of_range(
+                &path!["arm", "links"],
+                format!("{n} links"),
+                &format!("an arm has 2 to {MAX_LINKS} links"),
+            ));
+        }
+        for (i, &length) in file.arm.links.iter().enumerate() {
+            self.positive(&path!["arm", "links", i], length)?;
+        }
+        let reach: f64 = file.arm.links.iter().sum();
+        let limits = match &file.arm.limits {
+            None => None,
+            Some(limits) => {
+                self.per_joint(&path!["arm", "limits"], limits.len(), n)?;
+                for (i, &[lower, upper]) in limits.iter().enumerate() {
+                    if !(-180.0..=180.0).contains(&lower)
+                        || !(-180.0..=180.0).contains(&upper)
+                        || lower > upper
+                    {
+                        return Err(self.out_of_range(
+                            &path!["arm", "limits", i],
+                            format!("[{lower}, {upper}]"),
+                            "limits are [lower, upper] degrees with -180 <= lower <= upper <= 180",
+                        ));
+                    }
+                }
+                Some(limits.iter().map(|l| l.map(f64::to_radians)).collect())
+            }
+        };
+        let posture = match &file.arm.posture {
+            None => vec![0.0; n],
+            Some(posture) => {
+                self.per_joint(&path!["arm", "posture"], posture.len(), n)?;
+                for (i, &angle) in posture.iter().enumerate() {
+                    self.finite(&path!["arm", "posture", i], angle)?;
+                }
+                posture.iter().map(|a| a.to_radians()).collect()
+            }
+        };
+        let sigma = self.sigma(&file, n)?;
+
+        let lattice = &file.lattice;
+        self.positive(&path!["lattice", "resolution"], lattice.resolution)?;
+        let headings = match lattice.headings {
+            None => 4,
+            Some(k) if (1..=360).contains(&k) => k as u32,
+            Some(k) => {
+                return Err(self.out_of_range(
+                    &path!["lattice", "headings"],
+                    k,
+                    "an integer from 1 to 360",
+                ));
+            }
+        };
+        let bounds = |key: &str, given: Option<[f64; 2]>| match given {
+            None => Ok([-reach, reach]),
+            Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo < hi => Ok([lo, hi]),
+            Some([lo, hi]) => Err(self.out_of_range(
+                &path!["lattice", key],
+                format!("[{lo}, {hi}]"),
+                "bounds are [low, high] with finite low < high",
+            )),
+        };
+        let (x, y) = (bounds("x", lattice.x)?, bounds("y", lattice.y)?);
+        let cells = ((x[1] - x[0]) / lattice.resolution + 1.0)
+            * ((y[1] - y[0]) / lattice.resolution + 1.0)
+            * f64::from(headings);
+        if cells > MAX_CELLS as f64 {
+            return Err(self.out_of_range(
+                &path!["lattice", "resolution"],
+                lattice.resolution,
+                &format!(
+                    "the lattice would have {cells:.3e} cells, at most {MAX_CELLS} are allowed: \
+                     raise the resolution, lower the headings or narrow the bounds"
+                ),
+            ));
+        }
+        let start = self.pose("start", &file.start)?;
+        let goal = self.pose("goal", &file.goal)?;
+        let workspace = self.workspace(&file)?;
+        let planning = self.planning(&file, n)?;
+        Ok(Problem {
+            name: file.name.unwrap_or_default(),
+            links: file.arm.links,
+            limits,
+            posture,
+            sigma,
+            resolution: lattice.resolution,
+            headings,
+            x,
+            y,
+            start,
+            goal,
+            workspace,
+            planning,
+        })
+    }
+
+    fn finite(&self, path: &[Step], value: f64) -> Result<(), ScenarioError> {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(self.out_of_range(path, value, "it must be finite"))
+        }
+    }
+
+    fn positive(&self, path: &[Step], value: f64) -> Result<(), ScenarioError> {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(self.out_of_range(path, value, "it must be finite and > 0"))
+        }
+    }
+
+    fn per_joint(&self, path: &[Step], len: usize, n: usize) -> Result<(), ScenarioError> {
+        if len == n {
+            Ok(())
+        } else {
+            Err(self.invalid(
+                path,
+                format!("{len} entries given, the arm has {n} links: give one per joint"),
+            ))
+        }
+    }
+
+    fn pose(&self, key: &str, pose: &file::PoseFile) -> Result<Pose, ScenarioError> {
+        self.finite(&path![key, "x"], pose.x)?;
+        self.finite(&path![key, "y"], pose.y)?;
+        self.finite(&path![key, "phi"], pose.phi)?;
+        Ok(Pose::new(pose.x, pose.y, pose.phi.to_radians()))
+    }
+
+    /// Σ, row-major, checked symmetric positive definite.
+    fn sigma(&self, file: &File, n: usize) -> Result<Vec<f64>, ScenarioError> {
+        let entries = match (&file.sigma.std_devs, &file.sigma.matrix) {
+            (Some(std_devs), None) => {
+                self.per_joint(&path!["sigma", "std_devs"], std_devs.len(), n)?;
+                let mut entries = vec![0.0; n * n];
+                for (i, &s) in std_devs.iter().enumerate() {
+                    self.positive(&path!["sigma", "std_devs", i], s)?;
+                    entries[i * n + i] = s * s;
+                }
+                entries
+            }
+            (None, Some(matrix)) => {
+                self.per_joint(&path!["sigma", "matrix"], matrix.len(), n)?;
+                for (i, row) in matrix.iter().enumerate() {
+                    self.per_joint(&path!["sigma", "matrix", i], row.len(), n)?;
+                    for (j, &value) in row.iter().enumerate() {
+                        self.finite(&path!["sigma", "matrix", i, j], value)?;
+                    }
+                }
+                matrix.concat()
+            }
+            _ => {
+                return Err(self.invalid(
+                    &path!["sigma"],
+                    "give exactly one of `std_devs` (a list) and `matrix` (a list of rows)",
+                ));
+            }
+        };
+        if let Err(error) = solve::check_covariance(&entries, n) {
+            return Err(self.invalid(&path!["sigma"], error));
+        }
+        Ok(entries)
+    }
+
+    fn workspace(&self, file: &File) -> Result<Workspace, ScenarioError> {
+        let obstacles = file
+            .obstacles
+            .iter()
+            .map(|obstacle| match obstacle {
+                ObstacleFile::Circle { center, radius } => Obstacle::Circle {
+                    center: *center,
+                    radius: *radius,
+                },
+                ObstacleFile::Box {
+                    center,
+                    size,
+                    angle,
+                } => Obstacle::Box {
+                    center: *center,
+                    size: *size,
+                    angle: angle.to_radians(),
+                },
+                ObstacleFile::Polygon { vertices } => Obstacle::Polygon {
+                    vertices: vertices.clone(),
+                },
+            })
+            .collect();
+        let collision = &file.collision;
+        let obstacle_error = |error: CollisionError| match error {
+            CollisionError::NonFinite { obstacle }
+            | CollisionError::NonPositiveSize { obstacle, .. }
+            | CollisionError::NotConvex { obstacle, .. } => {
+                self.invalid(&path!["obstacles", obstacle], error.to_string())
+            }
+            CollisionError::InvalidThickness { value } => self.out_of_range(
+                &path!["collision", "thickness"],
+                value,
+                "it must be finite and >= 0",
+            ),
+            CollisionError::InvalidResolution { value } => self.out_of_range(
+                &path!["collision", "resolution"],
+                value,
+                "it must be finite and > 0",
+            ),
+        };
+        Workspace::new(obstacles)
+            .and_then(|w| w.with_thickness(collision.thickness.unwrap_or(0.0)))
+            .and_then(|w| w.with_resolution(collision.resolution.unwrap_or(DEFAULT_RESOLUTION)))
+            .map(|w| w.with_self_collision(collision.self_collision.unwrap_or(false)))
+            .map_err(obstacle_error)
+    }
+
+    fn planning(&self, file: &File, n: usize) -> Result<Planning, ScenarioError> {
+        let planner = &file.planner;
+        let defaults = Planning::default();
+        let search = self.choice_or("algorithm", &planner.algorithm, defaults.search)?;
+        let metric = self.choice_or("metric", &planner.metric, defaults.metric)?;
+        let rule = self.choice_or("rule", &planner.rule, defaults.rule)?;
+        let policy = self.choice_or("ik", &planner.ik, defaults.policy)?;
+        let heuristic = self.choice_or("heuristic", &planner.heuristic, defaults.heuristic)?;
+        let lookahead = match &planner.lookahead {
+            None => defaults.lookahead,
+            Some(_) if search != SearchKind::Lra => {
+                return Err(self.invalid(
+                    &path!["planner", "lookahead"],
+                    "a lookahead applies only to algorithm = \"lra\"",
+                ));
+            }
+            Some(LookaheadFile::Count(alpha)) => u32::try_from(*alpha)
+                .ok()
+                .and_then(|a| parse_lookahead(&a.to_string()).ok())
+                .ok_or_else(|| {
+                    self.out_of_range(
+                        &path!["planner", "lookahead"],
+                        alpha,
+                        "an integer >= 1, or \"inf\"",
+                    )
+                })?,
+            Some(LookaheadFile::Word(word)) => parse_lookahead(word)
+                .map_err(|message| self.invalid(&path!["planner", "lookahead"], message))?,
+        };
+        if heuristic == HeuristicKind::JointDistance && !(3..=4).contains(&n) {
+            return Err(self.invalid(
+                &path!["planner", "heuristic"],
+                format!("the joint-distance heuristic needs an arm of 3 or 4 links, not {n}"),
+            ));
+        }
+        let heading_scale = match planner.heading_scale {
+            None => defaults.heading_scale,
+            Some(r) => {
+                self.positive(&path!["planner", "heading_scale"], r)?;
+                r
+            }
+        };
+        let max_expansions = match planner.max_expansions {
+            None => None,
+            Some(max) if max >= 1 => Some(max as u64),
+            Some(max) => {
+                return Err(self.out_of_range(
+                    &path!["planner", "max_expansions"],
+                    max,
+                    "an integer >= 1 (leave it out for no limit)",
+                ));
+            }
+        };
+        let time_limit = match planner.time_limit {
+            None => None,
+            Some(seconds) => Some(
+                Duration::try_from_secs_f64(seconds)
+                    .ok()
+                    .filter(|d| !d.is_zero())
+                    .ok_or_else(|| {
+                        self.out_of_range(
+                            &path!["planner", "time_limit"],
+                            seconds,
+                            "seconds, finite and > 0 (leave it out for no limit)",
+                        )
+                    })?,
+            ),
+        };
+        Ok(Planning {
+            search,
+            lookahead,
+            metric,
+            rule,
+            heading_scale,
+            policy,
+            heuristic,
+            limits: Limits {
+                max_expansions,
+                time_limit,
+            },
+        })
+    }
+
+    fn choice_or<T: Choice>(
+        &self,
+        key: &str,
+        given: &Option<String>,
+        default: T,
+    ) -> Result<T, ScenarioError> {
+        match given {
+            None => Ok(default),
+            Some(name) => {
+                T::parse(name).map_err(|message| self.invalid(&path!["planner", key], message))
+            }
+        }
+    }
+}
