@@ -1,10 +1,12 @@
-//! LRA\* against A\*: Dellin & Srinivasa's LazySP benchmarks (UnitSquare, PartConn) and the
+//! LRA\* against A\*: Dellin & Srinivasa's LazySP benchmarks (UnitSquare, PartConn), the
 //! lookahead sweep on the paper's covariant lattice, with edge evaluation at its real cost and
-//! with an added delay per evaluation (emulating collision checks).
+//! with an added delay per evaluation (emulating collision checks), and the sweep on the
+//! scenarios with obstacles, where the collision checks are real.
 //!
 //! ```text
 //! cargo run --release --example lazy_benchmarks            # everything, figures into out/
 //! cargo run --release --example lazy_benchmarks -- --quick # fewer problems, no 100 µs delay
+//! cargo run --release --example lazy_benchmarks -- --only obstacles   # one part
 //! ```
 //!
 //! Every lazy result is checked against A\*'s cost on the same problem; a mismatch is an error.
@@ -21,6 +23,7 @@ use covplan::lattice::Se2Cell;
 use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy};
 use covplan::paper::Scenario;
 use covplan::render::{Series, line_chart};
+use covplan::scenario::{Problem, SearchKind};
 use covplan::search::{
     AStar, Admissibility, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, LraStar, Metric,
     MetricStats, Path as Found, SearchError, Stats, Zero,
@@ -41,6 +44,20 @@ struct Args {
     /// Skip the figures.
     #[arg(long)]
     no_figures: bool,
+    /// Run only these parts (all by default).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    only: Vec<Part>,
+}
+
+/// A part of the benchmark.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Part {
+    /// UnitSquare and PartConn.
+    Dellin,
+    /// The lookahead sweep on the paper's covariant lattice.
+    Covariant,
+    /// The scenarios with obstacles.
+    Obstacles,
 }
 
 const LOOKAHEADS: [u32; 6] = [1, 2, 4, 8, 16, INFINITE_LOOKAHEAD];
@@ -471,38 +488,46 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         std::fs::create_dir_all(&args.out)?;
         Some(args.out.as_path())
     };
-    let (fields, pairs, graphs) = if args.quick {
-        (6, 10, 200)
-    } else {
-        (30, 30, 1000)
-    };
-    let unit = unit_square_benchmark(fields, pairs)?;
-    let part = part_conn_benchmark(graphs)?;
+    let runs = |part| args.only.is_empty() || args.only.contains(&part);
     let categories: Vec<String> = planners()
         .iter()
         .map(|p| p.replace("LRA* α = ", "α = "))
         .collect();
-    if let Some(out) = figures {
-        let series = [("UnitSquare", &unit), ("PartConn", &part)].map(|(label, tallies)| Series {
-            label: label.to_string(),
-            values: tallies.iter().map(|t| t.mean().0).collect(),
-        });
-        line_chart(
-            &out.join("lazy-dellin.svg"),
-            "LazySP benchmarks: mean edge evaluations",
-            ("planner", "edge evaluations"),
-            &categories,
-            &series,
-            true,
-        )?;
+    if runs(Part::Dellin) {
+        let (fields, pairs, graphs) = if args.quick {
+            (6, 10, 200)
+        } else {
+            (30, 30, 1000)
+        };
+        let unit = unit_square_benchmark(fields, pairs)?;
+        let part = part_conn_benchmark(graphs)?;
+        if let Some(out) = figures {
+            let series =
+                [("UnitSquare", &unit), ("PartConn", &part)].map(|(label, tallies)| Series {
+                    label: label.to_string(),
+                    values: tallies.iter().map(|t| t.mean().0).collect(),
+                });
+            line_chart(
+                &out.join("lazy-dellin.svg"),
+                "LazySP benchmarks: mean edge evaluations",
+                ("planner", "edge evaluations"),
+                &categories,
+                &series,
+                true,
+            )?;
+        }
     }
-
-    let delays: Vec<u64> = if args.quick {
-        vec![0, 10]
-    } else {
-        vec![0, 10, 100]
-    };
-    covariant_report(&delays, figures, &categories)?;
+    if runs(Part::Covariant) {
+        let delays: Vec<u64> = if args.quick {
+            vec![0, 10]
+        } else {
+            vec![0, 10, 100]
+        };
+        covariant_report(&delays, figures, &categories)?;
+    }
+    if runs(Part::Obstacles) {
+        obstacle_report(if args.quick { 1 } else { 5 })?;
+    }
     println!("\nrun time: {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }
@@ -569,6 +594,54 @@ fn covariant_report(
             &time_series,
             true,
         )?;
+    }
+    Ok(())
+}
+
+/// A\* and LRA\* on the scenarios with obstacles: median time of `repeats` runs.
+fn obstacle_report(repeats: usize) -> Result<(), Box<dyn std::error::Error>> {
+    println!("\nScenarios with obstacles (real collision checks; median of {repeats} runs)\n");
+    println!(
+        "| scenario | planner | edge evaluations | configurations checked | collision time (ms) | \
+         total time (ms) |"
+    );
+    println!("|---|---|---:|---:|---:|---:|");
+    for file in [
+        "scenarios/narrow-passage.toml",
+        "scenarios/cluttered-shelf.toml",
+    ] {
+        let mut problem = Problem::load(file)?;
+        let mut reference = None;
+        let runs = std::iter::once((SearchKind::Dijkstra, 1))
+            .chain(std::iter::once((SearchKind::AStar, 1)))
+            .chain(LOOKAHEADS.map(|alpha| (SearchKind::Lra, alpha)));
+        for ((search, alpha), planner) in
+            runs.zip(["Dijkstra".to_string()].into_iter().chain(planners()))
+        {
+            problem.planning.search = search;
+            problem.planning.lookahead = alpha;
+            let mut solutions = (0..repeats)
+                .map(|_| problem.solve(false))
+                .collect::<Result<Vec<_>, _>>()?;
+            solutions.sort_by_key(|solution| solution.stats.elapsed);
+            let median = &solutions[repeats / 2];
+            let cost = median
+                .cost
+                .ok_or_else(|| format!("{file}: {planner} found no path"))?;
+            let optimum = *reference.get_or_insert(cost);
+            if (cost - optimum).abs() > 1e-9 * optimum {
+                return Err(format!("{file}: {planner} cost {cost} ≠ Dijkstra's {optimum}").into());
+            }
+            let m = &median.stats.metric;
+            println!(
+                "| {} | {planner} | {} | {} | {:.1} | {:.1} |",
+                problem.name(),
+                median.stats.edge_evaluations,
+                m.collision_checks,
+                m.collision_time.as_secs_f64() * 1e3,
+                median.stats.elapsed.as_secs_f64() * 1e3
+            );
+        }
     }
     Ok(())
 }

@@ -31,7 +31,7 @@
 //! // Swinging from one to the other sweeps through the wall.
 //! let (hit, _checked) = workspace.motion_collision(&arm, &Joints::from([1.5, 1.5]), &Joints::from([-1.5, -1.5]));
 //! assert!(hit.is_some());
-//! # Ok::<(), covplan::collision::CollisionError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 use crate::kinematics::{Joints, PlanarArm, wrap_joints};
@@ -255,10 +255,10 @@ impl Workspace {
     pub fn collision<const N: usize>(&self, arm: &PlanarArm<N>, q: &Joints<N>) -> Option<Contact> {
         let links = link_segments(arm, q);
         let margin = self.margin();
-        for (link, &(a, b)) in links.iter().enumerate() {
-            let reach = bounds_of(a, b, margin);
+        for (link, &(inner, outer)) in links.iter().enumerate() {
+            let reach = bounds_of(inner, outer, margin);
             for (obstacle, (shape, bounds)) in self.shapes.iter().enumerate() {
-                if overlaps(&reach, bounds) && shape_distance(shape, a, b) <= margin {
+                if overlaps(&reach, bounds) && shape_distance(shape, inner, outer) <= margin {
                     return Some(Contact::Obstacle { link, obstacle });
                 }
             }
@@ -266,9 +266,8 @@ impl Workspace {
         if self.self_collision {
             for first in 0..N {
                 for second in first + 2..N {
-                    let (a, b) = links[first];
-                    let (c, d) = links[second];
-                    if segment_distance(a, b, c, d) <= 2.0 * margin {
+                    let ((p, q), (r, s)) = (links[first], links[second]);
+                    if segment_distance(p, q, r, s) <= 2.0 * margin {
                         return Some(Contact::SelfCollision { first, second });
                     }
                 }
@@ -427,43 +426,43 @@ fn prepare(index: usize, obstacle: &Obstacle) -> Result<(Shape, Bounds), Collisi
 
 /// `vertices` counter-clockwise, if they are a strictly convex polygon.
 fn counter_clockwise(vertices: &[[f64; 2]]) -> Result<Vec<[f64; 2]>, &'static str> {
-    let n = vertices.len();
-    if n < 3 {
+    let count = vertices.len();
+    if count < 3 {
         return Err("fewer than 3 vertices");
     }
-    let turns: Vec<f64> = (0..n)
-        .map(|i| cross(vertices[i], vertices[(i + 1) % n], vertices[(i + 2) % n]))
-        .collect();
-    let area: f64 = (0..n)
-        .map(|i| {
-            let (a, b) = (vertices[i], vertices[(i + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
+    let at = |index: usize| vertices[index % count];
+    let twice_area: f64 = (0..count)
+        .map(|index| {
+            let (here, next) = (at(index), at(index + 1));
+            here[0] * next[1] - next[0] * here[1]
         })
         .sum();
     let scale = vertices
         .iter()
-        .flat_map(|v| v.iter())
-        .fold(0.0_f64, |m, c| m.max(c.abs()))
-        .max(1.0);
-    if area.abs() <= 1e-12 * scale * scale {
+        .flatten()
+        .fold(1.0_f64, |largest, coordinate| largest.max(coordinate.abs()));
+    if twice_area.abs() <= 1e-12 * scale * scale {
         return Err("no area");
     }
-    if !(turns.iter().all(|&t| t > 0.0) || turns.iter().all(|&t| t < 0.0)) {
-        return Err("a vertex turns the other way or is collinear with its neighbours");
-    }
-    // Convex turns one way at every vertex, but may still wind round more than once (a star).
+    // Convex: every corner turns the same way, and the turns add up to one full turn (a star
+    // turns one way at every corner but winds round more than once).
     let mut winding = 0.0;
-    for i in 0..n {
-        let (a, b) = (vertices[i], vertices[(i + 1) % n]);
-        let c = vertices[(i + 2) % n];
-        let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
-        winding += (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]);
+    for index in 0..count {
+        let (previous, here, next) = (at(index), at(index + 1), at(index + 2));
+        let turn = cross(previous, here, next);
+        if turn * twice_area <= 0.0 {
+            return Err("a vertex turns the other way or is collinear with its neighbours");
+        }
+        let incoming = [here[0] - previous[0], here[1] - previous[1]];
+        let outgoing = [next[0] - here[0], next[1] - here[1]];
+        let dot = incoming[0] * outgoing[0] + incoming[1] * outgoing[1];
+        winding += (incoming[0] * outgoing[1] - incoming[1] * outgoing[0]).atan2(dot);
     }
     if winding.abs() > 1.5 * std::f64::consts::TAU {
         return Err("it winds round more than once");
     }
     let mut ccw = vertices.to_vec();
-    if area < 0.0 {
+    if twice_area < 0.0 {
         ccw.reverse();
     }
     Ok(ccw)
@@ -539,6 +538,10 @@ pub(crate) fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2
 }
 
 #[cfg(test)]
+#[expect(
+    clippy::float_cmp,
+    reason = "distances between points of a grid of halves are exact"
+)]
 mod tests {
     use super::*;
 

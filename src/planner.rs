@@ -146,22 +146,25 @@ pub fn plan_with<const N: usize>(
 ) -> Result<ArmPlan<N>, PlanError> {
     let (start, goal) = nodes.query(start, goal)?;
     let metric = ArmMetric::new(nodes, settings.cost)?;
-    let path = match settings.heuristic {
-        _ if settings.algorithm == Algorithm::Dijkstra => Dijkstra::new(nodes.lattice(), metric)
+    let path = if settings.algorithm == Algorithm::Dijkstra {
+        Dijkstra::new(nodes.lattice(), metric)
             .limits(settings.limits)
-            .search(&start, GoalState(goal)),
-        HeuristicKind::Zero => search(nodes, metric, Zero, settings, start, goal),
-        HeuristicKind::CertifiedBound => {
-            let heuristic = CertifiedBound::new(&metric, goal);
-            search(nodes, metric, heuristic, settings, start, goal)
-        }
-        HeuristicKind::JointDistance => {
-            let heuristic = JointDistance::new(&metric, goal)?;
-            search(nodes, metric, heuristic, settings, start, goal)
-        }
-        HeuristicKind::StraightLine => {
-            let heuristic = StraightLine::new(&metric, goal);
-            search(nodes, metric, heuristic, settings, start, goal)
+            .search(&start, GoalState(goal))
+    } else {
+        match settings.heuristic {
+            HeuristicKind::Zero => search(nodes, metric, Zero, settings, start, goal),
+            HeuristicKind::CertifiedBound => {
+                let heuristic = CertifiedBound::new(&metric, goal);
+                search(nodes, metric, heuristic, settings, start, goal)
+            }
+            HeuristicKind::JointDistance => {
+                let heuristic = JointDistance::new(&metric, goal)?;
+                search(nodes, metric, heuristic, settings, start, goal)
+            }
+            HeuristicKind::StraightLine => {
+                let heuristic = StraightLine::new(&metric, goal);
+                search(nodes, metric, heuristic, settings, start, goal)
+            }
         }
     }?;
     let joints = executed_joints(nodes, &path.states)?;

@@ -16,13 +16,14 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::f64::consts::{FRAC_PI_2, PI};
 
+use covplan::collision::{Obstacle, Workspace};
 use covplan::kinematics::{
     Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose, Unusable, wrap_joints,
 };
 use covplan::lattice::{Se2Cell, Se2Error, Se2Lattice};
 use covplan::metric::{
     ArmMetric, ArmNodes, CertifiedBound, CostRule, EdgeCost, Endpoint, IkPolicy, JointDistance,
-    QueryError, StraightLine, Tensor,
+    QueryError, StraightLine, Tensor, weighted_length,
 };
 use covplan::search::{
     AStar, Admissibility, Dijkstra, EdgeCache, GoalState, Heuristic, Lattice, Metric, Zero,
@@ -491,6 +492,55 @@ fn estimates_never_exceed_true_costs() {
         }
     }
     assert!(evaluated > 1000);
+}
+
+/// Among obstacles a lazy search should defer the collision test, so the estimate of an edge is
+/// its cost without that test: equal to the true cost on free edges, below it (finite against
+/// `None`) on colliding ones; rules with points inside the edge keep the certified bound, which
+/// solves no inverse kinematics.
+#[test]
+fn among_obstacles_estimates_are_collision_free_costs() {
+    let wall = Obstacle::Box {
+        center: [0.0, 1.6],
+        size: [0.6, 0.4],
+        angle: 0.3,
+    };
+    let workspace = Workspace::new(vec![wall]).unwrap();
+    let nodes = showcase_nodes(0.3).with_workspace(workspace);
+    for rule in RULES {
+        let mut metric = ArmMetric::new(&nodes, covariant(rule)).unwrap();
+        assert_eq!(metric.estimates_free_space(), !rule.has_interior_points());
+        let (c, r) = metric.bound();
+        let (mut free, mut blocked) = (0, 0);
+        for (from, to, step) in edges(nodes.lattice()) {
+            let estimate = metric.estimate(&from, &to, step);
+            let certified =
+                c * weighted_length(&nodes.lattice().moves()[usize::from(step)].increment, r);
+            match metric.cost(&from, &to, step) {
+                Some(cost) if metric.estimates_free_space() => {
+                    free += 1;
+                    assert_eq!(
+                        estimate, cost,
+                        "{rule:?}: a free edge's estimate is its cost"
+                    );
+                }
+                Some(cost) => {
+                    free += 1;
+                    assert_eq!(estimate, certified);
+                    assert!(estimate <= cost);
+                }
+                None => {
+                    blocked += 1;
+                    assert!(estimate.is_finite() && estimate >= certified * (1.0 - 1e-12));
+                }
+            }
+        }
+        assert!(
+            free > 1000 && blocked > 100,
+            "{rule:?}: {free} free, {blocked} blocked"
+        );
+        assert!(nodes.stats().colliding_edges > 0);
+    }
 }
 
 #[test]

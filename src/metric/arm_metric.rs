@@ -65,8 +65,11 @@ const BOUND_HEADING_SCALE: f64 = 1.0;
 /// (tens of nanoseconds); [`CostRule::Midpoint`] and [`CostRule::GaussLegendre2`] add inverse
 /// kinematics inside the edge, and are worth an [`EdgeCache`](crate::search::EdgeCache).
 ///
-/// The [`estimate`](Metric::estimate) of every edge is the certified bound `c·|Δx|_W` (the exact
-/// cost for [`EdgeCost::Euclidean`]), never above the true cost.
+/// The [`estimate`](Metric::estimate) of an edge never exceeds its true cost. Among obstacles
+/// (under the canonical policy, for rules without interior points) it is the edge's cost
+/// without its collision test, which solves the end nodes (cached) but skips the expensive
+/// part: what a lazy search needs to defer collision checks. Otherwise it is the certified bound
+/// `c·|Δx|_W` (the exact cost for [`EdgeCost::Euclidean`]), which solves nothing.
 ///
 /// # Branch jumps (canonical policy)
 ///
@@ -146,6 +149,14 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     /// What edges cost.
     pub fn edge_cost(&self) -> EdgeCost {
         self.cost
+    }
+
+    /// Whether [`estimate`](Metric::estimate) is the edge's cost without its collision test:
+    /// with obstacles, under the canonical policy, for a cost without points inside the edge.
+    pub fn estimates_free_space(&self) -> bool {
+        self.nodes.workspace().is_some()
+            && !self.nodes.is_seeded()
+            && !matches!(self.cost, EdgeCost::Covariant { rule, .. } if rule.has_interior_points())
     }
 
     /// `(c, r)` of the certified lower bound `cost ≥ c·|Δx|_W`, `W = diag(1, 1, r)`.
@@ -248,13 +259,18 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
         cost
     }
 
-    fn estimate(&self, _from: &Se2Cell, _to: &Se2Cell, edge: u8) -> f64 {
+    fn estimate(&self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> f64 {
+        let Some(step) = self.nodes.lattice().moves().get(usize::from(edge)) else {
+            return 0.0;
+        };
+        if self.estimates_free_space()
+            && let (Ok(a), Ok(b)) = (self.nodes.canonical(*from), self.nodes.canonical(*to))
+            && let Some(cost) = self.between(*from, a, b, &step.increment)
+        {
+            return cost;
+        }
         let (c, r) = self.bound;
-        self.nodes
-            .lattice()
-            .moves()
-            .get(usize::from(edge))
-            .map_or(0.0, |step| c * weighted_length(&step.increment, r))
+        c * weighted_length(&step.increment, r)
     }
 
     fn route_dependent(&self) -> bool {

@@ -12,7 +12,7 @@
 //! know. Only `[arm]`, `[sigma]`, `[lattice]`, `[start]` and `[goal]` are required:
 //!
 //! ```toml
-//! name = "narrow passage"          # optional; defaults to the file's stem
+//! name = "narrow passage"          # optional; defaults to the file's path
 //!
 //! [arm]
 //! links = [1.0, 0.8, 0.6]          # 2 to 8 links, each > 0
@@ -48,7 +48,7 @@
 //!
 //! [collision]                      # optional
 //! thickness = 0.05                 # link diameter, >= 0
-//! resolution = 0.05                # checking resolution along edges, > 0
+//! resolution = 0.05                # checking resolution along edges, >= 1e-4
 //! self_collision = true
 //!
 //! [planner]                        # optional; these are the defaults
@@ -87,7 +87,9 @@ mod solve;
 use std::path::Path;
 use std::time::Duration;
 
-use file::{File, LookaheadFile, ObstacleFile, Step, dotted, line_and_column, offset_of};
+use file::{
+    File, LookaheadFile, ObstacleFile, Step, dotted, key_on_line, line_and_column, offset_of,
+};
 pub use solve::{EdgeRow, LookaheadReport, SettingsReport, Solution, SolveError, Status, Waypoint};
 
 use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Obstacle, Workspace};
@@ -102,7 +104,11 @@ pub const MAX_LINKS: usize = 8;
 
 /// The most cells a scenario's lattice may have: the node table takes a few hundred bytes a
 /// cell, allocated up front.
-pub const MAX_CELLS: u64 = 50_000_000;
+pub const MAX_CELLS: u64 = 2_000_000;
+
+/// The finest collision resolution a scenario may ask for, metres: an edge is checked at
+/// about its sweep length over the resolution configurations.
+pub const MIN_COLLISION_RESOLUTION: f64 = 1e-4;
 
 /// A value a setting can take, with the name files and command lines use for it.
 pub trait Choice: Copy + PartialEq + Sized + 'static {
@@ -342,7 +348,7 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
     /// The file is not valid TOML.
-    #[error("{file}:{line}:{column}: not valid TOML: {message}")]
+    #[error("{file}:{line}:{column}: {}not valid TOML: {message}", key.as_ref().map(|k| format!("`{k}`: ")).unwrap_or_default())]
     Syntax {
         /// The file.
         file: String,
@@ -350,6 +356,8 @@ pub enum ScenarioError {
         line: usize,
         /// The column, from 1.
         column: usize,
+        /// The key being written on that line, with its table (`goal.phi`), when it has one.
+        key: Option<String>,
         /// The parser's message.
         message: String,
     },
@@ -397,7 +405,7 @@ pub struct Problem {
 }
 
 impl Problem {
-    /// Reads and checks the scenario file at `path`; its stem is the default name.
+    /// Reads and checks the scenario file at `path`.
     ///
     /// # Errors
     ///
@@ -409,17 +417,11 @@ impl Problem {
             file: file.clone(),
             source,
         })?;
-        let stem = path
-            .file_stem()
-            .map_or_else(|| file.clone(), |s| s.to_string_lossy().into_owned());
-        let mut problem = Self::from_toml(&text, &file)?;
-        if problem.name.is_empty() {
-            problem.name = stem;
-        }
-        Ok(problem)
+        Self::from_toml(&text, &file)
     }
 
-    /// Parses and checks a scenario from `text`; `origin` names it in errors.
+    /// Parses and checks a scenario from `text`; `origin` names it in errors, and is its name
+    /// if the file gives none.
     ///
     /// # Errors
     ///
@@ -430,7 +432,7 @@ impl Problem {
             toml::Deserializer::parse(text).map_err(|error| reader.syntax(&error))?;
         let file: File =
             serde_path_to_error::deserialize(deserializer).map_err(|error| reader.shape(&error))?;
-        reader.check(file)
+        reader.check(&file)
     }
 
     /// The scenario's name.
@@ -487,7 +489,7 @@ struct Reader<'t> {
 
 /// A key path from literals: `path!["lattice", "resolution"]`, `path!["obstacles", 2usize]`.
 macro_rules! path {
-    ($($step:expr),* $(,)?) => { vec![$(Step::from($step)),*] };
+    ($($step:expr),* $(,)?) => { [$(Step::from($step)),*] };
 }
 
 impl From<&str> for Step {
@@ -518,7 +520,12 @@ impl Reader<'_> {
         }
     }
 
-    fn out_of_range(&self, path: &[Step], value: impl ToString, allowed: &str) -> ScenarioError {
+    fn out_of_range(
+        &self,
+        path: &[Step],
+        value: impl std::fmt::Display,
+        allowed: &str,
+    ) -> ScenarioError {
         ScenarioError::OutOfRange {
             at: self.at(path),
             value: value.to_string(),
@@ -532,6 +539,7 @@ impl Reader<'_> {
             file: self.origin.to_owned(),
             line,
             column,
+            key: key_on_line(self.text, line),
             message: error.message().trim().to_owned(),
         }
     }
@@ -560,7 +568,7 @@ impl Reader<'_> {
     }
 
     /// Checks every value of `file` and builds the problem.
-    fn check(&self, file: File) -> Result<Problem, ScenarioError> {
+    fn check(&self, file: &File) -> Result<Problem, ScenarioError> {
         let n = file.arm.links.len();
         if !(2..=MAX_LINKS).contains(&n) {
             return Err(self.out_of_range(
@@ -602,7 +610,7 @@ impl Reader<'_> {
                 posture.iter().map(|a| a.to_radians()).collect()
             }
         };
-        let sigma = self.sigma(&file, n)?;
+        let sigma = self.sigma(file, n)?;
 
         let lattice = &file.lattice;
         self.positive(&path!["lattice", "resolution"], lattice.resolution)?;
@@ -642,11 +650,11 @@ impl Reader<'_> {
         }
         let start = self.pose("start", &file.start)?;
         let goal = self.pose("goal", &file.goal)?;
-        let workspace = self.workspace(&file)?;
-        let planning = self.planning(&file, n)?;
+        let workspace = self.workspace(file)?;
+        let planning = self.planning(file, n)?;
         Ok(Problem {
-            name: file.name.unwrap_or_default(),
-            links: file.arm.links,
+            name: file.name.clone().unwrap_or_else(|| self.origin.to_owned()),
+            links: file.arm.links.clone(),
             limits,
             posture,
             sigma,
@@ -754,6 +762,14 @@ impl Reader<'_> {
             })
             .collect();
         let collision = &file.collision;
+        let resolution = collision.resolution.unwrap_or(DEFAULT_RESOLUTION);
+        if resolution < MIN_COLLISION_RESOLUTION {
+            return Err(self.out_of_range(
+                &path!["collision", "resolution"],
+                resolution,
+                &format!("metres, at least {MIN_COLLISION_RESOLUTION}"),
+            ));
+        }
         let obstacle_error = |error: CollisionError| match error {
             CollisionError::NonFinite { obstacle }
             | CollisionError::NonPositiveSize { obstacle, .. }
@@ -773,7 +789,7 @@ impl Reader<'_> {
         };
         Workspace::new(obstacles)
             .and_then(|w| w.with_thickness(collision.thickness.unwrap_or(0.0)))
-            .and_then(|w| w.with_resolution(collision.resolution.unwrap_or(DEFAULT_RESOLUTION)))
+            .and_then(|w| w.with_resolution(resolution))
             .map(|w| w.with_self_collision(collision.self_collision.unwrap_or(false)))
             .map_err(obstacle_error)
     }
@@ -781,11 +797,12 @@ impl Reader<'_> {
     fn planning(&self, file: &File, n: usize) -> Result<Planning, ScenarioError> {
         let planner = &file.planner;
         let defaults = Planning::default();
-        let search = self.choice_or("algorithm", &planner.algorithm, defaults.search)?;
-        let metric = self.choice_or("metric", &planner.metric, defaults.metric)?;
-        let rule = self.choice_or("rule", &planner.rule, defaults.rule)?;
-        let policy = self.choice_or("ik", &planner.ik, defaults.policy)?;
-        let heuristic = self.choice_or("heuristic", &planner.heuristic, defaults.heuristic)?;
+        let search = self.choice_or("algorithm", planner.algorithm.as_ref(), defaults.search)?;
+        let metric = self.choice_or("metric", planner.metric.as_ref(), defaults.metric)?;
+        let rule = self.choice_or("rule", planner.rule.as_ref(), defaults.rule)?;
+        let policy = self.choice_or("ik", planner.ik.as_ref(), defaults.policy)?;
+        let heuristic =
+            self.choice_or("heuristic", planner.heuristic.as_ref(), defaults.heuristic)?;
         let lookahead = match &planner.lookahead {
             None => defaults.lookahead,
             Some(_) if search != SearchKind::Lra => {
@@ -864,7 +881,7 @@ impl Reader<'_> {
     fn choice_or<T: Choice>(
         &self,
         key: &str,
-        given: &Option<String>,
+        given: Option<&String>,
         default: T,
     ) -> Result<T, ScenarioError> {
         match given {

@@ -221,10 +221,10 @@ impl Solution {
         use std::fmt::Write as _;
         let mut csv = String::from("from_i,from_j,from_k,to_i,to_j,to_k,cost\n");
         for edge in &self.evaluated_edges {
-            let [a, b, c] = edge.from;
-            let [d, e, f] = edge.to;
+            let [fi, fj, fk] = edge.from;
+            let [ti, tj, tk] = edge.to;
             let cost = edge.cost.map(|c| c.to_string()).unwrap_or_default();
-            let _ = writeln!(csv, "{a},{b},{c},{d},{e},{f},{cost}");
+            let _ = writeln!(csv, "{fi},{fj},{fk},{ti},{tj},{tk},{cost}");
         }
         csv
     }
