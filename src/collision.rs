@@ -112,6 +112,7 @@ pub enum CollisionError {
 
 /// What a configuration collides with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Contact {
     /// Link `link` (from 0 at the base) touches obstacle `obstacle` (from 0, in the workspace's
     /// order).
@@ -128,6 +129,8 @@ pub enum Contact {
         /// The higher link.
         second: usize,
     },
+    /// A joint angle is NaN or infinite: such a configuration is never taken for free.
+    NotFinite,
 }
 
 impl std::fmt::Display for Contact {
@@ -139,6 +142,7 @@ impl std::fmt::Display for Contact {
             Self::SelfCollision { first, second } => {
                 write!(f, "links {first} and {second} collide with each other")
             }
+            Self::NotFinite => f.write_str("a joint angle is not finite"),
         }
     }
 }
@@ -253,6 +257,9 @@ impl Workspace {
     /// What the arm at `q` collides with, if anything: the first contact found, links from the
     /// base outwards, obstacles in order, then pairs of links.
     pub fn collision<const N: usize>(&self, arm: &PlanarArm<N>, q: &Joints<N>) -> Option<Contact> {
+        if !q.iter().all(|angle| angle.is_finite()) {
+            return Some(Contact::NotFinite);
+        }
         let links = link_segments(arm, q);
         let margin = self.margin();
         for (link, &(inner, outer)) in links.iter().enumerate() {
@@ -279,13 +286,18 @@ impl Workspace {
     /// The first contact along the joint-space segment from `from` to `to` (angles wrapped, so
     /// the shorter way round), checked at the configurations strictly between them, spaced as
     /// the [module](self) docs say; and how many configurations were checked. The end
-    /// configurations are not checked: they are nodes, checked once each.
+    /// configurations are not checked: they are nodes, checked once each. The number of checks
+    /// grows as the inverse of the resolution; a configuration with a non-finite angle is
+    /// [`Contact::NotFinite`].
     pub fn motion_collision<const N: usize>(
         &self,
         arm: &PlanarArm<N>,
         from: &Joints<N>,
         to: &Joints<N>,
     ) -> (Option<Contact>, u32) {
+        if !from.iter().chain(to.iter()).all(|angle| angle.is_finite()) {
+            return (Some(Contact::NotFinite), 0);
+        }
         let step = wrap_joints(&(to - from));
         let links = arm.links();
         // Joint i turns everything beyond it: a point of the arm moves at most
