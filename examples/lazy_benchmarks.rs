@@ -11,8 +11,6 @@
 //!
 //! Every lazy result is checked against A\*'s cost on the same problem; a mismatch is an error.
 
-use std::cell::{Cell, RefCell};
-use std::collections::HashSet;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -25,8 +23,11 @@ use covplan::paper::Scenario;
 use covplan::render::{Series, line_chart};
 use covplan::scenario::{Problem, SearchKind};
 use covplan::search::{
-    AStar, Admissibility, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, LraStar, Metric,
-    MetricStats, Path as Found, SearchError, Stats, Zero,
+    AStar, GoalState, Heuristic, INFINITE_LOOKAHEAD, LraStar, Metric, MetricStats, Path as Found,
+    SearchError, Stats, Zero,
+};
+use covplan::sweep::families::{
+    RoadmapCosts, RoadmapGraph, StraightLineTo, part_conn, unit_square, unit_square_boxes,
 };
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -74,150 +75,6 @@ fn lookahead_name(alpha: u32) -> String {
 // Explicit graphs with estimates and true costs (UnitSquare, PartConn)
 // ---------------------------------------------------------------------------------------------
 
-/// An undirected graph stored as directed edges, each with an estimate and a true cost.
-struct Graph {
-    adjacency: Vec<Vec<(u32, u32)>>,
-    estimates: Vec<f64>,
-    costs: Vec<Option<f64>>,
-    /// Coordinates, for the straight-line heuristic (UnitSquare).
-    points: Vec<[f64; 2]>,
-}
-
-impl Graph {
-    fn new(vertices: usize) -> Self {
-        Self {
-            adjacency: vec![Vec::new(); vertices],
-            estimates: Vec::new(),
-            costs: Vec::new(),
-            points: Vec::new(),
-        }
-    }
-
-    /// Adds `u ↔ v`: directed edges `2k` and `2k + 1` for undirected edge `k`.
-    fn connect(&mut self, u: u32, v: u32, estimate: f64, cost: Option<f64>) {
-        for (a, b) in [(u, v), (v, u)] {
-            self.adjacency[a as usize].push((b, self.estimates.len() as u32));
-            self.estimates.push(estimate);
-            self.costs.push(cost);
-        }
-    }
-}
-
-impl Lattice for Graph {
-    type State = u32;
-    type Edge = u32;
-    fn successors(&self, state: &u32, out: &mut Vec<(u32, u32)>) {
-        out.extend_from_slice(&self.adjacency[*state as usize]);
-    }
-    fn index_count(&self) -> Option<usize> {
-        Some(self.adjacency.len())
-    }
-    fn index_of(&self, state: &u32) -> Option<usize> {
-        ((*state as usize) < self.adjacency.len()).then_some(*state as usize)
-    }
-    fn state_at(&self, index: usize) -> Option<u32> {
-        (index < self.adjacency.len()).then_some(index as u32)
-    }
-}
-
-/// The graph's costs, counting the distinct undirected edges evaluated and the time spent.
-struct Costs<'g> {
-    graph: &'g Graph,
-    evaluated: RefCell<HashSet<u32>>,
-    time: Cell<Duration>,
-}
-
-impl<'g> Costs<'g> {
-    fn new(graph: &'g Graph) -> Self {
-        Self {
-            graph,
-            evaluated: RefCell::new(HashSet::new()),
-            time: Cell::new(Duration::ZERO),
-        }
-    }
-}
-
-impl Metric<u32, u32> for &Costs<'_> {
-    fn cost(&mut self, _: &u32, _: &u32, edge: u32) -> Option<f64> {
-        let started = Instant::now();
-        self.evaluated.borrow_mut().insert(edge / 2);
-        let cost = self.graph.costs[edge as usize];
-        self.time.set(self.time.get() + started.elapsed());
-        cost
-    }
-    fn estimate(&self, _: &u32, _: &u32, edge: u32) -> f64 {
-        self.graph.estimates[edge as usize]
-    }
-}
-
-/// The radical inverse of `i` in `base`: the Halton sequence.
-fn halton(mut i: u32, base: u32) -> f64 {
-    let (mut value, mut scale) = (0.0, 1.0);
-    while i > 0 {
-        scale /= f64::from(base);
-        value += f64::from(i % base) * scale;
-        i /= base;
-    }
-    value
-}
-
-/// Whether the segment `a → b` meets the box `[lo, hi]` (Liang–Barsky clipping).
-fn hits(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
-    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
-    for axis in 0..2 {
-        let d = b[axis] - a[axis];
-        for (p, q) in [(-d, a[axis] - lo[axis]), (d, hi[axis] - a[axis])] {
-            if p == 0.0 {
-                if q < 0.0 {
-                    return false;
-                }
-            } else {
-                let t = q / p;
-                if p < 0.0 {
-                    t0 = t0.max(t);
-                } else {
-                    t1 = t1.min(t);
-                }
-            }
-        }
-    }
-    t0 <= t1
-}
-
-/// One UnitSquare field: the (2,3)-Halton roadmap of 100 points, radius 0.15, with edges
-/// through any of the boxes blocked.
-fn unit_square(boxes: &[([f64; 2], [f64; 2])]) -> Graph {
-    let points: Vec<[f64; 2]> = (1..=100).map(|i| [halton(i, 2), halton(i, 3)]).collect();
-    let mut graph = Graph::new(points.len());
-    for u in 0..points.len() {
-        for v in u + 1..points.len() {
-            let (a, b) = (points[u], points[v]);
-            let length = (a[0] - b[0]).hypot(a[1] - b[1]);
-            if length <= 0.15 {
-                let blocked = boxes.iter().any(|&(lo, hi)| hits(a, b, lo, hi));
-                graph.connect(u as u32, v as u32, length, (!blocked).then_some(length));
-            }
-        }
-    }
-    graph.points = points;
-    graph
-}
-
-/// PartConn: 100 vertices, each pair an edge with probability 0.05, blocked with probability
-/// 1/2, else costing U[1, 2]; every estimate 1.
-fn part_conn(rng: &mut StdRng) -> Graph {
-    let mut graph = Graph::new(100);
-    for u in 0..100 {
-        for v in u + 1..100 {
-            if rng.random_bool(0.05) {
-                let cost = (!rng.random_bool(0.5)).then(|| rng.random_range(1.0..2.0));
-                graph.connect(u, v, 1.0, cost);
-            }
-        }
-    }
-    graph
-}
-
 /// Per planner: evaluations, total and evaluation time over a family of problems.
 #[derive(Default, Clone)]
 struct Tally {
@@ -244,7 +101,7 @@ impl Tally {
 /// Runs A* and LRA* at every lookahead on one problem, checks their costs agree, and adds to
 /// the tallies (A* first).
 fn compare_on<H: Heuristic<u32> + Copy>(
-    graph: &Graph,
+    graph: &RoadmapGraph,
     start: u32,
     goal: u32,
     heuristic: H,
@@ -255,12 +112,12 @@ fn compare_on<H: Heuristic<u32> + Copy>(
         Err(SearchError::NoPath { stats }) => Ok((None, stats)),
         Err(error) => Err(error.to_string()),
     };
-    let costs = Costs::new(graph);
+    let costs = graph.costs();
     let (reference, stats) =
         outcome(AStar::new(graph, &costs, heuristic).search(&start, GoalState(goal)))?;
     record(&mut tallies[0], &costs, &stats);
     for (i, alpha) in LOOKAHEADS.into_iter().enumerate() {
-        let costs = Costs::new(graph);
+        let costs = graph.costs();
         let (found, stats) = outcome(
             LraStar::new(graph, &costs, heuristic)
                 .lookahead(alpha)
@@ -279,12 +136,10 @@ fn compare_on<H: Heuristic<u32> + Copy>(
     Ok(())
 }
 
-fn record(tally: &mut Tally, costs: &Costs<'_>, stats: &Stats) {
-    tally
-        .evaluations
-        .push(costs.evaluated.borrow().len() as f64);
+fn record(tally: &mut Tally, costs: &RoadmapCosts<'_>, stats: &Stats) {
+    tally.evaluations.push(costs.evaluated() as f64);
     tally.total += stats.elapsed;
-    tally.evaluating += costs.time.get();
+    tally.evaluating += costs.time();
 }
 
 fn planners() -> Vec<String> {
@@ -326,19 +181,9 @@ fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, Stri
         .collect();
     let mut tallies = vec![Tally::default(); 1 + LOOKAHEADS.len()];
     for _ in 0..fields {
-        let boxes: Vec<([f64; 2], [f64; 2])> = (0..10)
-            .map(|_| {
-                let lo = [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
-                let side = [rng.random_range(0.1..0.3), rng.random_range(0.1..0.3)];
-                (lo, [lo[0] + side[0], lo[1] + side[1]])
-            })
-            .collect();
-        let graph = unit_square(&boxes);
+        let graph = unit_square(&unit_square_boxes(&mut rng));
         for &(start, goal) in &pairs {
-            let heuristic = Straight {
-                points: &graph.points,
-                target: graph.points[goal as usize],
-            };
+            let heuristic = StraightLineTo::new(&graph, goal);
             compare_on(&graph, start, goal, heuristic, &mut tallies)?;
         }
     }
@@ -350,24 +195,6 @@ fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, Stri
         &tallies,
     );
     Ok(tallies)
-}
-
-/// The straight-line distance to the goal: consistent, since every edge costs at least its
-/// length.
-#[derive(Clone, Copy)]
-struct Straight<'g> {
-    points: &'g [[f64; 2]],
-    target: [f64; 2],
-}
-
-impl Heuristic<u32> for Straight<'_> {
-    fn estimate(&mut self, state: &u32) -> f64 {
-        let p = self.points[*state as usize];
-        (p[0] - self.target[0]).hypot(p[1] - self.target[1])
-    }
-    fn admissibility(&self) -> Admissibility {
-        Admissibility::Consistent
-    }
 }
 
 fn part_conn_benchmark(graphs: usize) -> Result<Vec<Tally>, String> {

@@ -9,6 +9,7 @@ pub mod planner;
 pub mod render;
 pub mod scenario;
 pub mod search;
+pub mod sweep;
 pub mod uncertainty;
 
 pub use petgraph;

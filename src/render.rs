@@ -534,3 +534,74 @@ pub fn scatter_figure(
     draw().map_err(fail)?;
     root.present().map_err(|e| fail(e.into()))
 }
+
+/// Draws a box plot per group (label and values): the box from the first to the third quartile
+/// with the median, whiskers to the extremes, on a logarithmic y axis when every value is
+/// positive and they span more than a factor of 20. Non-finite values are left out; a group
+/// without values gets no box.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn box_plot(
+    file: &Path,
+    title: &str,
+    y_label: &str,
+    groups: &[(String, Vec<f64>)],
+) -> Result<(), RenderError> {
+    let fail = failure(file);
+    let finite: Vec<(String, Vec<f64>)> = groups
+        .iter()
+        .map(|(label, values)| {
+            let values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+            (label.clone(), values)
+        })
+        .collect();
+    let all = finite.iter().flat_map(|(_, v)| v.iter().copied());
+    let (low, high) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
+    let (low, high) = if low.is_finite() {
+        (low, high)
+    } else {
+        (0.0, 1.0)
+    };
+    let log = low > 0.0 && high / low > 20.0;
+    let labels: Vec<String> = finite.iter().map(|(label, _)| label.clone()).collect();
+    let root =
+        SVGBackend::new(file, (120 * labels.len().max(4) as u32 + 120, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let draw = |root: &DrawingArea<SVGBackend<'_>, Shift>| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70);
+        let x = labels.as_slice().into_segmented();
+        let quartiles = |values: &[f64]| Quartiles::new(values);
+        // Plotters' box plots are drawn in f32.
+        let (low, high) = (low as f32, high as f32);
+        let pad = if log { 1.5 } else { 0.05 * (high - low).max(1e-12) };
+        if log {
+            let mut chart = builder.build_cartesian_2d(x, ((low / pad)..(high * pad)).log_scale())?;
+            chart.configure_mesh().y_desc(y_label).light_line_style(WHITE).draw()?;
+            chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(|(label, values)| {
+                Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
+                    .width(30)
+                    .style(RGBColor(30, 80, 200))
+            }))?;
+        } else {
+            let mut chart = builder.build_cartesian_2d(x, (low - pad).min(0.0)..(high + pad))?;
+            chart.configure_mesh().y_desc(y_label).light_line_style(WHITE).draw()?;
+            chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(|(label, values)| {
+                Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
+                    .width(30)
+                    .style(RGBColor(30, 80, 200))
+            }))?;
+        }
+        Ok(())
+    };
+    draw(&root).map_err(&fail)?;
+    root.present().map_err(|e| fail(e.into()))
+}

@@ -1,0 +1,208 @@
+//! Benchmark sweeps of the A* variants: planners × problems × seeds × runs, in parallel.
+//!
+//! ```text
+//! cargo run --release --example sweep -- --scenarios scenarios/ --planners dijkstra,astar,lra:1,lra:4,lra:inf
+//! cargo run --release --example sweep -- --families grid:200,unitsquare,partconn --seeds 20
+//! cargo run --release --example sweep -- --scenarios scenarios/ --shard 2/4 --out out/shard2
+//! cargo run --release --example sweep -- --merge out/shard1 out/shard2 out/shard3 out/shard4 --out out/sweep
+//! ```
+//!
+//! Writes into `--out`: `records.csv` and `records.jsonl` (one record per run), `ompl/<problem>.log`
+//! (OMPL benchmark logs, for `ompl_benchmark_statistics.py` and Planner Arena), `summary.md`
+//! (the tables printed), and `plots/` (box plots of time and edge evaluations per planner, and
+//! the medians against LRA*'s lookahead). A run that fails or times out is recorded with its
+//! status. Every planner is optimal, so the sweep checks that all of them found the same cost
+//! on every problem and seed, and exits with code 1 if they did not.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use covplan::sweep::{
+    Job, PeakAllocator, PlannerSpec, ProblemSpec, Record, jobs, parse_shard, records, shard,
+    summary,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+#[global_allocator]
+static ALLOCATOR: PeakAllocator = PeakAllocator;
+
+/// Run planners × problems × seeds × runs and write records, OMPL logs, a summary and plots.
+#[derive(Parser, Debug)]
+#[command(version)]
+struct Args {
+    /// A folder of scenario files (every `*.toml` in it is a problem).
+    #[arg(long)]
+    scenarios: Option<PathBuf>,
+    /// Synthetic families: grid:SIDE, unitsquare, partconn (comma-separated).
+    #[arg(long, value_delimiter = ',', value_parser = ProblemSpec::family)]
+    families: Vec<ProblemSpec>,
+    /// Planners: dijkstra, astar, lra:N, lra:inf (comma-separated).
+    #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = PlannerSpec::parse)]
+    planners: Vec<PlannerSpec>,
+    /// Seeds per problem (instances of a family; scenario files are the same for every seed).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    seeds: u64,
+    /// Repetitions of each (problem, planner, seed).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    runs: u32,
+    /// Stop each run after this many seconds (recorded as `time_limit`).
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Where to write.
+    #[arg(long, default_value = "out/sweep")]
+    out: PathBuf,
+    /// Run only the K-th of N disjoint parts of the sweep.
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Instead of running, merge the records of these shard folders into `--out`.
+    #[arg(long, num_args = 1.., conflicts_with_all = ["scenarios", "families", "shard"])]
+    merge: Vec<PathBuf>,
+    /// Threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Runs or merges; `Ok(false)` when planners disagreed.
+fn run(args: &Args) -> Result<bool, String> {
+    let started = Instant::now();
+    let time_limit = args
+        .time_limit
+        .map(|s| {
+            Duration::try_from_secs_f64(s)
+                .ok()
+                .filter(|d| !d.is_zero())
+                .ok_or_else(|| format!("--time-limit {s}: seconds, finite and > 0"))
+        })
+        .transpose()?;
+    let records = if args.merge.is_empty() {
+        let mut problems = match &args.scenarios {
+            Some(folder) => ProblemSpec::scenarios(folder)?,
+            None => Vec::new(),
+        };
+        problems.extend(args.families.iter().cloned());
+        if problems.is_empty() {
+            return Err("nothing to run: give --scenarios DIR and/or --families".into());
+        }
+        let mut sweep = jobs(&problems, &args.planners, args.seeds, args.runs);
+        if let Some((k, n)) = args.shard {
+            sweep = shard(sweep, k, n)?;
+        }
+        if let Some(threads) = args.threads {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build_global()
+                .map_err(|e| e.to_string())?;
+        }
+        run_jobs(&sweep, time_limit)
+    } else {
+        let shards = args
+            .merge
+            .iter()
+            .map(|dir| records::read_jsonl(&dir.join("records.jsonl")))
+            .collect::<Result<Vec<_>, _>>()?;
+        records::merge(shards)?
+    };
+    write_all(&args.out, &records, args.time_limit.unwrap_or(0.0), started)?;
+    let disagreements = summary::disagreements(&records);
+    for line in &disagreements {
+        eprintln!("planners disagree: {line}");
+    }
+    Ok(disagreements.is_empty())
+}
+
+/// Runs the jobs in parallel with a progress bar; records come back in job order.
+fn run_jobs(sweep: &[Job], time_limit: Option<Duration>) -> Vec<Record> {
+    let progress = ProgressBar::new(sweep.len() as u64);
+    progress.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut records: Vec<Record> = sweep
+        .par_iter()
+        .map(|job| {
+            let record = job.run(time_limit);
+            progress.set_message(format!("{} {}", record.problem, record.planner));
+            progress.inc(1);
+            record
+        })
+        .collect();
+    progress.finish_and_clear();
+    records.sort_by_key(|r| r.job);
+    records
+}
+
+/// Writes records, OMPL logs, the summary and the plots into `out`, and prints the summary.
+fn write_all(
+    out: &Path,
+    records: &[Record],
+    time_limit: f64,
+    started: Instant,
+) -> Result<(), String> {
+    let create = |dir: &Path| {
+        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
+    };
+    create(out)?;
+    records::write_csv(&out.join("records.csv"), records)?;
+    records::write_jsonl(&out.join("records.jsonl"), records)?;
+    let ompl = out.join("ompl");
+    create(&ompl)?;
+    let total = started.elapsed().as_secs_f64();
+    let tables = summary::table(records);
+    for problem in tables.keys() {
+        let file = ompl.join(format!("{}.log", problem.replace([':', '/', ' '], "-")));
+        std::fs::write(
+            &file,
+            records::ompl_log(problem, records, time_limit, total),
+        )
+        .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+    }
+    let failed = records.iter().filter(|r| r.status == "error").count();
+    let mut text = format!(
+        "## Sweep: {} runs, {} problems ({failed} runs failed)\n\nMachine: {}; covplan {}.\n\n",
+        records.len(),
+        tables.len(),
+        records.first().map_or("unknown", |r| r.machine.as_str()),
+        env!("CARGO_PKG_VERSION"),
+    );
+    text.push_str(&summary::markdown(records));
+    for record in records.iter().filter(|r| r.error.is_some()) {
+        let _ = writeln!(
+            text,
+            "- job {} ({} on {}, seed {}): {}",
+            record.job,
+            record.planner,
+            record.problem,
+            record.seed,
+            record.error.as_deref().unwrap_or_default()
+        );
+    }
+    std::fs::write(out.join("summary.md"), &text)
+        .map_err(|e| format!("cannot write summary.md: {e}"))?;
+    println!("{text}");
+    let plots = out.join("plots");
+    create(&plots)?;
+    summary::plots(records, &plots).map_err(|e| e.to_string())?;
+    eprintln!(
+        "wrote {} (records, OMPL logs, summary, plots) in {total:.1} s",
+        out.display()
+    );
+    Ok(())
+}

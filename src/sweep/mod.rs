@@ -1,0 +1,563 @@
+//! Benchmark sweeps of the A\* variants: planners × problems × seeds × runs, each run a
+//! [`Record`] that tools and people can read.
+//!
+//! A sweep is a list of [`Job`]s ([`jobs`]); [`shard`] keeps the `k`-th of `n` disjoint parts of
+//! it, so a cluster can spread a sweep over machines. [`Job::run`] plans one job and never fails:
+//! a run that errs or hits its time limit is a record with that status. [`records`] writes and
+//! reads records as CSV and JSON lines and writes OMPL benchmark logs; [`summary`] makes the
+//! per-problem tables, checks that every planner found the same cost, and draws the plots. The
+//! `sweep` example is the command line over these.
+//!
+//! # Example
+//!
+//! ```
+//! use covplan::sweep::{PlannerSpec, ProblemSpec, jobs};
+//!
+//! let planners = PlannerSpec::parse_list("astar,lra:1,lra:inf")?;
+//! let problems = vec![ProblemSpec::PartConn];
+//! let sweep = jobs(&problems, &planners, 3, 1);
+//! assert_eq!(sweep.len(), 9);
+//! let records: Vec<_> = sweep.iter().map(|job| job.run(None)).collect();
+//! // Every planner is optimal here, so all agree on each seed's cost.
+//! assert!(covplan::sweep::summary::disagreements(&records).is_empty());
+//! # Ok::<(), String>(())
+//! ```
+
+pub mod families;
+mod memory;
+pub mod records;
+pub mod summary;
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use serde::{Deserialize, Serialize};
+
+pub use memory::PeakAllocator;
+
+use crate::lattice::{Grid, GridDistance, Neighbourhood};
+use crate::scenario::{Problem, SearchKind, Status};
+use crate::search::{
+    AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, Limits, LraStar, Metric,
+    Path as Found, SearchError, Stats, Zero,
+};
+use families::{StraightLineTo, part_conn, unit_square, unit_square_boxes};
+
+/// A planner of a sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PlannerSpec {
+    /// Dijkstra's algorithm.
+    Dijkstra,
+    /// A\*.
+    AStar,
+    /// LRA\* with this lookahead ([`INFINITE_LOOKAHEAD`] for LazySP).
+    Lra(u32),
+}
+
+impl PlannerSpec {
+    /// Parses `dijkstra`, `astar`, `lra:N` or `lra:inf`.
+    ///
+    /// # Errors
+    ///
+    /// A message saying what is allowed.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "dijkstra" => Ok(Self::Dijkstra),
+            "astar" => Ok(Self::AStar),
+            _ => text
+                .strip_prefix("lra:")
+                .and_then(|alpha| crate::scenario::parse_lookahead(alpha).ok())
+                .map(Self::Lra)
+                .ok_or_else(|| {
+                    format!("planner `{text}`: one of dijkstra, astar, lra:N (N >= 1), lra:inf")
+                }),
+        }
+    }
+
+    /// Parses a comma-separated list.
+    ///
+    /// # Errors
+    ///
+    /// As [`parse`](Self::parse), for the first bad entry.
+    pub fn parse_list(text: &str) -> Result<Vec<Self>, String> {
+        text.split(',').map(|p| Self::parse(p.trim())).collect()
+    }
+
+    /// The name [`parse`](Self::parse) reads back.
+    pub fn name(self) -> String {
+        match self {
+            Self::Dijkstra => "dijkstra".into(),
+            Self::AStar => "astar".into(),
+            Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
+            Self::Lra(alpha) => format!("lra:{alpha}"),
+        }
+    }
+
+    /// The lookahead, for LRA\*.
+    pub fn lookahead(self) -> Option<u32> {
+        match self {
+            Self::Lra(alpha) => Some(alpha),
+            _ => None,
+        }
+    }
+}
+
+/// A problem of a sweep: a scenario file, or a synthetic family instantiated per seed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProblemSpec {
+    /// A scenario file (deterministic: every seed plans the same problem).
+    Scenario {
+        /// Where it was read from.
+        file: PathBuf,
+        /// The problem.
+        problem: Box<Problem>,
+    },
+    /// A `side × side` 8-connected grid, corner to corner, entering a cell costing the step
+    /// length times a multiplier in [1, 2) hashed from the seed; estimates are the step length.
+    Grid {
+        /// Cells per side.
+        side: u32,
+    },
+    /// UnitSquare: a Halton roadmap among 10 random boxes, a random start and goal (LazySP).
+    UnitSquare,
+    /// PartConn: a random graph with half its edges blocked (LazySP).
+    PartConn,
+}
+
+impl ProblemSpec {
+    /// Every scenario file (`*.toml`) in `folder`, in name order.
+    ///
+    /// # Errors
+    ///
+    /// A message naming the folder or the file that could not be read.
+    pub fn scenarios(folder: &Path) -> Result<Vec<Self>, String> {
+        let entries = std::fs::read_dir(folder)
+            .map_err(|e| format!("cannot read {}: {e}", folder.display()))?;
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(Result::ok)
+            .map(|entry| entry.path())
+            .filter(|path| path.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        files
+            .into_iter()
+            .map(|file| {
+                let problem = Problem::load(&file).map_err(|e| e.to_string())?;
+                Ok(Self::Scenario {
+                    file,
+                    problem: Box::new(problem),
+                })
+            })
+            .collect()
+    }
+
+    /// Parses a family: `grid:SIDE`, `unitsquare` or `partconn`.
+    ///
+    /// # Errors
+    ///
+    /// A message saying what is allowed.
+    pub fn family(text: &str) -> Result<Self, String> {
+        match text {
+            "unitsquare" => Ok(Self::UnitSquare),
+            "partconn" => Ok(Self::PartConn),
+            _ => text
+                .strip_prefix("grid:")
+                .and_then(|side| side.parse::<u32>().ok())
+                .filter(|side| (2..=4000).contains(side))
+                .map(|side| Self::Grid { side })
+                .ok_or_else(|| {
+                    format!("family `{text}`: one of grid:SIDE (2 to 4000), unitsquare, partconn")
+                }),
+        }
+    }
+
+    /// The name records carry.
+    pub fn name(&self) -> String {
+        match self {
+            Self::Scenario { file, .. } => file.file_stem().map_or_else(
+                || file.display().to_string(),
+                |s| s.to_string_lossy().into(),
+            ),
+            Self::Grid { side } => format!("grid:{side}"),
+            Self::UnitSquare => "unitsquare".into(),
+            Self::PartConn => "partconn".into(),
+        }
+    }
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Its position in the whole sweep (shards keep it).
+    pub index: usize,
+    /// The problem.
+    pub problem: ProblemSpec,
+    /// The planner.
+    pub planner: PlannerSpec,
+    /// The seed of the problem instance.
+    pub seed: u64,
+    /// The repetition, from 0.
+    pub run: u32,
+}
+
+/// The whole sweep: every problem × planner × seed (`0..seeds`) × run (`0..runs`), problems
+/// outermost.
+pub fn jobs(problems: &[ProblemSpec], planners: &[PlannerSpec], seeds: u64, runs: u32) -> Vec<Job> {
+    let mut all = Vec::new();
+    for problem in problems {
+        for seed in 0..seeds {
+            for planner in planners {
+                for run in 0..runs {
+                    all.push(Job {
+                        index: all.len(),
+                        problem: problem.clone(),
+                        planner: *planner,
+                        seed,
+                        run,
+                    });
+                }
+            }
+        }
+    }
+    all
+}
+
+/// The `k`-th (from 1) of `n` disjoint parts of `jobs`: every `n`-th job from the `k`-th, so
+/// each part mixes problems and planners and the parts take about equally long.
+///
+/// # Errors
+///
+/// A message when `k` is not in `1..=n`.
+pub fn shard(jobs: Vec<Job>, k: usize, n: usize) -> Result<Vec<Job>, String> {
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("shard {k}/{n}: K must be from 1 to N"));
+    }
+    Ok(jobs
+        .into_iter()
+        .filter(|job| job.index % n == k - 1)
+        .collect())
+}
+
+/// Parses `K/N`.
+///
+/// # Errors
+///
+/// A message saying what is allowed.
+pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    text.split_once('/')
+        .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)))
+        .filter(|&(k, n): &(usize, usize)| k >= 1 && k <= n)
+        .ok_or_else(|| format!("shard `{text}`: K/N with 1 <= K <= N"))
+}
+
+/// One run's record: everything a sweep measures. Missing values (a failed run's cost) are
+/// `None`, never infinity or zero.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    /// The job's position in the sweep.
+    pub job: usize,
+    /// The planner, as [`PlannerSpec::name`] writes it.
+    pub planner: String,
+    /// LRA\*'s lookahead (`u32::MAX` for ∞); empty for the others.
+    pub lookahead: Option<u32>,
+    /// The problem, as [`ProblemSpec::name`] writes it.
+    pub problem: String,
+    /// The instance's seed.
+    pub seed: u64,
+    /// The repetition.
+    pub run: u32,
+    /// `solved`, `no_path`, `time_limit`, `expansion_limit` or `error`.
+    pub status: String,
+    /// Whether a path was found.
+    pub solved: bool,
+    /// The path's cost.
+    pub cost: Option<f64>,
+    /// The path's length in edges.
+    pub path_edges: Option<u64>,
+    /// Wall-clock time of the run, seconds.
+    pub time_total: f64,
+    /// Time spent evaluating edges (inverse kinematics, collision checks, true costs), seconds.
+    pub time_evaluating: f64,
+    /// The rest: the search itself, seconds.
+    pub time_searching: f64,
+    /// States expanded.
+    pub expansions: u64,
+    /// Edge evaluations (true costs computed).
+    pub edge_evaluations: u64,
+    /// Evaluations answered from a cache (LRA\*'s, or the metric's).
+    pub cache_hits: u64,
+    /// Vertices re-attached in the lazy tree (LRA\*).
+    pub rewires: u64,
+    /// Peak heap bytes allocated during the run (search structures and the node table), when
+    /// the [`PeakAllocator`] is installed.
+    pub peak_memory_bytes: Option<u64>,
+    /// The error, when the run failed.
+    pub error: Option<String>,
+    /// The machine.
+    pub machine: String,
+    /// covplan's version.
+    pub version: String,
+}
+
+/// What a run found, before it becomes a record.
+struct Outcome {
+    status: &'static str,
+    cost: Option<f64>,
+    path_edges: Option<u64>,
+    stats: Stats,
+    evaluating: Duration,
+    cache_hits: u64,
+    error: Option<String>,
+}
+
+impl Outcome {
+    fn of<S: std::fmt::Debug>(
+        found: Result<Found<S>, SearchError<S>>,
+        evaluating: Duration,
+        extra_hits: u64,
+    ) -> Self {
+        let (status, cost, path_edges, stats, error) = match found {
+            Ok(path) => (
+                "solved",
+                Some(path.cost),
+                Some(path.states.len().saturating_sub(1) as u64),
+                path.stats,
+                None,
+            ),
+            Err(SearchError::NoPath { stats }) => ("no_path", None, None, stats, None),
+            Err(SearchError::TimeLimit { stats, .. }) => ("time_limit", None, None, stats, None),
+            Err(SearchError::ExpansionLimit { stats, .. }) => {
+                ("expansion_limit", None, None, stats, None)
+            }
+            Err(error) => (
+                "error",
+                None,
+                None,
+                Stats::default(),
+                Some(error.to_string()),
+            ),
+        };
+        Self {
+            status,
+            cost,
+            path_edges,
+            evaluating,
+            cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits + extra_hits,
+            stats,
+            error,
+        }
+    }
+}
+
+impl Job {
+    /// Plans the job, under `time_limit` if given. Never fails: an error is a record with status
+    /// `error` and the message.
+    pub fn run(&self, time_limit: Option<Duration>) -> Record {
+        PeakAllocator::reset_peak();
+        let limits = Limits {
+            max_expansions: None,
+            time_limit,
+        };
+        let outcome = match &self.problem {
+            ProblemSpec::Scenario { problem, .. } => self.scenario(problem, limits),
+            ProblemSpec::Grid { side } => {
+                match Grid::new([*side, *side], Neighbourhood::Full)
+                    .and_then(|g| g.with_hashed_multipliers(self.seed, 1.0..2.0))
+                {
+                    Ok(grid) => {
+                        let (start, goal) = (grid.cell([0, 0]), grid.cell([side - 1, side - 1]));
+                        match (start, goal) {
+                            (Some(start), Some(goal)) => {
+                                let h = GridDistance::new(&grid, goal);
+                                let timed = Timed::new(grid.metric());
+                                let found = self.search(&grid, &timed, h, &start, goal, limits);
+                                Outcome::of(found, timed.time.get(), 0)
+                            }
+                            _ => failed("the grid has no corner cells".into()),
+                        }
+                    }
+                    Err(error) => failed(error.to_string()),
+                }
+            }
+            ProblemSpec::UnitSquare => {
+                let mut rng = StdRng::seed_from_u64(self.seed);
+                let graph = unit_square(&unit_square_boxes(&mut rng));
+                let start = rand::RngExt::random_range(&mut rng, 0..100_u32);
+                let goal = (start + rand::RngExt::random_range(&mut rng, 1..100_u32)) % 100;
+                let costs = graph.costs();
+                let h = StraightLineTo::new(&graph, goal);
+                let found = self.search(&graph, &costs, h, &start, goal, limits);
+                Outcome::of(found, costs.time(), 0)
+            }
+            ProblemSpec::PartConn => {
+                let mut rng = StdRng::seed_from_u64(self.seed);
+                let graph = part_conn(&mut rng);
+                let costs = graph.costs();
+                let found = self.search(&graph, &costs, Zero, &0, 99, limits);
+                Outcome::of(found, costs.time(), 0)
+            }
+        };
+        self.record(outcome)
+    }
+
+    fn scenario(&self, problem: &Problem, limits: Limits) -> Outcome {
+        let mut problem = problem.clone();
+        let planning = &mut problem.planning;
+        planning.limits = limits;
+        match self.planner {
+            PlannerSpec::Dijkstra => planning.search = SearchKind::Dijkstra,
+            PlannerSpec::AStar => planning.search = SearchKind::AStar,
+            PlannerSpec::Lra(alpha) => {
+                planning.search = SearchKind::Lra;
+                planning.lookahead = alpha;
+            }
+        }
+        match problem.solve(false) {
+            Ok(solution) => {
+                let m = &solution.stats.metric;
+                Outcome {
+                    status: match solution.status {
+                        Status::Solved => "solved",
+                        Status::NoPath => "no_path",
+                        Status::TimeLimit => "time_limit",
+                        _ => "expansion_limit",
+                    },
+                    cost: solution.cost,
+                    path_edges: solution
+                        .solved
+                        .then(|| solution.path.len().saturating_sub(1) as u64),
+                    evaluating: m.evaluation_time + m.collision_time,
+                    cache_hits: solution.stats.lazy.cache_hits + m.edge_cache_hits,
+                    stats: solution.stats,
+                    error: None,
+                }
+            }
+            Err(error) => failed(error.to_string()),
+        }
+    }
+
+    /// Runs the job's planner on a lattice with `metric` and `heuristic`.
+    fn search<L, M, H>(
+        &self,
+        lattice: &L,
+        metric: M,
+        heuristic: H,
+        start: &L::State,
+        goal: L::State,
+        limits: Limits,
+    ) -> Result<Found<L::State>, SearchError<L::State>>
+    where
+        L: Lattice,
+        M: Metric<L::State, L::Edge>,
+        H: Heuristic<L::State>,
+    {
+        let target = GoalState(goal);
+        match self.planner {
+            PlannerSpec::Dijkstra => Dijkstra::new(lattice, metric)
+                .limits(limits)
+                .search(start, target),
+            PlannerSpec::AStar => AStar::new(lattice, metric, heuristic)
+                .limits(limits)
+                .search(start, target),
+            PlannerSpec::Lra(alpha) => LraStar::new(lattice, metric, heuristic)
+                .lookahead(alpha)
+                .limits(limits)
+                .search(start, target),
+        }
+    }
+
+    fn record(&self, outcome: Outcome) -> Record {
+        let total = outcome.stats.elapsed.as_secs_f64();
+        let evaluating = outcome.evaluating.as_secs_f64().min(total);
+        Record {
+            job: self.index,
+            planner: self.planner.name(),
+            lookahead: self.planner.lookahead(),
+            problem: self.problem.name(),
+            seed: self.seed,
+            run: self.run,
+            status: outcome.status.into(),
+            solved: outcome.status == "solved",
+            cost: outcome.cost,
+            path_edges: outcome.path_edges,
+            time_total: total,
+            time_evaluating: evaluating,
+            time_searching: total - evaluating,
+            expansions: outcome.stats.expansions,
+            edge_evaluations: outcome.stats.edge_evaluations,
+            cache_hits: outcome.cache_hits,
+            rewires: outcome.stats.lazy.rewired,
+            peak_memory_bytes: PeakAllocator::peak(),
+            error: outcome.error,
+            machine: machine(),
+            version: env!("CARGO_PKG_VERSION").into(),
+        }
+    }
+}
+
+fn failed(error: String) -> Outcome {
+    Outcome {
+        status: "error",
+        cost: None,
+        path_edges: None,
+        stats: Stats::default(),
+        evaluating: Duration::ZERO,
+        cache_hits: 0,
+        error: Some(error),
+    }
+}
+
+/// A metric that times its cost calls.
+struct Timed<M> {
+    inner: std::cell::RefCell<M>,
+    time: std::cell::Cell<Duration>,
+}
+
+impl<M> Timed<M> {
+    fn new(inner: M) -> Self {
+        Self {
+            inner: std::cell::RefCell::new(inner),
+            time: std::cell::Cell::new(Duration::ZERO),
+        }
+    }
+}
+
+impl<S, E, M: Metric<S, E>> Metric<S, E> for &Timed<M> {
+    fn cost(&mut self, from: &S, to: &S, edge: E) -> Option<f64> {
+        let started = std::time::Instant::now();
+        let cost = self.inner.borrow_mut().cost(from, to, edge);
+        self.time.set(self.time.get() + started.elapsed());
+        cost
+    }
+
+    fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
+        self.inner.borrow().estimate(from, to, edge)
+    }
+}
+
+/// The machine: its host name and CPU model, as far as the system tells.
+pub fn machine() -> String {
+    static MACHINE: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    MACHINE
+        .get_or_init(|| {
+            let host = std::fs::read_to_string("/etc/hostname")
+                .ok()
+                .map(|h| h.trim().to_owned())
+                .filter(|h| !h.is_empty())
+                .unwrap_or_else(|| "unknown host".into());
+            let cpu = std::fs::read_to_string("/proc/cpuinfo")
+                .ok()
+                .and_then(|info| {
+                    info.lines()
+                        .find(|l| l.starts_with("model name"))
+                        .and_then(|l| l.split_once(':'))
+                        .map(|(_, model)| model.trim().to_owned())
+                })
+                .unwrap_or_else(|| "unknown CPU".into());
+            let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+            format!("{host}; {cpu}; {cores} cores")
+        })
+        .clone()
+}

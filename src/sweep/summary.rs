@@ -1,0 +1,278 @@
+//! What a sweep's records say: per-problem tables, the optimality cross-check, and plots.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::{PlannerSpec, Record};
+use crate::render::{RenderError, Series, box_plot, line_chart};
+use crate::search::INFINITE_LOOKAHEAD;
+
+/// Median and interquartile range of a sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    /// The median.
+    pub median: f64,
+    /// The first quartile.
+    pub q1: f64,
+    /// The third quartile.
+    pub q3: f64,
+}
+
+impl Spread {
+    /// Of `values` (linear interpolation between order statistics); `None` when empty.
+    pub fn of(values: &[f64]) -> Option<Self> {
+        if values.is_empty() {
+            return None;
+        }
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let at = |q: f64| {
+            let position = q * (sorted.len() - 1) as f64;
+            let (low, high) = (position.floor() as usize, position.ceil() as usize);
+            sorted[low] + (sorted[high] - sorted[low]) * (position - low as f64)
+        };
+        Some(Self {
+            median: at(0.5),
+            q1: at(0.25),
+            q3: at(0.75),
+        })
+    }
+}
+
+/// One planner's line of a problem's table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Line {
+    /// The planner's name.
+    pub planner: String,
+    /// Its runs.
+    pub runs: usize,
+    /// How many found a path.
+    pub solved: usize,
+    /// Time per run, seconds (all runs).
+    pub time: Spread,
+    /// Edge evaluations per run (all runs).
+    pub evaluations: Spread,
+    /// Expansions per run (all runs).
+    pub expansions: Spread,
+}
+
+/// Per problem, per planner (in planner order): the summary lines.
+pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
+    let mut groups: BTreeMap<(String, PlannerKey), Vec<&Record>> = BTreeMap::new();
+    for record in records {
+        groups
+            .entry((record.problem.clone(), PlannerKey::of(&record.planner)))
+            .or_default()
+            .push(record);
+    }
+    let mut tables: BTreeMap<String, Vec<Line>> = BTreeMap::new();
+    for ((problem, key), runs) in groups {
+        let column = |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).collect::<Vec<_>>();
+        let spread = |f| {
+            Spread::of(&column(f)).unwrap_or(Spread {
+                median: f64::NAN,
+                q1: f64::NAN,
+                q3: f64::NAN,
+            })
+        };
+        tables.entry(problem).or_default().push(Line {
+            planner: key.name,
+            runs: runs.len(),
+            solved: runs.iter().filter(|r| r.solved).count(),
+            time: spread(|r| r.time_total),
+            evaluations: spread(|r| r.edge_evaluations as f64),
+            expansions: spread(|r| r.expansions as f64),
+        });
+    }
+    tables
+}
+
+/// A planner name ordered as planners are (Dijkstra, A\*, LRA\* by lookahead); unknown names
+/// last, by name.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct PlannerKey {
+    spec: Option<PlannerSpec>,
+    name: String,
+}
+
+impl PlannerKey {
+    fn of(name: &str) -> Self {
+        Self {
+            spec: PlannerSpec::parse(name).ok(),
+            name: name.to_owned(),
+        }
+    }
+}
+
+/// The tables as Markdown: a section per problem.
+pub fn markdown(records: &[Record]) -> String {
+    let mut out = String::new();
+    for (problem, lines) in table(records) {
+        let _ = writeln!(out, "### {problem}\n");
+        let _ = writeln!(
+            out,
+            "| planner | solved | time (ms): median [IQR] | edge evaluations: median [IQR] | expansions: median |"
+        );
+        let _ = writeln!(out, "|---|---:|---:|---:|---:|");
+        for line in lines {
+            let ms = |x: f64| x * 1e3;
+            let _ = writeln!(
+                out,
+                "| {} | {}/{} ({:.0} %) | {:.2} [{:.2}, {:.2}] | {:.0} [{:.0}, {:.0}] | {:.0} |",
+                line.planner,
+                line.solved,
+                line.runs,
+                100.0 * line.solved as f64 / line.runs.max(1) as f64,
+                ms(line.time.median),
+                ms(line.time.q1),
+                ms(line.time.q3),
+                line.evaluations.median,
+                line.evaluations.q1,
+                line.evaluations.q3,
+                line.expansions.median,
+            );
+        }
+        let _ = writeln!(out);
+    }
+    out
+}
+
+/// Every `(problem, seed)` on which planners disagree: solved at different costs (beyond a
+/// relative 1e-9), or solved by some and found to have no path by others. Runs stopped by a
+/// limit or an error say nothing either way. Every planner of a sweep is optimal (the
+/// heuristics are admissible, the estimates optimistic), so a disagreement is a bug.
+pub fn disagreements(records: &[Record]) -> Vec<String> {
+    let mut groups: BTreeMap<(&str, u64), Vec<&Record>> = BTreeMap::new();
+    for record in records {
+        groups
+            .entry((record.problem.as_str(), record.seed))
+            .or_default()
+            .push(record);
+    }
+    let mut found = Vec::new();
+    for ((problem, seed), runs) in groups {
+        let solved: Vec<&&Record> = runs.iter().filter(|r| r.solved).collect();
+        let no_path: Vec<&&Record> = runs.iter().filter(|r| r.status == "no_path").collect();
+        if let Some(first) = solved.first() {
+            let reference = first.cost.unwrap_or(f64::NAN);
+            for run in &solved {
+                let cost = run.cost.unwrap_or(f64::NAN);
+                if (cost - reference).abs() > 1e-9 * reference.abs().max(1.0) || cost.is_nan() {
+                    found.push(format!(
+                        "{problem}, seed {seed}: {} costs {cost}, {} costs {reference}",
+                        run.planner, first.planner
+                    ));
+                }
+            }
+            if let Some(none) = no_path.first() {
+                found.push(format!(
+                    "{problem}, seed {seed}: {} found no path, {} found one",
+                    none.planner, first.planner
+                ));
+            }
+        }
+    }
+    found
+}
+
+/// Draws, per problem, box plots of time and of edge evaluations per planner
+/// (`<problem>-time.svg`, `<problem>-evaluations.svg`), and, where LRA\* ran at several
+/// lookaheads, the medians of both against α (`<problem>-lookahead.svg`), into `folder`.
+///
+/// # Errors
+///
+/// [`RenderError`] when a file cannot be written.
+pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf>, RenderError> {
+    let mut written = Vec::new();
+    for problem in table(records).keys() {
+        let mine: Vec<&Record> = records.iter().filter(|r| &r.problem == problem).collect();
+        let mut by_planner: BTreeMap<PlannerKey, Vec<&Record>> = BTreeMap::new();
+        for record in &mine {
+            by_planner
+                .entry(PlannerKey::of(&record.planner))
+                .or_default()
+                .push(record);
+        }
+        let stem = problem.replace([':', '/', ' '], "-");
+        for (what, label, value) in [
+            (
+                "time",
+                "time per run (ms)",
+                (|r: &Record| r.time_total * 1e3) as fn(&Record) -> f64,
+            ),
+            ("evaluations", "edge evaluations per run", |r: &Record| {
+                r.edge_evaluations as f64
+            }),
+        ] {
+            let groups: Vec<(String, Vec<f64>)> = by_planner
+                .iter()
+                .map(|(key, runs)| (key.name.clone(), runs.iter().map(|r| value(r)).collect()))
+                .collect();
+            let file = folder.join(format!("{stem}-{what}.svg"));
+            box_plot(&file, &format!("{problem}: {label}"), label, &groups)?;
+            written.push(file);
+        }
+        let lazy: Vec<(u32, Vec<&Record>)> = by_planner
+            .iter()
+            .filter_map(|(key, runs)| match key.spec {
+                Some(PlannerSpec::Lra(alpha)) => Some((alpha, runs.clone())),
+                _ => None,
+            })
+            .collect();
+        if lazy.len() >= 2 {
+            let categories: Vec<String> = lazy
+                .iter()
+                .map(|(alpha, _)| match *alpha {
+                    INFINITE_LOOKAHEAD => "∞".to_string(),
+                    alpha => alpha.to_string(),
+                })
+                .collect();
+            let median = |runs: &[&Record], f: fn(&Record) -> f64| {
+                Spread::of(&runs.iter().map(|r| f(r)).collect::<Vec<_>>())
+                    .map_or(f64::NAN, |s| s.median)
+            };
+            let series = vec![
+                Series {
+                    label: "edge evaluations (median)".into(),
+                    values: lazy
+                        .iter()
+                        .map(|(_, runs)| median(runs, |r| r.edge_evaluations as f64))
+                        .collect(),
+                },
+                Series {
+                    label: "time, µs (median)".into(),
+                    values: lazy
+                        .iter()
+                        .map(|(_, runs)| median(runs, |r| r.time_total * 1e6))
+                        .collect(),
+                },
+            ];
+            let file = folder.join(format!("{stem}-lookahead.svg"));
+            line_chart(
+                &file,
+                &format!("{problem}: LRA* against its lookahead α"),
+                ("lookahead α", "median per run"),
+                &categories,
+                &series,
+                true,
+            )?;
+            written.push(file);
+        }
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quartiles_interpolate() {
+        let spread = Spread::of(&[4.0, 1.0, 3.0, 2.0, 5.0]).unwrap();
+        assert_eq!((spread.q1, spread.median, spread.q3), (2.0, 3.0, 4.0));
+        let even = Spread::of(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert_eq!((even.q1, even.median, even.q3), (1.75, 2.5, 3.25));
+        assert!(Spread::of(&[]).is_none());
+    }
+}
