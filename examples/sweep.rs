@@ -164,15 +164,11 @@ fn write_all(
     records::write_jsonl(&out.join("records.jsonl"), records)?;
     let ompl = out.join("ompl");
     create(&ompl)?;
-    let total = started.elapsed().as_secs_f64();
     let tables = summary::table(records);
     for problem in tables.keys() {
         let file = ompl.join(format!("{}.log", problem.replace([':', '/', ' '], "-")));
-        std::fs::write(
-            &file,
-            records::ompl_log(problem, records, time_limit, total),
-        )
-        .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+        std::fs::write(&file, records::ompl_log(problem, records, time_limit))
+            .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
     }
     let failed = records.iter().filter(|r| r.status == "error").count();
     let mut text = format!(
@@ -201,8 +197,9 @@ fn write_all(
     create(&plots)?;
     summary::plots(records, &plots).map_err(|e| e.to_string())?;
     eprintln!(
-        "wrote {} (records, OMPL logs, summary, plots) in {total:.1} s",
-        out.display()
+        "wrote {} (records, OMPL logs, summary, plots) in {:.1} s",
+        out.display(),
+        started.elapsed().as_secs_f64()
     );
     Ok(())
 }

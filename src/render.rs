@@ -585,7 +585,12 @@ pub fn box_plot(
         let pad = if log { 1.5 } else { 0.05 * (high - low).max(1e-12) };
         if log {
             let mut chart = builder.build_cartesian_2d(x, ((low / pad)..(high * pad)).log_scale())?;
-            chart.configure_mesh().y_desc(y_label).light_line_style(WHITE).draw()?;
+            chart
+                .configure_mesh()
+                .y_desc(y_label)
+                .x_label_formatter(&segment_label)
+                .light_line_style(WHITE)
+                .draw()?;
             chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(|(label, values)| {
                 Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
                     .width(30)
@@ -593,7 +598,12 @@ pub fn box_plot(
             }))?;
         } else {
             let mut chart = builder.build_cartesian_2d(x, (low - pad).min(0.0)..(high + pad))?;
-            chart.configure_mesh().y_desc(y_label).light_line_style(WHITE).draw()?;
+            chart
+                .configure_mesh()
+                .y_desc(y_label)
+                .x_label_formatter(&segment_label)
+                .light_line_style(WHITE)
+                .draw()?;
             chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(|(label, values)| {
                 Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
                     .width(30)
@@ -604,4 +614,12 @@ pub fn box_plot(
     };
     draw(&root).map_err(&fail)?;
     root.present().map_err(|e| fail(e.into()))
+}
+
+/// The label of a box plot's segment: the group's name, unquoted.
+fn segment_label(value: &SegmentValue<&String>) -> String {
+    match value {
+        SegmentValue::Exact(label) | SegmentValue::CenterOf(label) => (*label).clone(),
+        SegmentValue::Last => String::new(),
+    }
 }

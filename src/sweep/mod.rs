@@ -352,7 +352,8 @@ impl Outcome {
 }
 
 impl Job {
-    /// Plans the job, under `time_limit` if given. Never fails: an error is a record with status
+    /// Plans the job, under `time_limit` if given (for a scenario file, in place of the file's
+    /// own time limit; its expansion limit stands). Never fails: an error is a record with status
     /// `error` and the message.
     pub fn run(&self, time_limit: Option<Duration>) -> Record {
         PeakAllocator::reset_peak();
@@ -405,7 +406,10 @@ impl Job {
     fn scenario(&self, problem: &Problem, limits: Limits) -> Outcome {
         let mut problem = problem.clone();
         let planning = &mut problem.planning;
-        planning.limits = limits;
+        // The file's own limits stand unless the sweep sets a time limit.
+        if limits.time_limit.is_some() {
+            planning.limits.time_limit = limits.time_limit;
+        }
         match self.planner {
             PlannerSpec::Dijkstra => planning.search = SearchKind::Dijkstra,
             PlannerSpec::AStar => planning.search = SearchKind::AStar,

@@ -81,11 +81,13 @@ pub fn read_jsonl(file: &Path) -> Result<Vec<Record>, String> {
     Ok(records)
 }
 
-/// Combines the records of several shards: sorted by job, each job once.
+/// Combines the records of several shards: sorted by job, each job once (the first record of a
+/// job given twice is kept, so merging a shard twice is harmless).
 ///
 /// # Errors
 ///
-/// A message naming a job recorded twice with different results (shards that overlap).
+/// A message naming a job recorded twice as different runs (another planner, problem, seed or
+/// repetition): shards of different sweeps.
 pub fn merge(shards: Vec<Vec<Record>>) -> Result<Vec<Record>, String> {
     let mut by_job: BTreeMap<usize, Record> = BTreeMap::new();
     for record in shards.into_iter().flatten() {
@@ -137,8 +139,9 @@ const STATUSES: [&str; 5] = [
 
 /// The OMPL benchmark log of one problem's records (an experiment), as a string.
 ///
-/// `time_limit` and `total_time` are in seconds; `memory_limit` is written as 0 (none).
-pub fn ompl_log(problem: &str, records: &[Record], time_limit: f64, total_time: f64) -> String {
+/// `time_limit` is in seconds (0 for none); the memory limit is written as 0 (none), and the
+/// time spent collecting the data as the sum of the runs' times.
+pub fn ompl_log(problem: &str, records: &[Record], time_limit: f64) -> String {
     let mut planners: BTreeMap<&str, Vec<&Record>> = BTreeMap::new();
     for record in records.iter().filter(|r| r.problem == problem) {
         planners
@@ -151,6 +154,7 @@ pub fn ompl_log(problem: &str, records: &[Record], time_limit: f64, total_time: 
         (r.machine.as_str(), r.version.as_str())
     });
     let runs = planners.values().map(Vec::len).max().unwrap_or(0);
+    let total_time: f64 = planners.values().flatten().map(|r| r.time_total).sum();
     let mut log = String::new();
     let _ = writeln!(log, "covplan version {version}");
     let _ = writeln!(
@@ -158,11 +162,8 @@ pub fn ompl_log(problem: &str, records: &[Record], time_limit: f64, total_time: 
         "Experiment {}",
         problem.replace(char::is_whitespace, "_")
     );
-    let _ = writeln!(
-        log,
-        "Running on {}",
-        machine.replace(char::is_whitespace, "_")
-    );
+    let host = machine.split(';').next().unwrap_or(machine).trim();
+    let _ = writeln!(log, "Running on {}", host.replace(char::is_whitespace, "_"));
     let _ = writeln!(log, "Starting at {}", unix_time());
     let _ = writeln!(log, "<<<|\nproblem {problem}\n|>>>");
     let _ = writeln!(log, "<<<|\n{machine}\n|>>>");

@@ -92,14 +92,17 @@ pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
 /// last, by name.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct PlannerKey {
+    unknown: bool,
     spec: Option<PlannerSpec>,
     name: String,
 }
 
 impl PlannerKey {
     fn of(name: &str) -> Self {
+        let spec = PlannerSpec::parse(name).ok();
         Self {
-            spec: PlannerSpec::parse(name).ok(),
+            unknown: spec.is_none(),
+            spec,
             name: name.to_owned(),
         }
     }

@@ -1,0 +1,589 @@
+//! Benchmark sweeps (`covplan::sweep`): records survive CSV and JSON lines bit for bit, a sweep
+//! over every planner finds one optimal cost per problem and seed (and the cross-check catches a
+//! doctored one), shards split a sweep exactly and merge back, the OMPL log has the layout that
+//! `ompl_benchmark_statistics.py` reads, the summary orders planners as planners and draws its
+//! plots, specs parse as documented, and a run stopped by its time limit is a record, not a
+//! failure.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use covplan::search::INFINITE_LOOKAHEAD;
+use covplan::sweep::summary::{Spread, disagreements, markdown, plots, table};
+use covplan::sweep::{
+    Job, PeakAllocator, PlannerSpec, ProblemSpec, Record, jobs, parse_shard, records, shard,
+};
+
+// Installed as the `sweep` example installs it, so that records carry a memory figure.
+#[global_allocator]
+static ALLOCATOR: PeakAllocator = PeakAllocator;
+
+/// Every planner, in the order the summary must list them.
+const ALL: &str = "dijkstra,astar,lra:1,lra:4,lra:inf";
+
+/// A run's statuses, in the order of the OMPL log's enum.
+const STATUSES: &str = "solved|no_path|time_limit|expansion_limit|error";
+
+/// A fresh folder under the system's temporary folder, removed when dropped.
+#[derive(Debug)]
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let name = format!("covplan-sweep-{name}-{}", std::process::id());
+        let dir = std::env::temp_dir().join(name);
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
+        Self(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn planners(list: &str) -> Vec<PlannerSpec> {
+    PlannerSpec::parse_list(list).unwrap()
+}
+
+/// Runs every job of the sweep, in order, without a time limit.
+fn sweep(problems: &[ProblemSpec], list: &str, seeds: u64) -> Vec<Record> {
+    let all = jobs(problems, &planners(list), seeds, 1);
+    all.iter().map(|job| job.run(None)).collect()
+}
+
+/// The record's times are non-negative and split the total exactly.
+fn check_times(r: &Record) {
+    let split = (r.time_searching + r.time_evaluating - r.time_total).abs();
+    assert!(
+        r.time_searching >= 0.0 && r.time_evaluating >= 0.0 && split <= 1e-12,
+        "{r:?}"
+    );
+}
+
+/// The floating-point fields as bits, so that a round trip is checked to the last bit (and a
+/// `-0.0` is not taken for `0.0`); a missing cost is NaN, which no record has.
+fn float_bits(r: &Record) -> [u64; 4] {
+    let cost = r.cost.unwrap_or(f64::NAN);
+    [cost, r.time_total, r.time_evaluating, r.time_searching].map(f64::to_bits)
+}
+
+/// A failed run of job `job`: no cost, no path, no memory figure.
+fn failed(template: &Record, job: usize, status: &str) -> Record {
+    let mut r = template.clone();
+    (r.job, r.status) = (job, status.into());
+    (r.solved, r.cost, r.path_edges, r.peak_memory_bytes, r.error) =
+        (false, None, None, None, None);
+    r
+}
+
+/// The runs of `planner` on `problem`, in order.
+fn runs_of<'a>(all: &'a [Record], problem: &str, planner: &str) -> Vec<&'a Record> {
+    all.iter()
+        .filter(|r| r.problem == problem && r.planner == planner)
+        .collect()
+}
+
+/// `splitmix64`: a fixed stream of well-mixed bits for the float cases.
+fn mix(i: u64) -> u64 {
+    let mut z = i.wrapping_add(1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A varied set of records: a real sweep's (memory figures, LRA\*'s `u32::MAX` lookahead, a
+/// no-path run), an error with every optional field empty and a message with a comma, quotes and
+/// a line break, floats from 5e-324 to `f64::MAX`, and many 17-digit floats, as timings are.
+fn varied_records() -> Vec<Record> {
+    let problems = [ProblemSpec::PartConn, ProblemSpec::UnitSquare];
+    let mut all = sweep(&problems, "astar,lra:inf", 4);
+    let lazy = all.iter().any(|r| r.lookahead == Some(u32::MAX));
+    assert!(lazy && all.iter().any(|r| r.status == "no_path"));
+    assert!(all.iter().all(|r| r.peak_memory_bytes.is_some()));
+    let template = all[0].clone();
+    let mut odd = failed(&template, 1000, "error");
+    odd.error = Some("bad input, \"quoted\"; and\na second line".into());
+    (odd.machine, odd.lookahead) = ("host, \"x\"; cpu".into(), None);
+    all.push(odd);
+    let mut extremes = vec![(0.1 + 0.2, 1e-300), (1e-300, f64::MAX)];
+    extremes.push((f64::MIN_POSITIVE, 5e-324));
+    for (i, (cost, time)) in extremes.into_iter().enumerate() {
+        let mut r = template.clone();
+        (r.job, r.cost, r.lookahead, r.seed) = (1001 + i, Some(cost), Some(u32::MAX), u64::MAX);
+        (r.time_total, r.time_evaluating, r.time_searching) = (time, time, 0.1 + 0.7);
+        (r.expansions, r.path_edges) = (u64::MAX, Some(u64::MAX));
+        all.push(r);
+    }
+    for i in 0..300 {
+        let unit = (mix(i) >> 11) as f64 / (1_u64 << 53) as f64;
+        // Any sign and mantissa, exponents from 2^-1023 to 2^976.
+        let wild = mix(i + 1000) & !(0x7ff << 52) | (mix(i + 2000) % 2000) << 52;
+        let mut r = template.clone();
+        (r.job, r.cost) = (2000 + i as usize, Some(f64::from_bits(wild)));
+        (r.time_total, r.time_evaluating, r.time_searching) = (unit, unit * 1e-3, unit * 1e-6);
+        all.push(r);
+    }
+    all
+}
+
+/// Checks that `back`, read from `format`, is `written`, to the last bit of every float.
+fn check_same(format: &str, back: &[Record], written: &[Record]) {
+    assert_eq!(back.len(), written.len(), "{format}");
+    for (read, written) in back.iter().zip(written) {
+        let bits = (float_bits(read), float_bits(written));
+        assert_eq!(bits.0, bits.1, "{format}: {written:?}");
+        assert_eq!(read, written, "{format}");
+    }
+}
+
+/// CSV gives back exactly the records written, bit for bit (see [`varied_records`]).
+#[test]
+fn records_round_trip_through_csv() {
+    let (dir, all) = (Scratch::new("csv"), varied_records());
+    let file = dir.0.join("records.csv");
+    records::write_csv(&file, &all).unwrap();
+    check_same("CSV", &records::read_csv(&file).unwrap(), &all);
+}
+
+/// JSON lines give back exactly the records written, bit for bit (see [`varied_records`]).
+/// Merging shards reads JSON lines, so a lost bit here makes a merged sweep's timings and costs
+/// differ from the shards' own.
+#[test]
+fn records_round_trip_through_json_lines() {
+    let (dir, all) = (Scratch::new("jsonl"), varied_records());
+    let file = dir.0.join("records.jsonl");
+    records::write_jsonl(&file, &all).unwrap();
+    check_same("JSON lines", &records::read_jsonl(&file).unwrap(), &all);
+}
+
+/// Every planner is optimal, so a sweep over all of them (a coarse 3-link scenario, which is the
+/// same for every seed, once; grids, `UnitSquare` and `PartConn` at 6 seeds, some without a path)
+/// finds per problem and seed one outcome: the same cost within 1e-9 (checked here independently
+/// of `disagreements`, which must agree), or no path for all. No run errs, and cost and path
+/// length are present exactly for solved runs.
+#[test]
+fn a_sweep_over_every_planner_agrees_on_the_optimal_cost() {
+    let dir = Scratch::new("optimality");
+    let text = std::fs::read_to_string("scenarios/three-link.toml").unwrap();
+    let coarse = text.replace("resolution = 0.1", "resolution = 0.3");
+    assert_ne!(coarse, text, "no resolution = 0.1");
+    std::fs::write(dir.0.join("three-link-coarse.toml"), coarse).unwrap();
+    let scenario = ProblemSpec::scenarios(&dir.0).unwrap();
+    let families = [ProblemSpec::Grid { side: 20 }, ProblemSpec::UnitSquare];
+    let families = [&families[..], &[ProblemSpec::PartConn]].concat();
+    let mut all = sweep(&scenario, ALL, 1);
+    all.extend(sweep(&families, ALL, 6));
+    assert_eq!(all.len(), 5 + 3 * 6 * 5);
+
+    let mut groups: BTreeMap<(&str, u64), Vec<&Record>> = BTreeMap::new();
+    for r in &all {
+        check_times(r);
+        assert!(r.status == "solved" || r.status == "no_path", "{r:?}");
+        assert_eq!(r.solved, r.status == "solved", "{r:?}");
+        let found = (r.cost.is_some(), r.path_edges.is_some());
+        assert_eq!(found, (r.solved, r.solved), "{r:?}");
+        assert!(r.error.is_none(), "{r:?}");
+        groups.entry((&r.problem, r.seed)).or_default().push(r);
+    }
+    let mut solved = BTreeSet::new();
+    for ((problem, seed), runs) in &groups {
+        let costs: Vec<f64> = runs.iter().filter_map(|r| r.cost).collect();
+        let case = format!("{problem}, seed {seed}: {runs:?}");
+        assert!(costs.is_empty() || costs.len() == 5, "{case}");
+        let low = costs.iter().copied().fold(f64::INFINITY, f64::min);
+        let high = costs.iter().copied().fold(0.0, f64::max);
+        assert!(high - low <= 1e-9 * low.max(1.0), "{case}");
+        solved.insert((*problem, !costs.is_empty()));
+    }
+    let names = ["three-link-coarse", "grid:20", "unitsquare", "partconn"];
+    let each = names.iter().all(|name| solved.contains(&(*name, true)));
+    let without = solved.contains(&("partconn", false));
+    assert!(each && without, "{solved:?}");
+    assert_eq!(disagreements(&all), Vec::<String>::new());
+
+    // The check can fail: a cost off by a relative 1e-6, or a solved run turned into no path.
+    let solved_partconn = |r: &Record| r.solved && r.problem == "partconn";
+    let last = all.iter().rposition(solved_partconn).unwrap();
+    let mut off = all.clone();
+    off[last].cost = off[last].cost.map(|c| c * (1.0 + 1e-6));
+    let found = disagreements(&off);
+    let seed = all[last].seed;
+    assert_eq!(found.len(), 1, "{found:?}");
+    let costs = format!("partconn, seed {seed}: lra:inf costs");
+    assert!(found[0].starts_with(&costs), "{found:?}");
+    let mut lost = all.clone();
+    lost[last] = failed(&all[last], all[last].job, "no_path");
+    let found = disagreements(&lost);
+    assert_eq!(found.len(), 1, "{found:?}");
+    let none = format!("partconn, seed {seed}: lra:inf found no path");
+    assert!(found[0].starts_with(&none), "{found:?}");
+}
+
+/// Sweeps to shard: 2 problems × 3 seeds × 2 planners × 2 runs, 24 jobs, which 1 to 4 shards
+/// split equally, and 23, which no shards do.
+fn matrices() -> [Vec<Job>; 2] {
+    let problems = [ProblemSpec::PartConn, ProblemSpec::Grid { side: 7 }];
+    let full = jobs(&problems, &planners("astar,lra:2"), 3, 2);
+    let mut short = full.clone();
+    short.pop();
+    [full, short]
+}
+
+/// For every `n` from 1 to 5, the `n` shards are disjoint, together hold every job exactly once
+/// (the same jobs, in order), and differ in size by at most one; bad `K/N` are refused.
+#[test]
+fn shards_cover_the_sweep_exactly_once() {
+    for all in matrices() {
+        for n in 1..=5 {
+            let mut seen = vec![0; all.len()];
+            let mut sizes = Vec::new();
+            for k in 1..=n {
+                let part = shard(all.clone(), k, n).unwrap();
+                assert!(part.windows(2).all(|w| w[0].index < w[1].index));
+                for job in &part {
+                    assert_eq!(job, &all[job.index]);
+                    seen[job.index] += 1;
+                }
+                sizes.push(part.len());
+            }
+            assert!(seen.iter().all(|&count| count == 1), "n = {n}: {seen:?}");
+            let (min, max) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+            assert!(max - min <= 1, "n = {n}: {sizes:?}");
+        }
+        for (k, n) in [(0, 3), (4, 3), (1, 0), (0, 0)] {
+            let refused = shard(all.clone(), k, n).unwrap_err();
+            assert!(refused.contains(&format!("{k}/{n}")), "{refused}");
+        }
+    }
+    assert_eq!(parse_shard("2/4"), Ok((2, 4)));
+    assert_eq!(parse_shard("4/4"), Ok((4, 4)));
+    for bad in ["0/4", "5/4", "x", "2/", "/4", "1/0", "-1/4", "2/4/6"] {
+        let refused = parse_shard(bad).unwrap_err();
+        let named = refused.contains(&format!("`{bad}`"));
+        let listed = named && refused.contains("K/N with 1 <= K <= N");
+        assert!(listed, "{refused}");
+    }
+}
+
+/// A sweep run as 3 shards, each written to JSON lines and read back, merges (in any order) into
+/// the shards' records concatenated and sorted by job, each job of the sweep once; a shard merged
+/// twice adds nothing, and two shards that ran one job index as different runs are refused.
+#[test]
+fn shards_merge_back_into_the_whole_sweep() {
+    let problems = [ProblemSpec::PartConn, ProblemSpec::Grid { side: 12 }];
+    let all = jobs(&problems, &planners("astar,lra:4"), 2, 1);
+    let dir = Scratch::new("merge");
+    let mut shards = Vec::new();
+    for k in 1..=3 {
+        let part = shard(all.clone(), k, 3).unwrap();
+        let ran: Vec<Record> = part.iter().map(|job| job.run(None)).collect();
+        let file = dir.0.join(format!("shard{k}.jsonl"));
+        records::write_jsonl(&file, &ran).unwrap();
+        shards.push(records::read_jsonl(&file).unwrap());
+    }
+    let mut expected: Vec<Record> = shards.concat();
+    expected.sort_by_key(|r| r.job);
+    assert_eq!(expected.len(), all.len());
+    for (r, job) in expected.iter().zip(&all) {
+        let run = (job.index, job.planner.name(), job.problem.name(), job.seed);
+        assert_eq!((r.job, r.planner.clone(), r.problem.clone(), r.seed), run);
+    }
+    let [one, two, three] = [0, 1, 2].map(|k| shards[k].clone());
+    assert_eq!(records::merge(shards.clone()).unwrap(), expected);
+    let reversed = vec![three.clone(), two.clone(), one.clone()];
+    assert_eq!(records::merge(reversed).unwrap(), expected);
+    let twice = vec![one.clone(), two, one.clone(), three];
+    assert_eq!(records::merge(twice).unwrap(), expected);
+
+    let mut other = one[0].clone();
+    other.planner = "dijkstra".into();
+    let refused = records::merge(vec![one.clone(), vec![other]]).unwrap_err();
+    let job = format!("job {} is recorded twice", one[0].job);
+    assert!(refused.contains(&job), "{refused}");
+}
+
+/// Checks that the next lines of a log are `patterns`, where a pattern ending in `*` stands for
+/// every line that starts with the rest.
+fn expect<'a>(lines: &mut impl Iterator<Item = &'a str>, patterns: &[String]) {
+    for pattern in patterns {
+        let line = lines.next().unwrap_or_else(|| panic!("no `{pattern}`"));
+        let prefix = pattern.strip_suffix('*');
+        let like = prefix.map_or(line == pattern, |p| line.starts_with(p));
+        assert!(like, "expected `{pattern}`, found `{line}`");
+    }
+}
+
+/// One problem's OMPL log has the preamble `ompl_benchmark_statistics.py` reads, in order, then
+/// per planner its 13 typed properties and one line of 13 `; `-terminated fields per run, the
+/// counts matching the records (another problem's records left out). A failed run's cost and
+/// path length are empty fields, never "inf" or "0"; the other fields read back as the record.
+#[test]
+fn the_ompl_log_has_the_layout_ompl_reads() {
+    let problems = [ProblemSpec::PartConn, ProblemSpec::Grid { side: 10 }];
+    let mut all = sweep(&problems, "astar,lra:1,lra:inf", 3);
+    let mut late = jobs(&problems[..1], &planners("astar"), 1, 2);
+    let mut late = late.pop().unwrap();
+    late.index = all.len();
+    all.push(late.run(Some(Duration::from_nanos(1))));
+    assert_eq!(all.last().unwrap().status, "time_limit");
+    let log = records::ompl_log("partconn", &all, 2.5);
+    let mut lines = log.lines();
+    let preamble = [
+        &format!("covplan version {}", env!("CARGO_PKG_VERSION")),
+        "Experiment partconn",
+        "Running on *",
+        "Starting at *",
+        "<<<|",
+        "problem partconn",
+        "|>>>",
+        "<<<|",
+        &all[0].machine,
+        "|>>>",
+        "0 is the random seed",
+        "2.5 seconds per run",
+        "0 MB per run",
+        "4 runs per planner",
+        "*",
+        "1 enum types",
+        &format!("status|{STATUSES}"),
+        "3 planners",
+    ];
+    expect(&mut lines, &preamble.map(String::from));
+    let preamble: Vec<&str> = log.lines().take(18).collect();
+    assert!(!preamble[2]["Running on ".len()..].contains(' '), "{log}");
+    let total = preamble[14].strip_suffix(" seconds spent to collect the data");
+    let total: f64 = total.and_then(|t| t.parse().ok()).expect(preamble[14]);
+    let runs = all.iter().filter(|r| r.problem == "partconn");
+    let sum: f64 = runs.map(|r| r.time_total).sum();
+    let close = (total - sum).abs() <= 1e-12 * sum;
+    assert!(close && sum > 0.0, "{total} is not {sum}");
+    let mut failures = 0;
+    for planner in ["astar", "lra:1", "lra:inf"] {
+        let mine = runs_of(&all, "partconn", planner);
+        let name = format!("covplan_{}", planner.replace(':', "_"));
+        let head = [
+            name,
+            "0 common properties".into(),
+            "13 properties for each run".into(),
+        ];
+        expect(&mut lines, &head);
+        for property in lines.by_ref().take(13) {
+            let kind = property.rsplit(' ').next().unwrap();
+            let typed = ["REAL", "INTEGER", "BOOLEAN", "ENUM"].contains(&kind);
+            assert!(typed, "{property}");
+        }
+        expect(&mut lines, &[format!("{} runs", mine.len())]);
+        for r in mine {
+            let line = lines.next().unwrap();
+            let fields: Vec<&str> = line.split("; ").collect();
+            assert_eq!((fields.len(), fields[13]), (14, ""), "{line}");
+            let time = fields[0].parse::<f64>().map(f64::to_bits);
+            assert_eq!(time, Ok(r.time_total.to_bits()), "{line}");
+            let status = STATUSES.split('|').position(|s| s == r.status).unwrap();
+            let solved = if r.solved { "1" } else { "0" };
+            assert_eq!((fields[1], fields[2]), (solved, &*status.to_string()));
+            assert_eq!(fields[12], r.seed.to_string(), "{line}");
+            assert!(!fields[11].is_empty(), "{line}: no memory figure");
+            if r.solved {
+                assert_eq!(fields[3].parse::<f64>().ok(), r.cost, "{line}");
+                assert_eq!(fields[4].parse().ok(), r.path_edges, "{line}");
+            } else {
+                failures += 1;
+                assert_eq!((fields[3], fields[4]), ("", ""), "{line}");
+            }
+        }
+        expect(&mut lines, &[".".into()]);
+    }
+    assert!(failures >= 1);
+    assert_eq!(lines.next(), None);
+}
+
+/// A spread, `q1 <= median <= q3`.
+fn spread(q1: f64, median: f64, q3: f64) -> Spread {
+    Spread { median, q1, q3 }
+}
+
+/// Quartiles interpolate between order statistics, as computed by hand.
+#[test]
+fn spreads_are_the_quartiles_computed_by_hand() {
+    // Sorted 1, 3, 7, 10: positions 0.75, 1.5 and 2.25.
+    let four = Spread::of(&[10.0, 1.0, 7.0, 3.0]);
+    assert_eq!(four, Some(spread(2.5, 5.0, 7.75)));
+    assert_eq!(Spread::of(&[4.5]), Some(spread(4.5, 4.5, 4.5)));
+    assert_eq!(Spread::of(&[2.0, -1.0, 8.0]), Some(spread(0.5, 2.0, 5.0)));
+    assert_eq!(Spread::of(&[]), None);
+}
+
+/// Records for the summary: six planners given out of order on a grid, two on `PartConn`.
+fn summary_records() -> Vec<Record> {
+    let grid = [ProblemSpec::Grid { side: 8 }];
+    let mut all = sweep(&grid, "lra:inf,astar,lra:16,lra:4,dijkstra,lra:1", 3);
+    all.extend(sweep(&[ProblemSpec::PartConn], "lra:inf,astar", 3));
+    all
+}
+
+/// The table lists planners as planners (Dijkstra, A\*, LRA\* by lookahead, ∞ last), not by
+/// name, with the counts and time spreads of their runs; the Markdown has a section per problem
+/// and each planner's success count.
+#[test]
+fn the_summary_lists_planners_in_planner_order() {
+    let all = summary_records();
+    let tables = table(&all);
+    assert_eq!(tables.keys().collect::<Vec<_>>(), ["grid:8", "partconn"]);
+    let order: Vec<&str> = tables["grid:8"].iter().map(|l| &*l.planner).collect();
+    let lazy = ["lra:1", "lra:4", "lra:16", "lra:inf"];
+    assert_eq!(order, [&["dijkstra", "astar"][..], &lazy].concat());
+    let text = markdown(&all);
+    let sections: Vec<&str> = text.lines().filter(|l| l.starts_with("### ")).collect();
+    assert_eq!(sections, ["### grid:8", "### partconn"]);
+    for (problem, lines) in &tables {
+        for line in lines {
+            let mine = runs_of(&all, problem, &line.planner);
+            let solved = mine.iter().filter(|r| r.solved).count();
+            assert_eq!((line.runs, line.solved), (3, solved));
+            let times: Vec<f64> = mine.iter().map(|r| r.time_total).collect();
+            assert_eq!(Some(line.time), Spread::of(&times));
+            let count = format!("| {} | {solved}/3 (", line.planner);
+            assert!(text.contains(&count), "{text}");
+        }
+    }
+    assert!(text.contains("| astar | 3/3 (100 %) |"), "{text}");
+}
+
+/// A planner name the crate does not know (a record from another tool) is listed after the
+/// known planners, as `summary` documents ("unknown names last, by name").
+#[test]
+fn the_summary_lists_unknown_planners_last() {
+    let mut all = sweep(&[ProblemSpec::PartConn], "lra:4,astar", 1);
+    for name in ["rrt", "bit*"] {
+        all.push(Record {
+            planner: name.into(),
+            lookahead: None,
+            ..all[0].clone()
+        });
+    }
+    let order: Vec<String> = table(&all)["partconn"]
+        .iter()
+        .map(|l| l.planner.clone())
+        .collect();
+    assert_eq!(order, ["astar", "lra:4", "bit*", "rrt"]);
+}
+
+/// The plots are SVG files, two box plots per problem, and the lookahead curve only where LRA\*
+/// ran at two lookaheads or more; nothing else is written.
+#[test]
+fn the_summary_draws_the_plots() {
+    let dir = Scratch::new("plots");
+    let written = plots(&summary_records(), &dir.0).unwrap();
+    let names = written
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy());
+    let names: BTreeSet<String> = names.map(String::from).collect();
+    let expected = ["grid-8-evaluations", "grid-8-lookahead", "grid-8-time"];
+    let expected = [&expected[..], &["partconn-evaluations", "partconn-time"]].concat();
+    let expected: BTreeSet<String> = expected.iter().map(|e| format!("{e}.svg")).collect();
+    assert_eq!(names, expected);
+    assert_eq!(std::fs::read_dir(&dir.0).unwrap().count(), expected.len());
+    for file in &written {
+        let svg = std::fs::read_to_string(file).unwrap();
+        let whole = svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>");
+        assert!(whole, "{}", file.display());
+    }
+}
+
+/// Planner names parse and print back; bad ones are refused with the allowed forms.
+#[test]
+fn planner_names_parse_and_print_back() {
+    let inf = INFINITE_LOOKAHEAD;
+    for (name, spec, lookahead) in [
+        ("dijkstra", PlannerSpec::Dijkstra, None),
+        ("astar", PlannerSpec::AStar, None),
+        ("lra:1", PlannerSpec::Lra(1), Some(1)),
+        ("lra:16", PlannerSpec::Lra(16), Some(16)),
+        ("lra:inf", PlannerSpec::Lra(inf), Some(u32::MAX)),
+    ] {
+        assert_eq!(PlannerSpec::parse(name), Ok(spec));
+        assert_eq!((spec.name().as_str(), spec.lookahead()), (name, lookahead));
+    }
+    for bad in ["lra:0", "lra:", "bfs", "lra:-1", "Astar"] {
+        let refused = PlannerSpec::parse(bad).unwrap_err();
+        let named = format!("`{bad}`");
+        for form in [&*named, "dijkstra", "astar", "lra:N (N >= 1)", "lra:inf"] {
+            assert!(refused.contains(form), "{refused}");
+        }
+    }
+    let two = vec![PlannerSpec::AStar, PlannerSpec::Lra(4)];
+    assert_eq!(PlannerSpec::parse_list("astar, lra:4"), Ok(two));
+    assert!(PlannerSpec::parse_list("astar,,lra:4").is_err());
+}
+
+/// Family names parse and print back, bad ones are refused with the allowed forms, and `jobs`
+/// lists problems × seeds × planners × runs, problems outermost, indexed in order.
+#[test]
+fn families_parse_and_the_sweep_lists_every_combination() {
+    for (name, spec) in [
+        ("grid:20", ProblemSpec::Grid { side: 20 }),
+        ("grid:2", ProblemSpec::Grid { side: 2 }),
+        ("unitsquare", ProblemSpec::UnitSquare),
+        ("partconn", ProblemSpec::PartConn),
+    ] {
+        assert_eq!(ProblemSpec::family(name), Ok(spec.clone()));
+        assert_eq!(spec.name(), name);
+    }
+    for bad in ["grid:1", "grid:x", "foo", "grid:4001", "grid:", "PartConn"] {
+        let refused = ProblemSpec::family(bad).unwrap_err();
+        let listed = refused.contains("grid:SIDE (2 to 4000), unitsquare, partconn");
+        assert!(refused.contains(&format!("`{bad}`")) && listed, "{refused}");
+    }
+
+    let problems = [ProblemSpec::PartConn, ProblemSpec::Grid { side: 5 }];
+    let list = planners("astar,lra:4,dijkstra");
+    let all = jobs(&problems, &list, 3, 2);
+    let mut expected = Vec::new();
+    for problem in &problems {
+        for seed in 0..3 {
+            for &planner in &list {
+                for run in 0..2 {
+                    let index = expected.len();
+                    let problem = problem.clone();
+                    expected.push(Job {
+                        index,
+                        problem,
+                        planner,
+                        seed,
+                        run,
+                    });
+                }
+            }
+        }
+    }
+    assert_eq!((all.len(), all), (2 * 3 * 3 * 2, expected));
+    assert!(jobs(&problems, &list, 0, 2).is_empty());
+}
+
+/// A run that hits its time limit is a record with status `time_limit`, not a failure: on a
+/// 300 × 300 grid with a 1 ns limit every planner stops within its first clock period (256
+/// expansions), finds no cost, and reports no error; a zero limit (which the search refuses) is
+/// an `error` record with the message.
+#[test]
+fn a_run_out_of_time_is_a_record_not_a_failure() {
+    let big = ProblemSpec::Grid { side: 300 };
+    for job in jobs(std::slice::from_ref(&big), &planners(ALL), 1, 1) {
+        let r = job.run(Some(Duration::from_nanos(1)));
+        let outcome = (r.status.as_str(), r.solved, r.cost);
+        assert_eq!(outcome, ("time_limit", false, None), "{r:?}");
+        assert_eq!((r.path_edges, &r.error), (None, &None), "{r:?}");
+        assert!(r.expansions <= 256, "{r:?}");
+        check_times(&r);
+    }
+    let zero = jobs(&[big], &planners("astar"), 1, 1)[0].run(Some(Duration::ZERO));
+    let outcome = (zero.status.as_str(), zero.solved, zero.cost);
+    assert_eq!(outcome, ("error", false, None), "{zero:?}");
+    let message = zero.error.as_deref().unwrap_or_default();
+    assert!(message.contains("time_limit"), "{zero:?}");
+    check_times(&zero);
+}
