@@ -115,7 +115,7 @@ pub fn markdown(records: &[Record]) -> String {
         let _ = writeln!(out, "### {problem}\n");
         let _ = writeln!(
             out,
-            "| planner | solved | time (ms): median [IQR] | edge evaluations: median [IQR] | expansions: median |"
+            "| planner | solved | time (ms): median (IQR) | edge evaluations: median (IQR) | expansions: median |"
         );
         let _ = writeln!(out, "|---|---:|---:|---:|---:|");
         for line in lines {
