@@ -583,32 +583,29 @@ pub fn box_plot(
         // Plotters' box plots are drawn in f32.
         let (low, high) = (low as f32, high as f32);
         let pad = if log { 1.5 } else { 0.05 * (high - low).max(1e-12) };
+        // The two axes have different types, so one body serves both.
+        macro_rules! boxes {
+            ($y:expr) => {{
+                let mut chart = builder.build_cartesian_2d(x, $y)?;
+                chart
+                    .configure_mesh()
+                    .y_desc(y_label)
+                    .x_label_formatter(&segment_label)
+                    .light_line_style(WHITE)
+                    .draw()?;
+                chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(
+                    |(label, values)| {
+                        Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
+                            .width(30)
+                            .style(RGBColor(30, 80, 200))
+                    },
+                ))?;
+            }};
+        }
         if log {
-            let mut chart = builder.build_cartesian_2d(x, ((low / pad)..(high * pad)).log_scale())?;
-            chart
-                .configure_mesh()
-                .y_desc(y_label)
-                .x_label_formatter(&segment_label)
-                .light_line_style(WHITE)
-                .draw()?;
-            chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(|(label, values)| {
-                Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
-                    .width(30)
-                    .style(RGBColor(30, 80, 200))
-            }))?;
+            boxes!(((low / pad)..(high * pad)).log_scale());
         } else {
-            let mut chart = builder.build_cartesian_2d(x, (low - pad).min(0.0)..(high + pad))?;
-            chart
-                .configure_mesh()
-                .y_desc(y_label)
-                .x_label_formatter(&segment_label)
-                .light_line_style(WHITE)
-                .draw()?;
-            chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(|(label, values)| {
-                Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
-                    .width(30)
-                    .style(RGBColor(30, 80, 200))
-            }))?;
+            boxes!((low - pad).min(0.0)..(high + pad));
         }
         Ok(())
     };

@@ -12,13 +12,8 @@ use proptest::prelude::*;
 
 /// The scenario files, read once.
 fn seeds() -> Vec<String> {
-    let mut files: Vec<_> = std::fs::read_dir("scenarios")
+    covplan::scenario::files_in(std::path::Path::new("scenarios"))
         .expect("the scenarios folder")
-        .map(|entry| entry.expect("a directory entry").path())
-        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    files
         .iter()
         .map(|path| std::fs::read_to_string(path).expect("a readable scenario"))
         .collect()

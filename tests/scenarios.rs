@@ -22,13 +22,7 @@ use covplan::search::INFINITE_LOOKAHEAD;
 
 /// The scenario files, enumerated at run time so that a new file is covered.
 fn scenario_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir("scenarios")
-        .expect("the scenarios folder")
-        .map(|entry| entry.expect("a directory entry").path())
-        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
-    files
+    covplan::scenario::files_in(Path::new("scenarios")).expect("the scenarios folder")
 }
 
 fn load(name: &str) -> Problem {

@@ -110,6 +110,23 @@ pub const MAX_CELLS: u64 = 2_000_000;
 /// about its sweep length over the resolution configurations.
 pub const MIN_COLLISION_RESOLUTION: f64 = 1e-4;
 
+/// The scenario files (`*.toml`) in `folder`, in name order.
+///
+/// # Errors
+///
+/// The I/O error when the folder cannot be read.
+pub fn files_in(folder: &Path) -> std::io::Result<Vec<std::path::PathBuf>> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(folder)? {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
 /// A value a setting can take, with the name files and command lines use for it.
 pub trait Choice: Copy + PartialEq + Sized + 'static {
     /// Every value and its name.

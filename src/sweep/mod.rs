@@ -133,14 +133,8 @@ impl ProblemSpec {
     ///
     /// A message naming the folder or the file that could not be read.
     pub fn scenarios(folder: &Path) -> Result<Vec<Self>, String> {
-        let entries = std::fs::read_dir(folder)
+        let files = crate::scenario::files_in(folder)
             .map_err(|e| format!("cannot read {}: {e}", folder.display()))?;
-        let mut files: Vec<PathBuf> = entries
-            .filter_map(Result::ok)
-            .map(|entry| entry.path())
-            .filter(|path| path.extension().is_some_and(|e| e == "toml"))
-            .collect();
-        files.sort();
         files
             .into_iter()
             .map(|file| {
