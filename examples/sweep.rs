@@ -116,7 +116,16 @@ fn run(args: &Args) -> Result<bool, String> {
             .iter()
             .map(|dir| records::read_jsonl(&dir.join("records.jsonl")))
             .collect::<Result<Vec<_>, _>>()?;
-        records::merge(shards)?
+        let merged = records::merge(shards)?;
+        let present: std::collections::BTreeSet<usize> = merged.iter().map(|r| r.job).collect();
+        let missing = present.last().map_or(0, |&last| last + 1 - present.len());
+        if missing > 0 {
+            eprintln!(
+                "warning: {missing} jobs below the last one recorded are missing: a shard was \
+                 not merged?"
+            );
+        }
+        merged
     };
     write_all(&args.out, &records, args.time_limit.unwrap_or(0.0), started)?;
     let disagreements = summary::disagreements(&records);
@@ -166,7 +175,7 @@ fn write_all(
     create(&ompl)?;
     let tables = summary::table(records);
     for problem in tables.keys() {
-        let file = ompl.join(format!("{}.log", problem.replace([':', '/', ' '], "-")));
+        let file = ompl.join(format!("{}.log", summary::file_stem(problem)));
         std::fs::write(&file, records::ompl_log(problem, records, time_limit))
             .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
     }

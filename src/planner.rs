@@ -32,6 +32,14 @@ pub enum HeuristicKind {
     StraightLine,
 }
 
+impl HeuristicKind {
+    /// Whether A\* guided by it is optimal with every covariant cost (the joint-distance
+    /// heuristic only with joint-chord costs, and the straight line never).
+    pub const fn is_admissible(self) -> bool {
+        matches!(self, Self::Zero | Self::CertifiedBound)
+    }
+}
+
 /// Why [`plan`] found no plan.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -536,9 +536,9 @@ pub fn scatter_figure(
 }
 
 /// Draws a box plot per group (label and values): the box from the first to the third quartile
-/// with the median, whiskers to the extremes, on a logarithmic y axis when every value is
-/// positive and they span more than a factor of 20. Non-finite values are left out; a group
-/// without values gets no box.
+/// with the median, whiskers to the smallest and largest values, on a logarithmic y axis when
+/// every value is positive and they span more than a factor of 20. Non-finite values are left
+/// out; a group without values gets no box.
 ///
 /// # Errors
 ///
@@ -550,27 +550,45 @@ pub fn box_plot(
     groups: &[(String, Vec<f64>)],
 ) -> Result<(), RenderError> {
     let fail = failure(file);
-    let finite: Vec<(String, Vec<f64>)> = groups
+    let boxes: Vec<Option<[f64; 5]>> = groups
         .iter()
-        .map(|(label, values)| {
-            let values: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-            (label.clone(), values)
+        .map(|(_, values)| {
+            let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+            sorted.sort_by(f64::total_cmp);
+            let at = |q: f64| {
+                let position = q * (sorted.len() - 1) as f64;
+                let (low, high) = (position.floor() as usize, position.ceil() as usize);
+                sorted[low] + (sorted[high] - sorted[low]) * (position - low as f64)
+            };
+            (!sorted.is_empty()).then(|| [0.0, 0.25, 0.5, 0.75, 1.0].map(at))
         })
         .collect();
-    let all = finite.iter().flat_map(|(_, v)| v.iter().copied());
-    let (low, high) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-        (l.min(v), h.max(v))
-    });
+    let (low, high) = boxes
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), b| {
+            (l.min(b[0]), h.max(b[4]))
+        });
     let (low, high) = if low.is_finite() {
         (low, high)
     } else {
         (0.0, 1.0)
     };
     let log = low > 0.0 && high / low > 20.0;
-    let labels: Vec<String> = finite.iter().map(|(label, _)| label.clone()).collect();
+    let labels: Vec<String> = groups.iter().map(|(label, _)| label.clone()).collect();
     let root =
         SVGBackend::new(file, (120 * labels.len().max(4) as u32 + 120, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let label_of = |x: &f64| {
+        let index = x.round();
+        if (x - index).abs() < 1e-9 && index >= 0.0 {
+            labels.get(index as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let x_range = -0.6..(labels.len() as f64 - 0.4);
+    let colour = RGBColor(30, 80, 200);
     let draw = |root: &DrawingArea<SVGBackend<'_>, Shift>| -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let mut builder = ChartBuilder::on(root);
         builder
@@ -578,45 +596,46 @@ pub fn box_plot(
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(70);
-        let x = labels.as_slice().into_segmented();
-        let quartiles = |values: &[f64]| Quartiles::new(values);
-        // Plotters' box plots are drawn in f32.
-        let (low, high) = (low as f32, high as f32);
-        let pad = if log { 1.5 } else { 0.05 * (high - low).max(1e-12) };
         // The two axes have different types, so one body serves both.
         macro_rules! boxes {
             ($y:expr) => {{
-                let mut chart = builder.build_cartesian_2d(x, $y)?;
+                let mut chart = builder.build_cartesian_2d(x_range.clone(), $y)?;
                 chart
                     .configure_mesh()
                     .y_desc(y_label)
-                    .x_label_formatter(&segment_label)
+                    .x_labels(labels.len().max(1) * 2 + 1)
+                    .x_label_formatter(&label_of)
+                    .disable_x_mesh()
                     .light_line_style(WHITE)
                     .draw()?;
-                chart.draw_series(finite.iter().filter(|(_, v)| !v.is_empty()).map(
-                    |(label, values)| {
-                        Boxplot::new_vertical(SegmentValue::CenterOf(label), &quartiles(values))
-                            .width(30)
-                            .style(RGBColor(30, 80, 200))
-                    },
-                ))?;
+                for (index, quartiles) in boxes.iter().enumerate() {
+                    let Some([min, q1, median, q3, max]) = *quartiles else { continue };
+                    let x = index as f64;
+                    let (left, right) = (x - 0.25, x + 0.25);
+                    chart.draw_series(std::iter::once(Rectangle::new(
+                        [(left, q1), (right, q3)],
+                        colour.stroke_width(2),
+                    )))?;
+                    for segment in [
+                        [(left, median), (right, median)],
+                        [(x, q3), (x, max)],
+                        [(x, q1), (x, min)],
+                        [(x - 0.1, max), (x + 0.1, max)],
+                        [(x - 0.1, min), (x + 0.1, min)],
+                    ] {
+                        chart.draw_series(std::iter::once(PathElement::new(segment, colour.stroke_width(2))))?;
+                    }
+                }
             }};
         }
         if log {
-            boxes!(((low / pad)..(high * pad)).log_scale());
+            boxes!(((low / 1.5)..(high * 1.5)).log_scale());
         } else {
+            let pad = 0.05 * (high - low).max(1e-12);
             boxes!((low - pad).min(0.0)..(high + pad));
         }
         Ok(())
     };
     draw(&root).map_err(&fail)?;
     root.present().map_err(|e| fail(e.into()))
-}
-
-/// The label of a box plot's segment: the group's name, unquoted.
-fn segment_label(value: &SegmentValue<&String>) -> String {
-    match value {
-        SegmentValue::Exact(label) | SegmentValue::CenterOf(label) => (*label).clone(),
-        SegmentValue::Last => String::new(),
-    }
 }

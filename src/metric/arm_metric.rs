@@ -152,11 +152,14 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     }
 
     /// Whether [`estimate`](Metric::estimate) is the edge's cost without its collision test:
-    /// with obstacles, under the canonical policy, for a cost without points inside the edge.
+    /// with obstacles, under the canonical policy, for a covariant cost without points inside
+    /// the edge.
     pub fn estimates_free_space(&self) -> bool {
+        // Euclidean costs are their certified bound already; rules with interior points would
+        // solve inverse kinematics inside every estimated edge.
         self.nodes.workspace().is_some()
             && !self.nodes.is_seeded()
-            && !matches!(self.cost, EdgeCost::Covariant { rule, .. } if rule.has_interior_points())
+            && matches!(self.cost, EdgeCost::Covariant { rule, .. } if !rule.has_interior_points())
     }
 
     /// `(c, r)` of the certified lower bound `cost ≥ c·|Δx|_W`, `W = diag(1, 1, r)`.

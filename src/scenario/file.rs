@@ -187,20 +187,42 @@ pub(super) fn line_and_column(text: &str, offset: usize) -> (usize, usize) {
 /// The key written on line `line` (1-based) of `text`, `table.key` under the nearest table
 /// header above it: for naming the key of a line the TOML parser rejects.
 pub(super) fn key_on_line(text: &str, line: usize) -> Option<String> {
-    let lines: Vec<&str> = text.lines().collect();
+    let code = |l: &str| l.split('#').next().unwrap_or_default().trim().to_owned();
+    let lines: Vec<String> = text.lines().map(code).collect();
     let here = lines.get(line.checked_sub(1)?)?;
     let (key, _) = here.split_once('=')?;
     let key = key.trim();
-    if key.is_empty() || key.starts_with('#') {
+    if key.is_empty() || key.starts_with('[') {
         return None;
     }
-    let table = lines[..line - 1].iter().rev().find_map(|l| {
-        let l = l.trim();
-        l.starts_with('[')
-            .then(|| l.trim_matches(|c| c == '[' || c == ']').trim())
-    });
+    // A header is a whole line `[name]` or `[[name]]` whose name is a bare or dotted key (not a
+    // line of a multi-line array, such as `[1.0, 2.0],`).
+    let header = |l: &String| {
+        let name = l.strip_prefix('[')?.strip_suffix(']')?;
+        let name = name.trim_start_matches('[').trim_end_matches(']').trim();
+        let bare = |c: char| c.is_ascii_alphanumeric() || "_-.\"' ".contains(c);
+        (!name.is_empty() && name.chars().all(bare)).then(|| name.to_owned())
+    };
+    let table = lines[..line - 1].iter().rev().find_map(header);
     Some(match table {
-        Some(table) if !table.is_empty() => format!("{table}.{key}"),
-        _ => key.to_owned(),
+        Some(table) => format!("{table}.{key}"),
+        None => key.to_owned(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::key_on_line;
+
+    #[test]
+    fn keys_are_named_under_their_table_whatever_the_comments() {
+        let text = "name = \"x\"\n[collision]   # optional\nthickness = oops\n[arm]\nlimits = [\n[1, 2],\n]\nposture = bad # here\n[[obstacles]]\ncircle = {\n";
+        assert_eq!(key_on_line(text, 1).as_deref(), Some("name"));
+        assert_eq!(key_on_line(text, 3).as_deref(), Some("collision.thickness"));
+        // A line of a multi-line array is not a table header.
+        assert_eq!(key_on_line(text, 8).as_deref(), Some("arm.posture"));
+        assert_eq!(key_on_line(text, 10).as_deref(), Some("obstacles.circle"));
+        assert_eq!(key_on_line(text, 6), None);
+        assert_eq!(key_on_line(text, 99), None);
+    }
 }

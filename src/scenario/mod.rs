@@ -110,6 +110,10 @@ pub const MAX_CELLS: u64 = 2_000_000;
 /// about its sweep length over the resolution configurations.
 pub const MIN_COLLISION_RESOLUTION: f64 = 1e-4;
 
+/// The finest collision resolution as a fraction of the arm's reach, so that no edge needs
+/// more than a few million checks (a move sweeps at most `2π · N · reach`).
+pub const MIN_RELATIVE_RESOLUTION: f64 = 1e-5;
+
 /// The scenario files (`*.toml`) in `folder`, in name order.
 ///
 /// # Errors
@@ -780,11 +784,16 @@ impl Reader<'_> {
             .collect();
         let collision = &file.collision;
         let resolution = collision.resolution.unwrap_or(DEFAULT_RESOLUTION);
-        if resolution < MIN_COLLISION_RESOLUTION {
+        let reach: f64 = file.arm.links.iter().sum();
+        let finest = MIN_COLLISION_RESOLUTION.max(reach * MIN_RELATIVE_RESOLUTION);
+        if resolution < finest {
             return Err(self.out_of_range(
                 &path!["collision", "resolution"],
                 resolution,
-                &format!("metres, at least {MIN_COLLISION_RESOLUTION}"),
+                &format!(
+                    "metres, at least {finest:e} ({MIN_COLLISION_RESOLUTION} m, and \
+                     {MIN_RELATIVE_RESOLUTION} of the arm's reach)"
+                ),
             ));
         }
         let obstacle_error = |error: CollisionError| match error {

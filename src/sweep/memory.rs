@@ -37,6 +37,19 @@ impl PeakAllocator {
         USE.try_with(|c| c.get().1.max(0) as u64).ok()
     }
 
+    /// Counts a successful allocation of `size` bytes at `ptr`.
+    fn allocated(ptr: *mut u8, size: usize) {
+        if ptr.is_null() {
+            return;
+        }
+        // A load first: a store from every allocation would bounce the flag's cache line
+        // between threads.
+        if !INSTALLED.load(Ordering::Relaxed) {
+            INSTALLED.store(true, Ordering::Relaxed);
+        }
+        Self::count(size.cast_signed());
+    }
+
     fn count(delta: isize) {
         let _ = USE.try_with(|c| {
             let (now, peak) = c.get();
@@ -47,13 +60,15 @@ impl PeakAllocator {
 }
 
 // SAFETY: every call is forwarded to the system allocator unchanged; the counting touches only
-// a const-initialised thread-local without a destructor, which never allocates.
+// a const-initialised thread-local without a destructor, which does not allocate on platforms
+// with native thread-locals (all the tier-1 ones); `try_with` skips the count where the
+// thread-local is unavailable.
 unsafe impl GlobalAlloc for PeakAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        INSTALLED.store(true, Ordering::Relaxed);
-        Self::count(layout.size().cast_signed());
         // SAFETY: the caller's contract for `alloc` is passed on.
-        unsafe { System.alloc(layout) }
+        let ptr = unsafe { System.alloc(layout) };
+        Self::allocated(ptr, layout.size());
+        ptr
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -63,15 +78,18 @@ unsafe impl GlobalAlloc for PeakAllocator {
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        INSTALLED.store(true, Ordering::Relaxed);
-        Self::count(layout.size().cast_signed());
         // SAFETY: as for `alloc`.
-        unsafe { System.alloc_zeroed(layout) }
+        let ptr = unsafe { System.alloc_zeroed(layout) };
+        Self::allocated(ptr, layout.size());
+        ptr
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        Self::count(new_size.cast_signed() - layout.size().cast_signed());
         // SAFETY: `ptr` was allocated by `System` with `layout`.
-        unsafe { System.realloc(ptr, layout, new_size) }
+        let moved = unsafe { System.realloc(ptr, layout, new_size) };
+        if !moved.is_null() {
+            Self::count(new_size.cast_signed() - layout.size().cast_signed());
+        }
+        moved
     }
 }

@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood};
-use crate::scenario::{Problem, SearchKind, Status};
+use crate::scenario::{PolicyKind, Problem, SearchKind, Status};
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, Limits, LraStar, Metric,
     Path as Found, SearchError, Stats, Zero,
@@ -218,8 +218,10 @@ pub fn jobs(problems: &[ProblemSpec], planners: &[PlannerSpec], seeds: u64, runs
     all
 }
 
-/// The `k`-th (from 1) of `n` disjoint parts of `jobs`: every `n`-th job from the `k`-th, so
-/// each part mixes problems and planners and the parts take about equally long.
+/// The `k`-th (from 1) of `n` disjoint parts of `jobs`. Jobs are dealt to the parts in a
+/// fixed pseudo-random order, so each part mixes problems and planners (dealing them in sweep
+/// order would give each part one planner when `n` divides the planners) and the parts' sizes
+/// differ by at most one.
 ///
 /// # Errors
 ///
@@ -228,10 +230,25 @@ pub fn shard(jobs: Vec<Job>, k: usize, n: usize) -> Result<Vec<Job>, String> {
     if n == 0 || k == 0 || k > n {
         return Err(format!("shard {k}/{n}: K must be from 1 to N"));
     }
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by_key(|&position| (mix(jobs[position].index as u64), position));
+    let mut part = vec![false; jobs.len()];
+    for (rank, &position) in order.iter().enumerate() {
+        part[position] = rank % n == k - 1;
+    }
     Ok(jobs
         .into_iter()
-        .filter(|job| job.index % n == k - 1)
+        .zip(part)
+        .filter_map(|(job, mine)| mine.then_some(job))
         .collect())
+}
+
+/// The `SplitMix64` finaliser: a fixed shuffle of job indices.
+fn mix(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^ (x >> 31)
 }
 
 /// Parses `K/N`.
@@ -270,7 +287,11 @@ pub struct Record {
     pub cost: Option<f64>,
     /// The path's length in edges.
     pub path_edges: Option<u64>,
-    /// Wall-clock time of the run, seconds.
+    /// Whether the planner is sure to find an optimal path here: false for a scenario planned
+    /// with an inadmissible heuristic or seeded IK. Only such runs are cross-checked.
+    pub optimal: bool,
+    /// Wall-clock time of the search, seconds (for a scenario, after its node table is built:
+    /// the table's memory is in `peak_memory_bytes`, its time is not here).
     pub time_total: f64,
     /// Time spent evaluating edges (inverse kinematics, collision checks, true costs), seconds.
     pub time_evaluating: f64,
@@ -278,7 +299,8 @@ pub struct Record {
     pub time_searching: f64,
     /// States expanded.
     pub expansions: u64,
-    /// Edge evaluations (true costs computed).
+    /// Edge evaluations: calls of the metric's true cost (an undirected edge evaluated from both
+    /// ends counts twice; the LazySP papers, and `lazy_benchmarks`, count it once).
     pub edge_evaluations: u64,
     /// Evaluations answered from a cache (LRA\*'s, or the metric's).
     pub cache_hits: u64,
@@ -300,6 +322,7 @@ struct Outcome {
     status: &'static str,
     cost: Option<f64>,
     path_edges: Option<u64>,
+    optimal: bool,
     stats: Stats,
     evaluating: Duration,
     cache_hits: u64,
@@ -310,7 +333,6 @@ impl Outcome {
     fn of<S: std::fmt::Debug>(
         found: Result<Found<S>, SearchError<S>>,
         evaluating: Duration,
-        extra_hits: u64,
     ) -> Self {
         let (status, cost, path_edges, stats, error) = match found {
             Ok(path) => (
@@ -337,8 +359,9 @@ impl Outcome {
             status,
             cost,
             path_edges,
+            optimal: true,
             evaluating,
-            cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits + extra_hits,
+            cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits,
             stats,
             error,
         }
@@ -368,7 +391,7 @@ impl Job {
                                 let h = GridDistance::new(&grid, goal);
                                 let timed = Timed::new(grid.metric());
                                 let found = self.search(&grid, &timed, h, &start, goal, limits);
-                                Outcome::of(found, timed.time.get(), 0)
+                                Outcome::of(found, timed.time.get())
                             }
                             _ => failed("the grid has no corner cells".into()),
                         }
@@ -384,14 +407,14 @@ impl Job {
                 let costs = graph.costs();
                 let h = StraightLineTo::new(&graph, goal);
                 let found = self.search(&graph, &costs, h, &start, goal, limits);
-                Outcome::of(found, costs.time(), 0)
+                Outcome::of(found, costs.time())
             }
             ProblemSpec::PartConn => {
                 let mut rng = StdRng::seed_from_u64(self.seed);
                 let graph = part_conn(&mut rng);
                 let costs = graph.costs();
                 let found = self.search(&graph, &costs, Zero, &0, 99, limits);
-                Outcome::of(found, costs.time(), 0)
+                Outcome::of(found, costs.time())
             }
         };
         self.record(outcome)
@@ -423,6 +446,9 @@ impl Job {
                         _ => "expansion_limit",
                     },
                     cost: solution.cost,
+                    optimal: problem.planning.policy == PolicyKind::Canonical
+                        && (self.planner == PlannerSpec::Dijkstra
+                            || problem.planning.heuristic.is_admissible()),
                     path_edges: solution
                         .solved
                         .then(|| solution.path.len().saturating_sub(1) as u64),
@@ -480,6 +506,7 @@ impl Job {
             solved: outcome.status == "solved",
             cost: outcome.cost,
             path_edges: outcome.path_edges,
+            optimal: outcome.optimal,
             time_total: total,
             time_evaluating: evaluating,
             time_searching: total - evaluating,
@@ -500,6 +527,7 @@ fn failed(error: String) -> Outcome {
         status: "error",
         cost: None,
         path_edges: None,
+        optimal: true,
         stats: Stats::default(),
         evaluating: Duration::ZERO,
         cache_hits: 0,
@@ -558,4 +586,29 @@ pub fn machine() -> String {
             format!("{host}; {cpu}; {cores} cores")
         })
         .clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With as many shards as planners, dealing in sweep order would give each shard a single
+    /// planner; the shuffled deal mixes them.
+    #[test]
+    fn shards_mix_planners() {
+        let planners = PlannerSpec::parse_list("astar,lra:inf").unwrap();
+        let sweep = jobs(&[ProblemSpec::PartConn], &planners, 50, 1);
+        for k in 1..=2 {
+            let part = shard(sweep.clone(), k, 2).unwrap();
+            let astar = part
+                .iter()
+                .filter(|j| j.planner == PlannerSpec::AStar)
+                .count();
+            assert!(
+                (15..=35).contains(&astar),
+                "shard {k}: {astar} of {} are A*",
+                part.len()
+            );
+        }
+    }
 }

@@ -115,7 +115,7 @@ pub fn markdown(records: &[Record]) -> String {
         let _ = writeln!(out, "### {problem}\n");
         let _ = writeln!(
             out,
-            "| planner | solved | time (ms): median (IQR) | edge evaluations: median (IQR) | expansions: median |"
+            "| planner | solved | time (ms): median [Q1, Q3] | edge evaluations: median [Q1, Q3] | expansions: median |"
         );
         let _ = writeln!(out, "|---|---:|---:|---:|---:|");
         for line in lines {
@@ -143,11 +143,12 @@ pub fn markdown(records: &[Record]) -> String {
 
 /// Every `(problem, seed)` on which planners disagree: solved at different costs (beyond a
 /// relative 1e-9), or solved by some and found to have no path by others. Runs stopped by a
-/// limit or an error say nothing either way. Every planner of a sweep is optimal (the
-/// heuristics are admissible, the estimates optimistic), so a disagreement is a bug.
+/// limit or an error say nothing either way, and neither do runs that are not
+/// [`optimal`](Record::optimal). The others are optimal (admissible heuristics, optimistic
+/// estimates), so a disagreement among them is a bug.
 pub fn disagreements(records: &[Record]) -> Vec<String> {
     let mut groups: BTreeMap<(&str, u64), Vec<&Record>> = BTreeMap::new();
-    for record in records {
+    for record in records.iter().filter(|r| r.optimal) {
         groups
             .entry((record.problem.as_str(), record.seed))
             .or_default()
@@ -179,6 +180,11 @@ pub fn disagreements(records: &[Record]) -> Vec<String> {
     found
 }
 
+/// A problem's name made safe as a file name.
+pub fn file_stem(problem: &str) -> String {
+    problem.replace([':', '/', '\\', ' '], "-")
+}
+
 /// Draws, per problem, box plots of time and of edge evaluations per planner
 /// (`<problem>-time.svg`, `<problem>-evaluations.svg`), and, where LRA\* ran at several
 /// lookaheads, the medians of both against α (`<problem>-lookahead.svg`), into `folder`.
@@ -197,7 +203,7 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
                 .or_default()
                 .push(record);
         }
-        let stem = problem.replace([':', '/', ' '], "-");
+        let stem = file_stem(problem);
         for (what, label, value) in [
             (
                 "time",
