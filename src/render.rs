@@ -59,12 +59,7 @@ pub fn paths_figure(
     let columns = panels.min(2);
     let rows = panels.div_ceil(columns);
     let size = (520 * columns as u32, 520 * rows as u32 + 40);
-    let root = SVGBackend::new(file, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
-    let (header, body) = root.split_vertically(40);
-    header
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| fail(e.into()))?;
+    let (root, body) = titled_canvas(file, size, title)?;
     let areas = body.split_evenly((rows, columns));
     let extent = reach * 1.1;
     draw_panel(&areas[0], "end-effector paths", extent, reach, |chart| {
@@ -116,12 +111,7 @@ pub fn workspace_figure(
     trace: &Trace,
 ) -> Result<(), RenderError> {
     let fail = failure(file);
-    let root = SVGBackend::new(file, (640, 680)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
-    let (header, body) = root.split_vertically(40);
-    header
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| fail(e.into()))?;
+    let (root, body) = titled_canvas(file, (640, 680), title)?;
     draw_panel(&body, &trace.label, reach * 1.1, reach, |chart| {
         let grey = RGBColor(150, 150, 150);
         for outline in workspace.outlines() {
@@ -169,6 +159,26 @@ fn draw_arms(
         colour.stroke_width(3),
     ))?;
     ends(chart, &trace.poses, colour)
+}
+
+/// A drawing area of an SVG file.
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// A white SVG canvas of `size` with `title` across its top: the canvas, and the area under the
+/// title.
+fn titled_canvas<'a>(
+    file: &'a Path,
+    size: (u32, u32),
+    title: &str,
+) -> Result<(Area<'a>, Area<'a>), RenderError> {
+    let fail = failure(file);
+    let root = SVGBackend::new(file, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let (header, body) = root.split_vertically(40);
+    header
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| fail(e.into()))?;
+    Ok((root, body))
 }
 
 /// A square panel of side `2·extent` around the base with the reach circle, drawn by `draw`.
@@ -263,12 +273,7 @@ pub fn uncertainty_figure(
     figure: &UncertaintyFigure,
 ) -> Result<(), RenderError> {
     let fail = failure(file);
-    let root = SVGBackend::new(file, (1040, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
-    let (header, body) = root.split_vertically(40);
-    header
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| fail(e.into()))?;
+    let (root, body) = titled_canvas(file, (1040, 560), title)?;
     let areas = body.split_evenly((1, 2));
     let end = figure.arm.last().copied().unwrap_or([0.0, 0.0]);
     let reach: f64 = figure
