@@ -20,9 +20,9 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
+use covplan::planner::Algorithm;
 use covplan::sweep::{
-    Job, PeakAllocator, PlannerSpec, ProblemSpec, Record, jobs, parse_shard, records, shard,
-    summary,
+    Job, PeakAllocator, ProblemSpec, Record, jobs, parse_shard, records, shard, summary,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -41,8 +41,8 @@ struct Args {
     #[arg(long, value_delimiter = ',', value_parser = ProblemSpec::family)]
     families: Vec<ProblemSpec>,
     /// Planners: dijkstra, astar, lra:N, lra:inf (comma-separated).
-    #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = PlannerSpec::parse)]
-    planners: Vec<PlannerSpec>,
+    #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Algorithm::parse)]
+    planners: Vec<Algorithm>,
     /// Seeds per problem (instances of a family; scenario files are the same for every seed).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     seeds: u64,

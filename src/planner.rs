@@ -13,8 +13,8 @@ use crate::metric::{
     StraightLine, weighted_length,
 };
 use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path, SearchError,
-    Stats, Zero,
+    AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, Limits, LraStar, Metric,
+    Path, SearchError, Stats, Zero,
 };
 
 /// Which heuristic guides the search.
@@ -80,8 +80,9 @@ pub struct ArmPlan<const N: usize> {
     pub stats: Stats,
 }
 
-/// Which search [`plan_with`] runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+/// Which search [`plan_with`] (or a [sweep](crate::sweep)) runs; ordered Dijkstra, A\*, then
+/// LRA\* by lookahead.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[non_exhaustive]
 pub enum Algorithm {
     /// [`Dijkstra`]: no heuristic.
@@ -89,13 +90,58 @@ pub enum Algorithm {
     /// [`AStar`] with the chosen heuristic.
     #[default]
     AStar,
-    /// [`LraStar`] with the chosen heuristic and lookahead `α ≥ 1`
-    /// ([`INFINITE_LOOKAHEAD`](crate::search::INFINITE_LOOKAHEAD) for LazySP). Needs the
-    /// canonical IK policy: it refuses route-dependent costs.
-    Lra {
-        /// `α`.
-        lookahead: u32,
-    },
+    /// [`LraStar`] with the chosen heuristic and this lookahead `α ≥ 1`
+    /// ([`INFINITE_LOOKAHEAD`] for LazySP). Needs the canonical IK policy: it refuses
+    /// route-dependent costs.
+    Lra(u32),
+}
+
+impl Algorithm {
+    /// Parses `dijkstra`, `astar`, `lra:N` or `lra:inf`.
+    ///
+    /// # Errors
+    ///
+    /// A message saying what is allowed.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "dijkstra" => Ok(Self::Dijkstra),
+            "astar" => Ok(Self::AStar),
+            _ => text
+                .strip_prefix("lra:")
+                .and_then(|alpha| crate::scenario::parse_lookahead(alpha).ok())
+                .map(Self::Lra)
+                .ok_or_else(|| {
+                    format!("planner `{text}`: one of dijkstra, astar, lra:N (N >= 1), lra:inf")
+                }),
+        }
+    }
+
+    /// Parses a comma-separated list.
+    ///
+    /// # Errors
+    ///
+    /// As [`parse`](Self::parse), for the first bad entry.
+    pub fn parse_list(text: &str) -> Result<Vec<Self>, String> {
+        text.split(',').map(|p| Self::parse(p.trim())).collect()
+    }
+
+    /// The name [`parse`](Self::parse) reads back.
+    pub fn name(self) -> String {
+        match self {
+            Self::Dijkstra => "dijkstra".into(),
+            Self::AStar => "astar".into(),
+            Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
+            Self::Lra(alpha) => format!("lra:{alpha}"),
+        }
+    }
+
+    /// The lookahead, for LRA\*.
+    pub fn lookahead(self) -> Option<u32> {
+        match self {
+            Self::Lra(alpha) => Some(alpha),
+            _ => None,
+        }
+    }
 }
 
 /// Everything [`plan_with`] needs besides the nodes and the query.
@@ -197,7 +243,7 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
 ) -> Result<Path<Se2Cell>, SearchError<Se2Cell>> {
     let lattice = nodes.lattice();
     match settings.algorithm {
-        Algorithm::Lra { lookahead } => LraStar::new(lattice, metric, heuristic)
+        Algorithm::Lra(lookahead) => LraStar::new(lattice, metric, heuristic)
             .lookahead(lookahead)
             .limits(settings.limits)
             .search(&start, GoalState(goal)),

@@ -9,11 +9,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::time::Duration;
 
+use covplan::planner::Algorithm;
 use covplan::search::INFINITE_LOOKAHEAD;
 use covplan::sweep::summary::{Spread, disagreements, markdown, plots, table};
-use covplan::sweep::{
-    Job, PeakAllocator, PlannerSpec, ProblemSpec, Record, jobs, parse_shard, records, shard,
-};
+use covplan::sweep::{Job, PeakAllocator, ProblemSpec, Record, jobs, parse_shard, records, shard};
 
 // Installed as the `sweep` example installs it, so that records carry a memory figure.
 #[global_allocator]
@@ -45,8 +44,8 @@ impl Drop for Scratch {
     }
 }
 
-fn planners(list: &str) -> Vec<PlannerSpec> {
-    PlannerSpec::parse_list(list).unwrap()
+fn planners(list: &str) -> Vec<Algorithm> {
+    Algorithm::parse_list(list).unwrap()
 }
 
 /// Runs every job of the sweep, in order, without a time limit.
@@ -500,25 +499,25 @@ fn the_summary_draws_the_plots() {
 fn planner_names_parse_and_print_back() {
     let inf = INFINITE_LOOKAHEAD;
     for (name, spec, lookahead) in [
-        ("dijkstra", PlannerSpec::Dijkstra, None),
-        ("astar", PlannerSpec::AStar, None),
-        ("lra:1", PlannerSpec::Lra(1), Some(1)),
-        ("lra:16", PlannerSpec::Lra(16), Some(16)),
-        ("lra:inf", PlannerSpec::Lra(inf), Some(u32::MAX)),
+        ("dijkstra", Algorithm::Dijkstra, None),
+        ("astar", Algorithm::AStar, None),
+        ("lra:1", Algorithm::Lra(1), Some(1)),
+        ("lra:16", Algorithm::Lra(16), Some(16)),
+        ("lra:inf", Algorithm::Lra(inf), Some(u32::MAX)),
     ] {
-        assert_eq!(PlannerSpec::parse(name), Ok(spec));
+        assert_eq!(Algorithm::parse(name), Ok(spec));
         assert_eq!((spec.name().as_str(), spec.lookahead()), (name, lookahead));
     }
     for bad in ["lra:0", "lra:", "bfs", "lra:-1", "Astar"] {
-        let refused = PlannerSpec::parse(bad).unwrap_err();
+        let refused = Algorithm::parse(bad).unwrap_err();
         let named = format!("`{bad}`");
         for form in [&*named, "dijkstra", "astar", "lra:N (N >= 1)", "lra:inf"] {
             assert!(refused.contains(form), "{refused}");
         }
     }
-    let two = vec![PlannerSpec::AStar, PlannerSpec::Lra(4)];
-    assert_eq!(PlannerSpec::parse_list("astar, lra:4"), Ok(two));
-    assert!(PlannerSpec::parse_list("astar,,lra:4").is_err());
+    let two = vec![Algorithm::AStar, Algorithm::Lra(4)];
+    assert_eq!(Algorithm::parse_list("astar, lra:4"), Ok(two));
+    assert!(Algorithm::parse_list("astar,,lra:4").is_err());
 }
 
 /// Family names parse and print back, bad ones are refused with the allowed forms, and `jobs`

@@ -288,9 +288,7 @@ impl Planning {
         let algorithm = match self.search {
             SearchKind::Dijkstra => Algorithm::Dijkstra,
             SearchKind::AStar => Algorithm::AStar,
-            SearchKind::Lra => Algorithm::Lra {
-                lookahead: self.lookahead,
-            },
+            SearchKind::Lra => Algorithm::Lra(self.lookahead),
         };
         let cost = match self.metric {
             MetricKind::Covariant => EdgeCost::Covariant {

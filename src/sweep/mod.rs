@@ -11,9 +11,10 @@
 //! # Example
 //!
 //! ```
-//! use covplan::sweep::{PlannerSpec, ProblemSpec, jobs};
+//! use covplan::planner::Algorithm;
+//! use covplan::sweep::{ProblemSpec, jobs};
 //!
-//! let planners = PlannerSpec::parse_list("astar,lra:1,lra:inf")?;
+//! let planners = Algorithm::parse_list("astar,lra:1,lra:inf")?;
 //! let problems = vec![ProblemSpec::PartConn];
 //! let sweep = jobs(&problems, &planners, 3, 1);
 //! assert_eq!(sweep.len(), 9);
@@ -38,71 +39,13 @@ use serde::{Deserialize, Serialize};
 pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood};
+use crate::planner::Algorithm;
 use crate::scenario::{PolicyKind, Problem, SearchKind, Status};
 use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, Limits, LraStar, Metric,
-    Path as Found, SearchError, Stats, Zero,
+    AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
+    SearchError, Stats, Zero,
 };
 use families::{StraightLineTo, part_conn, unit_square, unit_square_boxes};
-
-/// A planner of a sweep.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum PlannerSpec {
-    /// Dijkstra's algorithm.
-    Dijkstra,
-    /// A\*.
-    AStar,
-    /// LRA\* with this lookahead ([`INFINITE_LOOKAHEAD`] for LazySP).
-    Lra(u32),
-}
-
-impl PlannerSpec {
-    /// Parses `dijkstra`, `astar`, `lra:N` or `lra:inf`.
-    ///
-    /// # Errors
-    ///
-    /// A message saying what is allowed.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        match text {
-            "dijkstra" => Ok(Self::Dijkstra),
-            "astar" => Ok(Self::AStar),
-            _ => text
-                .strip_prefix("lra:")
-                .and_then(|alpha| crate::scenario::parse_lookahead(alpha).ok())
-                .map(Self::Lra)
-                .ok_or_else(|| {
-                    format!("planner `{text}`: one of dijkstra, astar, lra:N (N >= 1), lra:inf")
-                }),
-        }
-    }
-
-    /// Parses a comma-separated list.
-    ///
-    /// # Errors
-    ///
-    /// As [`parse`](Self::parse), for the first bad entry.
-    pub fn parse_list(text: &str) -> Result<Vec<Self>, String> {
-        text.split(',').map(|p| Self::parse(p.trim())).collect()
-    }
-
-    /// The name [`parse`](Self::parse) reads back.
-    pub fn name(self) -> String {
-        match self {
-            Self::Dijkstra => "dijkstra".into(),
-            Self::AStar => "astar".into(),
-            Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
-            Self::Lra(alpha) => format!("lra:{alpha}"),
-        }
-    }
-
-    /// The lookahead, for LRA\*.
-    pub fn lookahead(self) -> Option<u32> {
-        match self {
-            Self::Lra(alpha) => Some(alpha),
-            _ => None,
-        }
-    }
-}
 
 /// A problem of a sweep: a scenario file, or a synthetic family instantiated per seed.
 #[derive(Clone, Debug, PartialEq)]
@@ -189,7 +132,7 @@ pub struct Job {
     /// The problem.
     pub problem: ProblemSpec,
     /// The planner.
-    pub planner: PlannerSpec,
+    pub planner: Algorithm,
     /// The seed of the problem instance.
     pub seed: u64,
     /// The repetition, from 0.
@@ -198,7 +141,7 @@ pub struct Job {
 
 /// The whole sweep: every problem × planner × seed (`0..seeds`) × run (`0..runs`), problems
 /// outermost.
-pub fn jobs(problems: &[ProblemSpec], planners: &[PlannerSpec], seeds: u64, runs: u32) -> Vec<Job> {
+pub fn jobs(problems: &[ProblemSpec], planners: &[Algorithm], seeds: u64, runs: u32) -> Vec<Job> {
     let mut all = Vec::new();
     for problem in problems {
         for seed in 0..seeds {
@@ -269,7 +212,7 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
 pub struct Record {
     /// The job's position in the sweep.
     pub job: usize,
-    /// The planner, as [`PlannerSpec::name`] writes it.
+    /// The planner, as [`Algorithm::name`] writes it.
     pub planner: String,
     /// LRA\*'s lookahead (`u32::MAX` for ∞); empty for the others.
     pub lookahead: Option<u32>,
@@ -428,9 +371,9 @@ impl Job {
             planning.limits.time_limit = limits.time_limit;
         }
         match self.planner {
-            PlannerSpec::Dijkstra => planning.search = SearchKind::Dijkstra,
-            PlannerSpec::AStar => planning.search = SearchKind::AStar,
-            PlannerSpec::Lra(alpha) => {
+            Algorithm::Dijkstra => planning.search = SearchKind::Dijkstra,
+            Algorithm::AStar => planning.search = SearchKind::AStar,
+            Algorithm::Lra(alpha) => {
                 planning.search = SearchKind::Lra;
                 planning.lookahead = alpha;
             }
@@ -447,7 +390,7 @@ impl Job {
                     },
                     cost: solution.cost,
                     optimal: problem.planning.policy == PolicyKind::Canonical
-                        && (self.planner == PlannerSpec::Dijkstra
+                        && (self.planner == Algorithm::Dijkstra
                             || problem.planning.heuristic.is_admissible()),
                     path_edges: solution
                         .solved
@@ -479,13 +422,13 @@ impl Job {
     {
         let target = GoalState(goal);
         match self.planner {
-            PlannerSpec::Dijkstra => Dijkstra::new(lattice, metric)
+            Algorithm::Dijkstra => Dijkstra::new(lattice, metric)
                 .limits(limits)
                 .search(start, target),
-            PlannerSpec::AStar => AStar::new(lattice, metric, heuristic)
+            Algorithm::AStar => AStar::new(lattice, metric, heuristic)
                 .limits(limits)
                 .search(start, target),
-            PlannerSpec::Lra(alpha) => LraStar::new(lattice, metric, heuristic)
+            Algorithm::Lra(alpha) => LraStar::new(lattice, metric, heuristic)
                 .lookahead(alpha)
                 .limits(limits)
                 .search(start, target),
@@ -596,13 +539,13 @@ mod tests {
     /// planner; the shuffled deal mixes them.
     #[test]
     fn shards_mix_planners() {
-        let planners = PlannerSpec::parse_list("astar,lra:inf").unwrap();
+        let planners = Algorithm::parse_list("astar,lra:inf").unwrap();
         let sweep = jobs(&[ProblemSpec::PartConn], &planners, 50, 1);
         for k in 1..=2 {
             let part = shard(sweep.clone(), k, 2).unwrap();
             let astar = part
                 .iter()
-                .filter(|j| j.planner == PlannerSpec::AStar)
+                .filter(|j| j.planner == Algorithm::AStar)
                 .count();
             assert!(
                 (15..=35).contains(&astar),

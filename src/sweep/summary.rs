@@ -4,7 +4,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{PlannerSpec, Record};
+use super::Record;
+use crate::planner::Algorithm;
 use crate::render::{RenderError, Series, box_plot, line_chart};
 use crate::search::INFINITE_LOOKAHEAD;
 
@@ -93,13 +94,13 @@ pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct PlannerKey {
     unknown: bool,
-    spec: Option<PlannerSpec>,
+    spec: Option<Algorithm>,
     name: String,
 }
 
 impl PlannerKey {
     fn of(name: &str) -> Self {
-        let spec = PlannerSpec::parse(name).ok();
+        let spec = Algorithm::parse(name).ok();
         Self {
             unknown: spec.is_none(),
             spec,
@@ -225,7 +226,7 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
         let lazy: Vec<(u32, Vec<&Record>)> = by_planner
             .iter()
             .filter_map(|(key, runs)| match key.spec {
-                Some(PlannerSpec::Lra(alpha)) => Some((alpha, runs.clone())),
+                Some(Algorithm::Lra(alpha)) => Some((alpha, runs.clone())),
                 _ => None,
             })
             .collect();
