@@ -294,6 +294,38 @@ fn inflated_estimates_cost_at_most_epsilon_times_the_optimum() {
 }
 
 #[test]
+fn costlier_edges_keep_the_expanded_vertices_expanded() {
+    // On a tree every vertex has one route, so a costlier edge only raises the costs below it:
+    // the repair keeps those vertices expanded, and none is expanded twice.
+    let mut rng = StdRng::seed_from_u64(6);
+    for instance in 0..20 {
+        let n = 200;
+        let mut graph = Graph::new(n);
+        for v in 1..n as u32 {
+            let estimate = rng.random_range(1.0..5.0);
+            let cost = estimate * rng.random_range(1.0..3.0);
+            graph.connect(rng.random_range(0..v), v, estimate, Some(cost));
+        }
+        let goal = n as u32 - 1;
+        let expected = optimum(&graph, 0, goal);
+        for alpha in LOOKAHEADS {
+            let costs = Costs::new(&graph);
+            let path = LraStar::new(&graph, &costs, Zero)
+                .lookahead(alpha)
+                .search(&0, GoalState(goal))
+                .unwrap();
+            assert_same(Some(path.cost), expected, &format!("tree #{instance}"));
+            assert!(path.stats.lazy.rewired > 0, "tree #{instance}: nothing cut");
+            assert!(
+                path.stats.expansions <= n as u64,
+                "tree #{instance}, α = {alpha}: {} expansions of {n} vertices",
+                path.stats.expansions
+            );
+        }
+    }
+}
+
+#[test]
 fn identical_inputs_give_identical_evaluation_sequences() {
     let mut rng = StdRng::seed_from_u64(5);
     let graph = part_conn(60, 0.1, &mut rng);

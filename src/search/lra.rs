@@ -5,8 +5,6 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
-use rustc_hash::FxHashMap;
-
 use super::queue::{Frontier, key_of};
 use super::run::{
     BestFirst, Budget, Settings, dispatch, estimate, evaluate, limits_builder, record_metric,
@@ -30,8 +28,8 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 ///
 /// The reference code knows two outcomes, "free at its estimate" and "blocked". Here an edge may
 /// also cost more than its estimate (the covariant metric's usual case): the subtree below it is
-/// cut from the tree and every cut vertex re-attached to its best parent outside the cut, the
-/// evaluated edge a candidate at its true cost; evaluation of the rest of that path stops; and the
+/// cut from the tree and repaired, the evaluated edge a candidate parent edge at its true cost;
+/// evaluation of the rest of that path stops; and the
 /// search ends only when a goal's path is fully evaluated and its cost is no larger than every
 /// queue key. So the result is optimal whenever the estimates never exceed the costs and the
 /// heuristic is admissible; with estimates at most `ε` times the costs it costs at most `ε`
@@ -42,6 +40,13 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 /// position in the source's successor list, so the lattice must list a state's successors in the
 /// same order every time (all of this crate's do).
 ///
+/// The repair keeps the search's work: the cut vertices are re-attached in order of their new
+/// cost, as a Dijkstra search within the cut, each to its cheapest expanded parent. Below an edge
+/// that costs more than its estimate (or is blocked) costs only rise, so a vertex that was
+/// expanded stays expanded, its successors hanging from it again, unless its path now carries
+/// the whole lookahead. Where costs fall (an edge cheaper than its estimate, or a cheaper path to
+/// a tree vertex) the cut vertices are expanded again, to pass the lower costs on.
+///
 /// # Ties
 ///
 /// Queues order by `f`, then by slot (the dense index, or the order of discovery); a vertex keeps
@@ -49,9 +54,9 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 ///
 /// # Complexity
 ///
-/// Each evaluation costs tree upkeep proportional to the subtree it changes; with `α = ∞` a
-/// blocked edge near the start can cut most of the tree. Space: a record per state reached, a
-/// record per edge generated, and the evaluated costs.
+/// Each evaluation costs tree upkeep of `O(E log E)` in the edges `E` into and out of the subtree
+/// it changes; with `α = ∞` a blocked edge near the start can cut most of the tree. Space: a
+/// record per state reached and a record per edge generated.
 ///
 /// # Example
 ///
@@ -178,22 +183,14 @@ enum Queue {
 
 /// What LRA\* keeps per state.
 #[derive(Clone, Copy, Debug)]
-#[expect(
-    clippy::struct_excessive_bools,
-    reason = "independent flags of one vertex"
-)]
-struct Vertex<E> {
+struct Vertex {
     /// Cost from the start along the tree: true costs on evaluated edges, estimates elsewhere.
     g: f64,
     /// The heuristic's value, NaN until computed.
     h: f64,
     parent: Slot,
-    /// The edge from the parent: its value, its position among the parent's successors, the
-    /// weight it adds to `g` and whether that weight is its true cost.
-    edge: Option<E>,
-    edge_index: u32,
-    weight: f64,
-    evaluated: bool,
+    /// The record of the edge from the parent.
+    parent_edge: u32,
     /// Unevaluated edges on the tree path from the start.
     budget: u32,
     in_tree: bool,
@@ -207,31 +204,52 @@ struct Vertex<E> {
     previous_sibling: Slot,
     /// Head of the list of edges into this vertex from expanded vertices.
     incoming: u32,
-    /// Whether this vertex's out-edges are in its successors' incoming lists (once: a vertex
-    /// expanded again has the same edges).
-    recorded: bool,
+    /// This vertex's out-edges, `first_out..first_out + out_degree` in the edge records;
+    /// `NO_EDGE` until its first expansion (a vertex expanded again has the same edges).
+    first_out: u32,
+    out_degree: u32,
 }
 
-/// An edge into a vertex, recorded when its source was expanded.
+/// No edge record.
+const NO_EDGE: u32 = u32::MAX;
+
+/// An edge out of an expanded vertex, recorded at its source's first expansion.
 #[derive(Clone, Copy, Debug)]
-struct Incoming<E> {
+struct EdgeRecord<E> {
     from: Slot,
-    index: u32,
+    to: Slot,
     edge: E,
     estimate: f64,
-    next: u32,
+    cost: Evaluation,
+    /// The next edge into `to`.
+    next_into: u32,
 }
 
-/// The best parent found for a vertex being re-attached.
-struct Candidate<E> {
-    g: f64,
-    edge: Incoming<E>,
-    weight: f64,
-    evaluated: bool,
+/// What is known of an edge's true cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Evaluation {
+    Pending,
+    Cost(f64),
+    Blocked,
+}
+
+impl<E> EdgeRecord<E> {
+    /// The weight a path through this edge adds, and whether it is the true cost; `None` if
+    /// the edge is blocked.
+    fn weight(&self) -> Option<(f64, bool)> {
+        match self.cost {
+            Evaluation::Cost(cost) => Some((cost, true)),
+            Evaluation::Blocked => None,
+            Evaluation::Pending => Some((self.estimate, false)),
+        }
+    }
 }
 
 /// A queue of `(f, slot)` with lazy deletion by version.
 type Heap = BinaryHeap<Reverse<(u64, Slot, u32)>>;
+
+/// The repair's queue of `(g, vertex)`, each entry valid while `g` is the vertex's tentative cost.
+type RepairHeap = BinaryHeap<Reverse<(u64, Slot)>>;
 
 /// One call of [`LraStar::search`].
 struct Run<'r, L: Lattice, M, H, G> {
@@ -248,16 +266,12 @@ struct Run<'r, L: Lattice, M, H, G> {
 struct Lazy<E> {
     extend: Heap,
     frontier: Heap,
-    /// Evaluated costs by `(source slot, successor position)`; `None` = blocked.
-    costs: FxHashMap<u64, Option<f64>>,
-    incoming: Vec<Incoming<E>>,
+    /// Every edge out of an expanded vertex, each source's consecutive.
+    edges: Vec<EdgeRecord<E>>,
+    repair: RepairHeap,
     stats: Stats,
     /// Every slot given a record, for the invariant checks (debug builds).
     touched: Vec<Slot>,
-}
-
-fn edge_key(from: Slot, index: u32) -> u64 {
-    (u64::from(from) << 32) | u64::from(index)
 }
 
 impl<L, M, H, G> BestFirst<L> for Run<'_, L, M, H, G>
@@ -267,16 +281,13 @@ where
     H: Heuristic<L::State>,
     G: Goal<L::State>,
 {
-    type Record = Vertex<L::Edge>;
+    type Record = Vertex;
     type Key = u64;
-    const UNSEEN: Vertex<L::Edge> = Vertex {
+    const UNSEEN: Vertex = Vertex {
         g: f64::INFINITY,
         h: f64::NAN,
         parent: NONE,
-        edge: None,
-        edge_index: 0,
-        weight: 0.0,
-        evaluated: true,
+        parent_edge: NO_EDGE,
         budget: 0,
         in_tree: false,
         expanded: false,
@@ -286,8 +297,9 @@ where
         first_child: NONE,
         next_sibling: NONE,
         previous_sibling: NONE,
-        incoming: u32::MAX,
-        recorded: false,
+        incoming: NO_EDGE,
+        first_out: NO_EDGE,
+        out_degree: 0,
     };
 
     fn monotone(&self) -> bool {
@@ -307,8 +319,8 @@ where
         let mut lazy = Lazy {
             extend: Heap::new(),
             frontier: Heap::new(),
-            costs: FxHashMap::default(),
-            incoming: Vec::new(),
+            edges: Vec::new(),
+            repair: RepairHeap::new(),
             stats: Stats::default(),
             touched: Vec::new(),
         };
@@ -378,12 +390,7 @@ where
 {
     /// Queues a tree vertex that is not expanded: on the frontier if it is a goal or has used
     /// its whole lookahead, else to be extended.
-    fn place<St: Store<L, Vertex<L::Edge>>>(
-        &self,
-        store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
-        slot: Slot,
-    ) {
+    fn place<St: Store<L, Vertex>>(&self, store: &mut St, lazy: &mut Lazy<L::Edge>, slot: Slot) {
         let alpha = self.alpha;
         let vertex = store.record(slot);
         debug_assert!(vertex.in_tree && !vertex.expanded);
@@ -401,7 +408,7 @@ where
 
     /// Grows the tree best-first until the frontier's best is at least as good as the best
     /// vertex left to extend (ties go to evaluation).
-    fn extend<St: Store<L, Vertex<L::Edge>>>(
+    fn extend<St: Store<L, Vertex>>(
         &mut self,
         store: &mut St,
         lazy: &mut Lazy<L::Edge>,
@@ -423,35 +430,53 @@ where
             budget.check(&mut lazy.stats)?;
             lazy.stats.expansions += 1;
             let state = store.state(self.lattice, u)?;
-            let record = !store.record(u).recorded;
-            store.record(u).expanded = true;
-            store.record(u).recorded = true;
+            let vertex = store.record(u);
+            vertex.expanded = true;
+            let record = vertex.first_out == NO_EDGE;
             successors.clear();
             self.lattice.successors(&state, &mut successors);
             lazy.stats.generated += successors.len() as u64;
+            if record {
+                let vertex = store.record(u);
+                vertex.first_out = lazy.edges.len() as u32;
+                vertex.out_degree = successors.len() as u32;
+            }
+            let vertex = *store.record(u);
+            debug_assert_eq!(
+                vertex.out_degree as usize,
+                successors.len(),
+                "successors changed"
+            );
             for (index, (next, edge)) in successors.iter().enumerate() {
-                let index = index as u32;
                 let v = store.slot(self.lattice, next).ok_or_else(|| {
                     SearchError::UnindexedSuccessor {
                         from: state.clone(),
                         to: next.clone(),
                     }
                 })?;
-                let lower = self.edge_estimate(lazy, (&state, next, *edge), budget)?;
+                let id = vertex.first_out + index as u32;
                 if record {
-                    Self::record_incoming(store, lazy, v, u, index, *edge, lower);
+                    let estimate = self.edge_estimate(lazy, (&state, next, *edge), budget)?;
+                    Self::record_edge(
+                        store,
+                        lazy,
+                        EdgeRecord {
+                            from: u,
+                            to: v,
+                            edge: *edge,
+                            estimate,
+                            cost: Evaluation::Pending,
+                            next_into: NO_EDGE,
+                        },
+                    );
                 }
-                let (weight, evaluated) = match lazy.costs.get(&edge_key(u, index)) {
-                    Some(Some(cost)) => {
-                        lazy.stats.lazy.cache_hits += 1;
-                        (*cost, true)
-                    }
-                    Some(None) => {
-                        lazy.stats.lazy.cache_hits += 1;
-                        continue;
-                    }
-                    None => (lower, false),
+                let out = lazy.edges[id as usize];
+                debug_assert_eq!(out.to, v, "successors listed in another order");
+                let Some((weight, evaluated)) = out.weight() else {
+                    lazy.stats.lazy.cache_hits += 1;
+                    continue;
                 };
+                lazy.stats.lazy.cache_hits += u64::from(evaluated);
                 let g = store.record(u).g + weight;
                 let target = *store.record(v);
                 if target.in_tree && target.g <= g {
@@ -470,22 +495,24 @@ where
                 let cut = if target.in_tree {
                     // A cheaper lazy path to a tree vertex: its descendants' costs are stale,
                     // so they are cut and re-attached (as after a costlier edge), which keeps
-                    // every expanded vertex's edges into them represented.
+                    // every expanded vertex's edges into them represented. Their costs can
+                    // only fall, so each must be expanded again to pass that on.
                     Self::detach(store, v);
                     let cut = Self::subtree(store, v);
                     for &w in &cut {
                         Self::remove(store, w);
+                        store.record(w).expanded = false;
                     }
                     lazy.stats.reopened += u64::from(target.expanded);
                     cut
                 } else {
                     Vec::new()
                 };
-                Self::attach(store, v, u, (*edge, index), weight, evaluated);
+                Self::attach(store, v, u, id, weight, evaluated);
                 self.place(store, lazy, v);
                 if cut.len() > 1 {
                     lazy.stats.lazy.rewired += cut.len() as u64 - 1;
-                    self.reattach(store, lazy, &cut[1..]);
+                    self.repair(store, lazy, &cut[1..]);
                 }
             }
         }
@@ -511,37 +538,28 @@ where
         })
     }
 
-    /// Remembers that expanded `from` has the edge (`index`) into `to`, for re-attaching `to`.
-    fn record_incoming<St: Store<L, Vertex<L::Edge>>>(
+    /// Files the record of an edge out of a vertex expanded for the first time.
+    fn record_edge<St: Store<L, Vertex>>(
         store: &mut St,
         lazy: &mut Lazy<L::Edge>,
-        to: Slot,
-        from: Slot,
-        index: u32,
-        edge: L::Edge,
-        estimate: f64,
+        mut edge: EdgeRecord<L::Edge>,
     ) {
-        let vertex = store.record(to);
+        let vertex = store.record(edge.to);
         if cfg!(debug_assertions)
-            && vertex.incoming == u32::MAX
+            && vertex.incoming == NO_EDGE
             && !vertex.in_tree
             && vertex.h.is_nan()
         {
-            lazy.touched.push(to);
+            lazy.touched.push(edge.to);
         }
-        lazy.incoming.push(Incoming {
-            from,
-            index,
-            edge,
-            estimate,
-            next: vertex.incoming,
-        });
-        vertex.incoming = (lazy.incoming.len() - 1) as u32;
+        edge.next_into = vertex.incoming;
+        vertex.incoming = lazy.edges.len() as u32;
+        lazy.edges.push(edge);
     }
 
     /// Evaluates the first unevaluated edge on the tree path to `x`, or for a goal every one in
     /// turn until one costs other than its estimate; then updates or repairs the tree.
-    fn evaluate_path<St: Store<L, Vertex<L::Edge>>>(
+    fn evaluate_path<St: Store<L, Vertex>>(
         &mut self,
         store: &mut St,
         lazy: &mut Lazy<L::Edge>,
@@ -552,37 +570,40 @@ where
         let mut slot = x;
         while slot != NONE {
             let vertex = *store.record(slot);
-            if !vertex.evaluated {
+            // Only the start has no parent edge.
+            if vertex.parent_edge != NO_EDGE
+                && lazy.edges[vertex.parent_edge as usize].cost == Evaluation::Pending
+            {
                 unevaluated.push(slot);
             }
             slot = vertex.parent;
         }
         let all = store.record(x).goal;
         for &v in unevaluated.iter().rev() {
-            let vertex = *store.record(v);
+            let id = store.record(v).parent_edge as usize;
+            let edge = lazy.edges[id];
             let (from, to) = (
-                store.state(self.lattice, vertex.parent)?,
+                store.state(self.lattice, edge.from)?,
                 store.state(self.lattice, v)?,
             );
-            let Some(edge) = vertex.edge else { break };
             let started = Instant::now();
             let cost = evaluate(
                 &mut self.metric,
-                (&from, &to, edge),
+                (&from, &to, edge.edge),
                 &mut lazy.stats,
                 budget,
             );
             lazy.stats.lazy.evaluation_time += started.elapsed();
             let cost = cost?;
-            lazy.costs
-                .insert(edge_key(vertex.parent, vertex.edge_index), cost);
-            if cost == Some(vertex.weight) {
+            lazy.edges[id].cost = cost.map_or(Evaluation::Blocked, Evaluation::Cost);
+            if cost == Some(edge.estimate) {
                 self.update(store, lazy, v);
                 if !all {
                     break;
                 }
             } else {
-                self.rewire(store, lazy, v);
+                let rises = cost.is_none_or(|cost| cost > edge.estimate);
+                self.rewire(store, lazy, v, rises);
                 break;
             }
         }
@@ -594,13 +615,7 @@ where
     }
 
     /// The edge into `v` cost its estimate: one unevaluated edge fewer on every path below it.
-    fn update<St: Store<L, Vertex<L::Edge>>>(
-        &self,
-        store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
-        v: Slot,
-    ) {
-        store.record(v).evaluated = true;
+    fn update<St: Store<L, Vertex>>(&self, store: &mut St, lazy: &mut Lazy<L::Edge>, v: Slot) {
         for w in Self::subtree(store, v) {
             lazy.stats.lazy.updated += 1;
             let vertex = store.record(w);
@@ -619,74 +634,107 @@ where
     }
 
     /// The edge into `v` costs other than its estimate (or is blocked): cut `v`'s subtree and
-    /// re-attach each cut vertex to its best parent outside the cut.
-    fn rewire<St: Store<L, Vertex<L::Edge>>>(
+    /// repair it. If the edge `rises` (costs more or is blocked), costs in the cut can only
+    /// rise, so its expanded vertices may stay expanded; costs that fall must be passed on by
+    /// expanding again.
+    fn rewire<St: Store<L, Vertex>>(
         &self,
         store: &mut St,
         lazy: &mut Lazy<L::Edge>,
         v: Slot,
+        rises: bool,
     ) {
         Self::detach(store, v);
         let cut = Self::subtree(store, v);
         for &w in &cut {
             Self::remove(store, w);
+            store.record(w).expanded &= rises;
         }
         lazy.stats.lazy.rewired += cut.len() as u64;
-        self.reattach(store, lazy, &cut);
+        self.repair(store, lazy, &cut);
     }
 
-    /// Re-attaches each vertex of `cut` (all out of the tree) to its best parent among the
-    /// expanded tree vertices, through an edge recorded in its incoming list (an evaluated one
-    /// at its cost), and queues it; a vertex without one waits for the search to reach it again.
-    fn reattach<St: Store<L, Vertex<L::Edge>>>(
-        &self,
-        store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
-        cut: &[Slot],
-    ) {
-        let mut parents = Vec::with_capacity(cut.len());
+    /// Re-attaches the vertices of `cut` (all out of the tree) in order of their new cost, as a
+    /// Dijkstra search within the cut would: each to its cheapest parent among the expanded tree
+    /// vertices, through a recorded edge (an evaluated one at its cost). A cut vertex whose
+    /// `expanded` flag is still set was expanded before the cut: it stays expanded if its new
+    /// path leaves it lookahead, and then offers its edges to the rest of the cut; every other
+    /// vertex is queued. A vertex that finds no parent waits for the search to reach it again.
+    fn repair<St: Store<L, Vertex>>(&self, store: &mut St, lazy: &mut Lazy<L::Edge>, cut: &[Slot]) {
+        let mut heap = std::mem::take(&mut lazy.repair);
         for &w in cut {
-            let mut best: Option<Candidate<L::Edge>> = None;
-            let mut next = store.record(w).incoming;
-            while next != u32::MAX {
-                let candidate = lazy.incoming[next as usize];
-                next = candidate.next;
-                let parent = *store.record(candidate.from);
-                if !(parent.in_tree && parent.expanded) {
-                    continue;
-                }
-                let (weight, evaluated) =
-                    match lazy.costs.get(&edge_key(candidate.from, candidate.index)) {
-                        Some(Some(cost)) => (*cost, true),
-                        Some(None) => continue,
-                        None => (candidate.estimate, false),
-                    };
-                if !evaluated && parent.budget >= self.alpha {
-                    continue;
-                }
-                let g = parent.g + weight;
-                let better = best.as_ref().is_none_or(|b| {
-                    g.total_cmp(&b.g)
-                        .then(candidate.from.cmp(&b.edge.from))
-                        .is_lt()
-                });
-                if better {
-                    best = Some(Candidate {
-                        g,
-                        edge: candidate,
-                        weight,
-                        evaluated,
-                    });
-                }
+            let mut id = store.record(w).incoming;
+            while id != NO_EDGE {
+                self.offer(store, &mut heap, &lazy.edges, id);
+                id = lazy.edges[id as usize].next_into;
             }
-            parents.push(best);
         }
-        for (&w, best) in cut.iter().zip(parents) {
-            if let Some(best) = best {
-                let edge = (best.edge.edge, best.edge.index);
-                Self::attach(store, w, best.edge.from, edge, best.weight, best.evaluated);
+        while let Some(Reverse((key, w))) = heap.pop() {
+            let vertex = *store.record(w);
+            if vertex.in_tree || key != key_of(vertex.g) {
+                continue;
+            }
+            let (id, was_expanded) = (vertex.parent_edge, vertex.expanded);
+            let edge = lazy.edges[id as usize];
+            let Some((weight, evaluated)) = edge.weight() else {
+                continue;
+            };
+            Self::attach(store, w, edge.from, id, weight, evaluated);
+            let vertex = store.record(w);
+            if was_expanded && vertex.budget < self.alpha {
+                vertex.expanded = true;
+                let (first, degree) = (vertex.first_out, vertex.out_degree);
+                for id in first..first + degree {
+                    self.offer(store, &mut heap, &lazy.edges, id);
+                }
+            } else {
                 self.place(store, lazy, w);
             }
+        }
+        for &w in cut {
+            let vertex = store.record(w);
+            vertex.expanded &= vertex.in_tree;
+        }
+        lazy.repair = heap;
+    }
+
+    /// Offers `edge` (record `id`) to the repair as its target's parent edge: taken as the
+    /// target's tentative parent (its `g` and `parent_edge`) if the target is out of the tree
+    /// with a finite heuristic, the source is an expanded tree vertex, the edge is not blocked,
+    /// the path through it stays within the lookahead, and it is cheaper than the tentative
+    /// parent (or as cheap, from a lower slot).
+    fn offer<St: Store<L, Vertex>>(
+        &self,
+        store: &mut St,
+        heap: &mut RepairHeap,
+        edges: &[EdgeRecord<L::Edge>],
+        id: u32,
+    ) {
+        let edge = &edges[id as usize];
+        let target = *store.record(edge.to);
+        if target.in_tree || !target.h.is_finite() {
+            return;
+        }
+        let parent = *store.record(edge.from);
+        if !(parent.in_tree && parent.expanded) {
+            return;
+        }
+        let Some((weight, evaluated)) = edge.weight() else {
+            return;
+        };
+        if !evaluated && parent.budget >= self.alpha {
+            return;
+        }
+        let g = parent.g + weight;
+        let better = g
+            .total_cmp(&target.g)
+            .then_with(|| edge.from.cmp(&edges[target.parent_edge as usize].from))
+            .is_lt();
+        if better {
+            let target = store.record(edge.to);
+            target.g = g;
+            target.parent_edge = id;
+            heap.push(Reverse((key_of(g), edge.to)));
         }
     }
 
@@ -694,12 +742,7 @@ where
     /// lookahead and match the queue a vertex is in; `g` is the parent's plus the edge's weight;
     /// evaluated weights are the cached costs; the children lists, walked from the start, reach
     /// every tree vertex once, each from its parent (so the tree has no cycle). `O(tree)`.
-    fn check_tree<St: Store<L, Vertex<L::Edge>>>(
-        &self,
-        store: &mut St,
-        lazy: &Lazy<L::Edge>,
-        start: Slot,
-    ) {
+    fn check_tree<St: Store<L, Vertex>>(&self, store: &mut St, lazy: &Lazy<L::Edge>, start: Slot) {
         let mut in_tree = 0_usize;
         for &slot in &lazy.touched {
             let vertex = *store.record(slot);
@@ -730,28 +773,49 @@ where
                 parent.in_tree && parent.expanded,
                 "{slot}: parent not an expanded tree vertex"
             );
+            let edge = lazy.edges[vertex.parent_edge as usize];
+            assert_eq!(
+                (edge.from, edge.to),
+                (vertex.parent, slot),
+                "{slot}: parent edge"
+            );
+            let Some((weight, evaluated)) = edge.weight() else {
+                panic!("{slot}: hangs from a blocked edge");
+            };
             assert_eq!(
                 vertex.budget,
-                parent.budget + u32::from(!vertex.evaluated),
+                parent.budget + u32::from(!evaluated),
                 "{slot}: budget"
             );
             assert_eq!(
                 vertex.g.to_bits(),
-                (parent.g + vertex.weight).to_bits(),
+                (parent.g + weight).to_bits(),
                 "{slot}: g is not the parent's plus the edge"
             );
-            let cached = lazy.costs.get(&edge_key(vertex.parent, vertex.edge_index));
-            if vertex.evaluated {
-                assert_eq!(
-                    cached,
-                    Some(&Some(vertex.weight)),
-                    "{slot}: weight not the cost"
-                );
-            } else {
-                assert_eq!(
-                    cached, None,
-                    "{slot}: an evaluated edge counted as unevaluated"
-                );
+        }
+        // What lets the repair keep vertices expanded: every edge out of an expanded vertex
+        // leads into the tree, at no lower cost than through that edge.
+        for &slot in &lazy.touched {
+            let vertex = *store.record(slot);
+            if !(vertex.in_tree && vertex.expanded) {
+                continue;
+            }
+            assert!(
+                vertex.budget < self.alpha,
+                "{slot}: expanded at the lookahead"
+            );
+            let out = vertex.first_out..vertex.first_out + vertex.out_degree;
+            for edge in &lazy.edges[out.start as usize..out.end as usize] {
+                let target = *store.record(edge.to);
+                if let Some((weight, _)) = edge.weight()
+                    && target.h < f64::INFINITY
+                {
+                    assert!(
+                        target.in_tree && target.g <= vertex.g + weight,
+                        "{}: costs less through expanded {slot}",
+                        edge.to
+                    );
+                }
             }
         }
         let mut reached = vec![start];
@@ -781,7 +845,7 @@ where
 /// Tree and queue upkeep.
 impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
     /// Pops the valid top of `heap` (whose entries are in `queue`), marking it unqueued.
-    fn pop<St: Store<L, Vertex<L::Edge>>>(
+    fn pop<St: Store<L, Vertex>>(
         store: &mut St,
         heap: &mut Heap,
         queue: Queue,
@@ -799,7 +863,7 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
     }
 
     /// The key of the valid top of `heap`, dropping stale entries on the way.
-    fn peek<St: Store<L, Vertex<L::Edge>>>(
+    fn peek<St: Store<L, Vertex>>(
         store: &mut St,
         heap: &mut Heap,
         queue: Queue,
@@ -816,12 +880,12 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
         None
     }
 
-    /// Makes `v` a child of `parent` through the edge (`edge`, `index`) of weight `weight`.
-    fn attach<St: Store<L, Vertex<L::Edge>>>(
+    /// Makes `v` a child of `parent` through the edge record `parent_edge` of weight `weight`.
+    fn attach<St: Store<L, Vertex>>(
         store: &mut St,
         v: Slot,
         parent: Slot,
-        (edge, index): (L::Edge, u32),
+        parent_edge: u32,
         weight: f64,
         evaluated: bool,
     ) {
@@ -834,10 +898,7 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
         let vertex = store.record(v);
         vertex.g = above.g + weight;
         vertex.parent = parent;
-        vertex.edge = Some(edge);
-        vertex.edge_index = index;
-        vertex.weight = weight;
-        vertex.evaluated = evaluated;
+        vertex.parent_edge = parent_edge;
         vertex.budget = above.budget + u32::from(!evaluated);
         vertex.in_tree = true;
         vertex.expanded = false;
@@ -847,7 +908,7 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
     }
 
     /// Unlinks `v` from its parent's children.
-    fn detach<St: Store<L, Vertex<L::Edge>>>(store: &mut St, v: Slot) {
+    fn detach<St: Store<L, Vertex>>(store: &mut St, v: Slot) {
         let vertex = *store.record(v);
         if vertex.previous_sibling == NONE {
             if vertex.parent != NONE {
@@ -865,7 +926,7 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
     }
 
     /// `v` and its descendants, `v` first, parents before children.
-    fn subtree<St: Store<L, Vertex<L::Edge>>>(store: &mut St, v: Slot) -> Vec<Slot> {
+    fn subtree<St: Store<L, Vertex>>(store: &mut St, v: Slot) -> Vec<Slot> {
         let mut cut = vec![v];
         let mut i = 0;
         while i < cut.len() {
@@ -879,11 +940,11 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
         cut
     }
 
-    /// Takes `w` out of the tree and its queue (its children are left to the caller).
-    fn remove<St: Store<L, Vertex<L::Edge>>>(store: &mut St, w: Slot) {
+    /// Takes `w` out of the tree and its queue; its children and its `expanded` flag are left
+    /// to the caller.
+    fn remove<St: Store<L, Vertex>>(store: &mut St, w: Slot) {
         let vertex = store.record(w);
         vertex.in_tree = false;
-        vertex.expanded = false;
         vertex.queue = Queue::None;
         vertex.version = vertex.version.wrapping_add(1);
         vertex.first_child = NONE;
