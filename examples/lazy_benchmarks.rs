@@ -27,7 +27,8 @@ use covplan::search::{
     SearchError, Stats, Zero,
 };
 use covplan::sweep::families::{
-    RoadmapCosts, RoadmapGraph, StraightLineTo, part_conn, unit_square, unit_square_boxes,
+    BoxPlacement, RoadmapCosts, RoadmapGraph, StraightLineTo, in_boxes, part_conn, unit_square,
+    unit_square_boxes,
 };
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -166,22 +167,33 @@ fn print_tallies(title: &str, tallies: &[Tally]) {
     }
 }
 
-fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, String> {
-    const SEED: u64 = 1;
-    let mut rng = StdRng::seed_from_u64(SEED);
-    let pairs: Vec<(u32, u32)> = (0..pairs)
+/// The seed of the UnitSquare problems.
+const UNIT_SQUARE_SEED: u64 = 1;
+
+/// `count` start/goal pairs of distinct roadmap vertices, each vertex accepted by `usable`.
+fn start_goal_pairs(
+    rng: &mut StdRng,
+    count: usize,
+    usable: impl Fn(u32) -> bool,
+) -> Vec<(u32, u32)> {
+    (0..count)
         .map(|_| {
             loop {
                 let (s, g) = (rng.random_range(0..100), rng.random_range(0..100));
-                if s != g {
+                if s != g && usable(s) && usable(g) {
                     break (s, g);
                 }
             }
         })
-        .collect();
+        .collect()
+}
+
+fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, String> {
+    let mut rng = StdRng::seed_from_u64(UNIT_SQUARE_SEED);
+    let pairs = start_goal_pairs(&mut rng, pairs, |_| true);
     let mut tallies = vec![Tally::default(); 1 + LOOKAHEADS.len()];
     for _ in 0..fields {
-        let graph = unit_square(&unit_square_boxes(&mut rng));
+        let graph = unit_square(&unit_square_boxes(&mut rng, BoxPlacement::default()));
         for &(start, goal) in &pairs {
             let heuristic = StraightLineTo::new(&graph, goal);
             compare_on(&graph, start, goal, heuristic, &mut tallies)?;
@@ -189,12 +201,119 @@ fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, Stri
     }
     print_tallies(
         &format!(
-            "UnitSquare: {fields} fields × {} start/goal pairs (seed {SEED}); published LazySP-Forward: 27.29",
+            "UnitSquare: {fields} fields × {} start/goal pairs (seed {UNIT_SQUARE_SEED}); published LazySP-Forward: 27.29",
             pairs.len()
         ),
         &tallies,
     );
     Ok(tallies)
+}
+
+/// A reading of the UnitSquare generator, which the LazySP papers describe only in outline.
+struct Reading {
+    name: &'static str,
+    placement: BoxPlacement,
+    /// Start and goal drawn per field among the vertices outside every box, instead of one set
+    /// of pairs among all vertices for every field.
+    free_endpoints: bool,
+    /// Count only the problems that have a path.
+    solvable_only: bool,
+}
+
+const READINGS: [Reading; 5] = [
+    Reading {
+        name: "box lower corners uniform (the table above)",
+        placement: BoxPlacement::LowerCorner,
+        free_endpoints: false,
+        solvable_only: false,
+    },
+    Reading {
+        name: "box centres uniform",
+        placement: BoxPlacement::Centre,
+        free_endpoints: false,
+        solvable_only: false,
+    },
+    Reading {
+        name: "boxes wholly inside the square",
+        placement: BoxPlacement::Inside,
+        free_endpoints: false,
+        solvable_only: false,
+    },
+    Reading {
+        name: "start and goal outside every box",
+        placement: BoxPlacement::LowerCorner,
+        free_endpoints: true,
+        solvable_only: false,
+    },
+    Reading {
+        name: "solvable problems only",
+        placement: BoxPlacement::LowerCorner,
+        free_endpoints: false,
+        solvable_only: true,
+    },
+];
+
+/// LazySP's and A*'s mean evaluations on UnitSquare under each reading of the generator.
+fn unit_square_readings(fields: usize, pairs: usize) -> Result<(), String> {
+    println!(
+        "\nUnitSquare under readings of the generator ({fields} fields × {pairs} pairs, seed {UNIT_SQUARE_SEED}); published LazySP-Forward: 27.29\n"
+    );
+    println!("| reading | problems counted | with a path | LazySP (α = ∞) | A* |");
+    println!("|---|---:|---:|---:|---:|");
+    for reading in &READINGS {
+        let mut rng = StdRng::seed_from_u64(UNIT_SQUARE_SEED);
+        let fixed = start_goal_pairs(&mut rng, pairs, |_| true);
+        let (mut lazy, mut astar) = (Tally::default(), Tally::default());
+        let mut solvable = 0;
+        for _ in 0..fields {
+            let boxes = unit_square_boxes(&mut rng, reading.placement);
+            let graph = unit_square(&boxes);
+            let problems = if reading.free_endpoints {
+                start_goal_pairs(&mut rng, pairs, |v| {
+                    !in_boxes(&boxes, graph.points()[v as usize])
+                })
+            } else {
+                fixed.clone()
+            };
+            for (start, goal) in problems {
+                let heuristic = StraightLineTo::new(&graph, goal);
+                let (costs_a, costs_l) = (graph.costs(), graph.costs());
+                let found = |result: Result<Found<u32>, SearchError<u32>>| match result {
+                    Ok(path) => Ok(Some(path.cost)),
+                    Err(SearchError::NoPath { .. }) => Ok(None),
+                    Err(error) => Err(error.to_string()),
+                };
+                let a =
+                    found(AStar::new(&graph, &costs_a, heuristic).search(&start, GoalState(goal)))?;
+                let l = found(
+                    LraStar::new(&graph, &costs_l, heuristic)
+                        .lookahead(INFINITE_LOOKAHEAD)
+                        .search(&start, GoalState(goal)),
+                )?;
+                let agree = match (a, l) {
+                    (Some(a), Some(l)) => (a - l).abs() <= 1e-9 * a.max(1.0),
+                    (None, None) => true,
+                    _ => false,
+                };
+                if !agree {
+                    return Err(format!("{}: LazySP {l:?}, A* {a:?}", reading.name));
+                }
+                solvable += usize::from(a.is_some());
+                if a.is_some() || !reading.solvable_only {
+                    lazy.evaluations.push(costs_l.evaluated() as f64);
+                    astar.evaluations.push(costs_a.evaluated() as f64);
+                }
+            }
+        }
+        let ((lm, le), (am, ae)) = (lazy.mean(), astar.mean());
+        println!(
+            "| {} | {} | {solvable} of {} | {lm:.2} ± {le:.2} | {am:.2} ± {ae:.2} |",
+            reading.name,
+            lazy.evaluations.len(),
+            fields * pairs
+        );
+    }
+    Ok(())
 }
 
 fn part_conn_benchmark(graphs: usize) -> Result<Vec<Tally>, String> {
@@ -327,6 +446,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             (30, 30, 1000)
         };
         let unit = unit_square_benchmark(fields, pairs)?;
+        unit_square_readings(fields, pairs)?;
         let part = part_conn_benchmark(graphs)?;
         if let Some(out) = figures {
             let series =

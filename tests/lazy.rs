@@ -293,6 +293,90 @@ fn inflated_estimates_cost_at_most_epsilon_times_the_optimum() {
     }
 }
 
+/// LazySP with the forward selector, written independently of LRA\*: Dijkstra on the lazy
+/// weights (true costs where evaluated, estimates elsewhere, each directed edge on its own),
+/// then evaluate the first unevaluated edge of the path; until the path is evaluated or there
+/// is none. Returns the evaluated edges in order.
+fn lazy_sp_forward(graph: &Graph, start: u32, goal: u32) -> Vec<usize> {
+    let n = graph.adjacency.len();
+    let mut known: Vec<Option<Option<f64>>> = vec![None; graph.costs.len()];
+    let mut order = Vec::new();
+    loop {
+        let mut distance = vec![f64::INFINITY; n];
+        let mut via = vec![usize::MAX; n];
+        let mut done = vec![false; n];
+        distance[start as usize] = 0.0;
+        while let Some(u) = (0..n)
+            .filter(|&v| !done[v] && distance[v] < f64::INFINITY)
+            .min_by(|&a, &b| distance[a].total_cmp(&distance[b]))
+        {
+            done[u] = true;
+            for &(v, edge) in &graph.adjacency[u] {
+                let weight = match known[edge] {
+                    Some(Some(cost)) => cost,
+                    Some(None) => continue,
+                    None => graph.estimates[edge],
+                };
+                if distance[u] + weight < distance[v as usize] {
+                    distance[v as usize] = distance[u] + weight;
+                    via[v as usize] = edge;
+                }
+            }
+        }
+        if distance[goal as usize] == f64::INFINITY {
+            return order;
+        }
+        let mut path = Vec::new();
+        let mut v = goal as usize;
+        while v != start as usize {
+            let edge = via[v];
+            path.push(edge);
+            v = (0..n)
+                .find(|&u| {
+                    graph.adjacency[u]
+                        .iter()
+                        .any(|&(w, e)| e == edge && w as usize == v)
+                })
+                .unwrap();
+        }
+        let Some(&first) = path.iter().rev().find(|&&edge| known[edge].is_none()) else {
+            return order;
+        };
+        known[first] = Some(graph.costs[first]);
+        order.push(first);
+    }
+}
+
+#[test]
+fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
+    // Continuous random weights leave no ties, so both must pick the same edges.
+    let mut rng = StdRng::seed_from_u64(7);
+    for instance in 0..40 {
+        let n = 40;
+        let mut graph = Graph::new(n);
+        for u in 0..n as u32 {
+            for v in u + 1..n as u32 {
+                if rng.random_bool(0.12) {
+                    for (a, b) in [(u, v), (v, u)] {
+                        let estimate = rng.random_range(1.0..2.0);
+                        let cost =
+                            (!rng.random_bool(0.3)).then(|| estimate * rng.random_range(1.0..2.0));
+                        graph.adjacency[a as usize].push((b, graph.estimates.len()));
+                        graph.estimates.push(estimate);
+                        graph.costs.push(cost);
+                    }
+                }
+            }
+        }
+        let (_, evaluations) = lazy_search(&graph, 0, n as u32 - 1, INFINITE_LOOKAHEAD);
+        assert_eq!(
+            evaluations,
+            lazy_sp_forward(&graph, 0, n as u32 - 1),
+            "graph #{instance}"
+        );
+    }
+}
+
 #[test]
 fn costlier_edges_keep_the_expanded_vertices_expanded() {
     // On a tree every vertex has one route, so a costlier edge only raises the costs below it:

@@ -202,16 +202,58 @@ fn hits(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
 /// A box `(lower corner, upper corner)` in the unit square.
 pub type Box2 = ([f64; 2], [f64; 2]);
 
-/// The 10 boxes of one UnitSquare field: lower corners uniform in the unit square, sides
-/// uniform in [0.1, 0.3].
-pub fn unit_square_boxes(rng: &mut impl Rng) -> Vec<Box2> {
+/// Where the boxes of a UnitSquare field go. Dellin & Srinivasa give only "10 random boxes with
+/// sides in [0.1, 0.3]", and the evaluation counts depend on the reading (see the README).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum BoxPlacement {
+    /// Lower corners uniform in the unit square, so boxes may reach past its edges.
+    #[default]
+    LowerCorner,
+    /// Centres uniform in the unit square.
+    Centre,
+    /// Wholly inside the unit square.
+    Inside,
+}
+
+/// The 10 boxes of one UnitSquare field, with sides uniform in [0.1, 0.3].
+pub fn unit_square_boxes<R: Rng>(rng: &mut R, placement: BoxPlacement) -> Vec<Box2> {
+    let side = |rng: &mut R| [random(rng, 0.1, 0.3), random(rng, 0.1, 0.3)];
     (0..10)
         .map(|_| {
-            let lo = [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
-            let side = [rng.random_range(0.1..0.3), rng.random_range(0.1..0.3)];
+            let (lo, side) = match placement {
+                BoxPlacement::LowerCorner => {
+                    let lo = [random(rng, 0.0, 1.0), random(rng, 0.0, 1.0)];
+                    (lo, side(rng))
+                }
+                BoxPlacement::Centre => {
+                    let centre = [random(rng, 0.0, 1.0), random(rng, 0.0, 1.0)];
+                    let side = side(rng);
+                    ([centre[0] - side[0] / 2.0, centre[1] - side[1] / 2.0], side)
+                }
+                BoxPlacement::Inside => {
+                    let side = side(rng);
+                    let lo = [
+                        random(rng, 0.0, 1.0 - side[0]),
+                        random(rng, 0.0, 1.0 - side[1]),
+                    ];
+                    (lo, side)
+                }
+            };
             (lo, [lo[0] + side[0], lo[1] + side[1]])
         })
         .collect()
+}
+
+fn random(rng: &mut impl Rng, low: f64, high: f64) -> f64 {
+    rng.random_range(low..high)
+}
+
+/// Whether `point` lies in (or on) one of `boxes`.
+pub fn in_boxes(boxes: &[Box2], point: [f64; 2]) -> bool {
+    boxes
+        .iter()
+        .any(|(lo, hi)| (0..2).all(|k| lo[k] <= point[k] && point[k] <= hi[k]))
 }
 
 /// One UnitSquare field: the (2,3)-Halton roadmap of 100 points, radius 0.15, each edge
@@ -266,5 +308,37 @@ mod tests {
         let firsts: Vec<f64> = (1..=4).map(|i| halton(i, 2)).collect();
         assert_eq!(firsts, [0.5, 0.25, 0.75, 0.125]);
         assert!((halton(1, 3) - 1.0 / 3.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn boxes_are_placed_as_their_reading_says() {
+        use rand::SeedableRng;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let mut reaches_out = false;
+        for placement in [
+            BoxPlacement::LowerCorner,
+            BoxPlacement::Centre,
+            BoxPlacement::Inside,
+        ] {
+            for _ in 0..50 {
+                let boxes = unit_square_boxes(&mut rng, placement);
+                assert_eq!(boxes.len(), 10);
+                for &(lo, hi) in &boxes {
+                    let centre = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
+                    assert!(in_boxes(&boxes, centre));
+                    for k in 0..2 {
+                        assert!((0.1..0.3).contains(&(hi[k] - lo[k])));
+                        match placement {
+                            BoxPlacement::LowerCorner => assert!((0.0..1.0).contains(&lo[k])),
+                            BoxPlacement::Centre => assert!((0.0..1.0).contains(&centre[k])),
+                            BoxPlacement::Inside => assert!(lo[k] >= 0.0 && hi[k] <= 1.0),
+                        }
+                        reaches_out |= hi[k] > 1.0;
+                    }
+                }
+            }
+        }
+        assert!(reaches_out, "no box reached past the square");
+        assert!(!in_boxes(&[([0.2, 0.2], [0.4, 0.4])], [0.5, 0.3]));
     }
 }

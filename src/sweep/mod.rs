@@ -45,7 +45,7 @@ use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
     SearchError, Stats, Zero,
 };
-use families::{StraightLineTo, part_conn, unit_square, unit_square_boxes};
+use families::{BoxPlacement, StraightLineTo, part_conn, unit_square, unit_square_boxes};
 
 /// A problem of a sweep: a scenario file, or a synthetic family instantiated per seed.
 #[derive(Clone, Debug, PartialEq)]
@@ -344,7 +344,7 @@ impl Job {
             }
             ProblemSpec::UnitSquare => {
                 let mut rng = StdRng::seed_from_u64(self.seed);
-                let graph = unit_square(&unit_square_boxes(&mut rng));
+                let graph = unit_square(&unit_square_boxes(&mut rng, BoxPlacement::default()));
                 let start = rand::RngExt::random_range(&mut rng, 0..100_u32);
                 let goal = (start + rand::RngExt::random_range(&mut rng, 1..100_u32)) % 100;
                 let costs = graph.costs();
