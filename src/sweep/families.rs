@@ -324,7 +324,7 @@ mod tests {
                 let boxes = unit_square_boxes(&mut rng, placement);
                 assert_eq!(boxes.len(), 10);
                 for &(lo, hi) in &boxes {
-                    let centre = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
+                    let centre = [lo[0].midpoint(hi[0]), lo[1].midpoint(hi[1])];
                     assert!(in_boxes(&boxes, centre));
                     for k in 0..2 {
                         assert!((0.1..0.3).contains(&(hi[k] - lo[k])));
