@@ -378,6 +378,53 @@ fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
 }
 
 #[test]
+fn successors_listed_differently_on_a_second_expansion_are_an_error() {
+    /// Lists a state's successors in reverse from its second expansion on.
+    struct Fickle {
+        graph: Graph,
+        calls: RefCell<Vec<u32>>,
+    }
+    impl Lattice for Fickle {
+        type State = u32;
+        type Edge = usize;
+        fn successors(&self, state: &u32, out: &mut Vec<(u32, usize)>) {
+            let mut calls = self.calls.borrow_mut();
+            let start = out.len();
+            self.graph.successors(state, out);
+            if calls[*state as usize] > 0 {
+                out[start..].reverse();
+            }
+            calls[*state as usize] += 1;
+        }
+        fn index_count(&self) -> Option<usize> {
+            self.graph.index_count()
+        }
+        fn index_of(&self, state: &u32) -> Option<usize> {
+            self.graph.index_of(state)
+        }
+        fn state_at(&self, index: usize) -> Option<u32> {
+            self.graph.state_at(index)
+        }
+    }
+    // 0 → 1 is estimated above its cost, so once it is evaluated vertex 1 (already expanded at
+    // lookahead 2) gets a lower cost and is expanded again.
+    let mut graph = Graph::new(5);
+    graph.connect(0, 1, 5.0, Some(1.0));
+    graph.connect(1, 2, 1.0, Some(1.0));
+    graph.connect(1, 3, 1.0, Some(1.0));
+    graph.connect(2, 4, 1.0, Some(1.0));
+    let fickle = Fickle {
+        graph,
+        calls: RefCell::new(vec![0; 5]),
+    };
+    let costs = Costs::new(&fickle.graph);
+    let result = LraStar::new(&fickle, &costs, Zero)
+        .lookahead(2)
+        .search(&0, GoalState(4));
+    assert_eq!(result, Err(SearchError::SuccessorsChanged { state: 1 }));
+}
+
+#[test]
 fn costlier_edges_keep_the_expanded_vertices_expanded() {
     // On a tree every vertex has one route, so a costlier edge only raises the costs below it:
     // the repair keeps those vertices expanded, and none is expanded twice.

@@ -123,6 +123,16 @@ pub enum SearchError<S> {
         /// The successor without an index.
         to: S,
     },
+    /// A state's successors differed between two of its expansions (a bug in the lattice):
+    /// [`LraStar`](super::LraStar) identifies an edge by its position among them.
+    #[error(
+        "the successors of {state:?} changed between two expansions: LRA* needs a lattice that \
+         lists a state's successors in the same order every time"
+    )]
+    SuccessorsChanged {
+        /// The state expanded again.
+        state: S,
+    },
     /// The lattice's `state_at` returned `None` for an index its `index_of` produced: a bug in
     /// the lattice.
     #[error(

@@ -141,7 +141,8 @@ where
     ///
     /// [`SearchError::InvalidLookahead`] for a lookahead of 0,
     /// [`SearchError::RouteDependentMetric`] for a metric whose costs depend on the route,
-    /// [`SearchError::NoPath`], the
+    /// [`SearchError::SuccessorsChanged`] for a lattice that lists a state's successors
+    /// differently when it is expanded again, [`SearchError::NoPath`], the
     /// limit errors, [`SearchError::InvalidCost`], [`SearchError::InvalidEstimate`],
     /// [`SearchError::InvalidHeuristic`], and the input errors.
     pub fn search(
@@ -442,11 +443,12 @@ where
                 vertex.out_degree = successors.len() as u32;
             }
             let vertex = *store.record(u);
-            debug_assert_eq!(
-                vertex.out_degree as usize,
-                successors.len(),
-                "successors changed"
-            );
+            let changed = || SearchError::SuccessorsChanged {
+                state: state.clone(),
+            };
+            if vertex.out_degree as usize != successors.len() {
+                return Err(changed());
+            }
             for (index, (next, edge)) in successors.iter().enumerate() {
                 let v = store.slot(self.lattice, next).ok_or_else(|| {
                     SearchError::UnindexedSuccessor {
@@ -471,7 +473,9 @@ where
                     );
                 }
                 let out = lazy.edges[id as usize];
-                debug_assert_eq!(out.to, v, "successors listed in another order");
+                if out.to != v {
+                    return Err(changed());
+                }
                 let Some((weight, evaluated)) = out.weight() else {
                     lazy.stats.lazy.cache_hits += 1;
                     continue;
