@@ -497,18 +497,7 @@ where
                     continue;
                 }
                 let cut = if target.in_tree {
-                    // A cheaper lazy path to a tree vertex: its descendants' costs are stale,
-                    // so they are cut and re-attached (as after a costlier edge), which keeps
-                    // every expanded vertex's edges into them represented. Their costs can
-                    // only fall, so each must be expanded again to pass that on.
-                    Self::detach(store, v);
-                    let cut = Self::subtree(store, v);
-                    for &w in &cut {
-                        Self::remove(store, w);
-                        store.record(w).expanded = false;
-                    }
-                    lazy.stats.reopened += u64::from(target.expanded);
-                    cut
+                    Self::reopen(store, lazy, v)
                 } else {
                     Vec::new()
                 };
@@ -520,6 +509,25 @@ where
                 }
             }
         }
+    }
+
+    /// Cuts tree vertex `v`, which a cheaper lazy path reaches, with its subtree, and returns the
+    /// cut (`v` first). The descendants' costs are stale, so they are cut and re-attached (as
+    /// after a costlier edge), which keeps every expanded vertex's edges into them represented.
+    /// Their costs can only fall, so each must be expanded again to pass that on.
+    fn reopen<St: Store<L, Vertex>>(
+        store: &mut St,
+        lazy: &mut Lazy<L::Edge>,
+        v: Slot,
+    ) -> Vec<Slot> {
+        lazy.stats.reopened += u64::from(store.record(v).expanded);
+        Self::detach(store, v);
+        let cut = Self::subtree(store, v);
+        for &w in &cut {
+            Self::remove(store, w);
+            store.record(w).expanded = false;
+        }
+        cut
     }
 
     /// The metric's estimate of an edge, checked.
