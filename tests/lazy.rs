@@ -349,18 +349,24 @@ fn lazy_sp_forward(graph: &Graph, start: u32, goal: u32) -> Vec<usize> {
 
 #[test]
 fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
-    // Continuous random weights leave no ties, so both must pick the same edges.
+    // Continuous random weights leave no ties, so both must pick the same edges. Edges free at
+    // their estimates exercise evaluating a goal's path edge after edge, and the heuristic (a
+    // fraction of the distance to the goal on estimates: consistent) the A* order.
     let mut rng = StdRng::seed_from_u64(7);
     for instance in 0..40 {
         let n = 40;
+        let goal = n as u32 - 1;
         let mut graph = Graph::new(n);
         for u in 0..n as u32 {
             for v in u + 1..n as u32 {
                 if rng.random_bool(0.12) {
                     for (a, b) in [(u, v), (v, u)] {
                         let estimate = rng.random_range(1.0..2.0);
-                        let cost =
-                            (!rng.random_bool(0.3)).then(|| estimate * rng.random_range(1.0..2.0));
+                        let cost = match rng.random_range(0..10) {
+                            0..3 => None,
+                            3..7 => Some(estimate),
+                            _ => Some(estimate * rng.random_range(1.0..2.0)),
+                        };
                         graph.adjacency[a as usize].push((b, graph.estimates.len()));
                         graph.estimates.push(estimate);
                         graph.costs.push(cost);
@@ -368,44 +374,86 @@ fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
                 }
             }
         }
-        let (_, evaluations) = lazy_search(&graph, 0, n as u32 - 1, INFINITE_LOOKAHEAD);
+        let to_goal = estimated_distances_to(&graph, goal);
+        let heuristic = FnHeuristic::declared(
+            |v: &u32| 0.9 * to_goal[*v as usize],
+            Admissibility::Consistent,
+        );
+        let costs = Costs::new(&graph);
+        let _ = LraStar::new(&graph, &costs, heuristic)
+            .lookahead(INFINITE_LOOKAHEAD)
+            .search(&0, GoalState(goal));
         assert_eq!(
-            evaluations,
-            lazy_sp_forward(&graph, 0, n as u32 - 1),
+            costs.evaluations(),
+            lazy_sp_forward(&graph, 0, goal),
             "graph #{instance}"
         );
     }
 }
 
+/// Each vertex's distance to `goal` on the estimates (infinite where there is no path).
+fn estimated_distances_to(graph: &Graph, goal: u32) -> Vec<f64> {
+    let n = graph.adjacency.len();
+    let mut distance = vec![f64::INFINITY; n];
+    distance[goal as usize] = 0.0;
+    // Bellman–Ford: small graphs.
+    for _ in 0..n {
+        for u in 0..n {
+            for &(v, edge) in &graph.adjacency[u] {
+                let through = graph.estimates[edge] + distance[v as usize];
+                if through < distance[u] {
+                    distance[u] = through;
+                }
+            }
+        }
+    }
+    distance
+}
+
+/// A graph that counts how often each state's successors are listed (once per expansion),
+/// and, if `fickle`, lists them in reverse from the second time on.
+struct Watched {
+    graph: Graph,
+    fickle: bool,
+    listings: RefCell<Vec<u32>>,
+}
+
+impl Watched {
+    fn new(graph: Graph, fickle: bool) -> Self {
+        let listings = RefCell::new(vec![0; graph.adjacency.len()]);
+        Self {
+            graph,
+            fickle,
+            listings,
+        }
+    }
+}
+
+impl Lattice for Watched {
+    type State = u32;
+    type Edge = usize;
+    fn successors(&self, state: &u32, out: &mut Vec<(u32, usize)>) {
+        let mut listings = self.listings.borrow_mut();
+        let start = out.len();
+        self.graph.successors(state, out);
+        if self.fickle && listings[*state as usize] > 0 {
+            out[start..].reverse();
+        }
+        listings[*state as usize] += 1;
+    }
+    fn index_count(&self) -> Option<usize> {
+        self.graph.index_count()
+    }
+    fn index_of(&self, state: &u32) -> Option<usize> {
+        self.graph.index_of(state)
+    }
+    fn state_at(&self, index: usize) -> Option<u32> {
+        self.graph.state_at(index)
+    }
+}
+
 #[test]
 fn successors_listed_differently_on_a_second_expansion_are_an_error() {
-    /// Lists a state's successors in reverse from its second expansion on.
-    struct Fickle {
-        graph: Graph,
-        calls: RefCell<Vec<u32>>,
-    }
-    impl Lattice for Fickle {
-        type State = u32;
-        type Edge = usize;
-        fn successors(&self, state: &u32, out: &mut Vec<(u32, usize)>) {
-            let mut calls = self.calls.borrow_mut();
-            let start = out.len();
-            self.graph.successors(state, out);
-            if calls[*state as usize] > 0 {
-                out[start..].reverse();
-            }
-            calls[*state as usize] += 1;
-        }
-        fn index_count(&self) -> Option<usize> {
-            self.graph.index_count()
-        }
-        fn index_of(&self, state: &u32) -> Option<usize> {
-            self.graph.index_of(state)
-        }
-        fn state_at(&self, index: usize) -> Option<u32> {
-            self.graph.state_at(index)
-        }
-    }
     // 0 → 1 is estimated above its cost, so once it is evaluated vertex 1 (already expanded at
     // lookahead 2) gets a lower cost and is expanded again.
     let mut graph = Graph::new(5);
@@ -413,15 +461,24 @@ fn successors_listed_differently_on_a_second_expansion_are_an_error() {
     graph.connect(1, 2, 1.0, Some(1.0));
     graph.connect(1, 3, 1.0, Some(1.0));
     graph.connect(2, 4, 1.0, Some(1.0));
-    let fickle = Fickle {
-        graph,
-        calls: RefCell::new(vec![0; 5]),
-    };
-    let costs = Costs::new(&fickle.graph);
+    let costs = Costs::new(&graph);
+    let fickle = Watched::new(graph.clone(), true);
     let result = LraStar::new(&fickle, &costs, Zero)
         .lookahead(2)
         .search(&0, GoalState(4));
     assert_eq!(result, Err(SearchError::SuccessorsChanged { state: 1 }));
+    // The same lattice listing its successors the same way every time is fine.
+    let steady = Watched::new(graph.clone(), false);
+    let path = LraStar::new(&steady, &costs, Zero)
+        .lookahead(2)
+        .search(&0, GoalState(4))
+        .unwrap();
+    assert!((path.cost - 3.0).abs() < 1e-12);
+    assert_eq!(
+        steady.listings.borrow()[1],
+        2,
+        "vertex 1 was not expanded again"
+    );
 }
 
 #[test]
@@ -441,16 +498,21 @@ fn costlier_edges_keep_the_expanded_vertices_expanded() {
         let expected = optimum(&graph, 0, goal);
         for alpha in LOOKAHEADS {
             let costs = Costs::new(&graph);
-            let path = LraStar::new(&graph, &costs, Zero)
+            let watched = Watched::new(graph.clone(), false);
+            let path = LraStar::new(&watched, &costs, Zero)
                 .lookahead(alpha)
                 .search(&0, GoalState(goal))
                 .unwrap();
             assert_same(Some(path.cost), expected, &format!("tree #{instance}"));
-            assert!(path.stats.lazy.rewired > 0, "tree #{instance}: nothing cut");
-            assert!(
-                path.stats.expansions <= n as u64,
-                "tree #{instance}, α = {alpha}: {} expansions of {n} vertices",
-                path.stats.expansions
+            let listings = watched.listings.borrow();
+            let most = listings.iter().max().copied().unwrap_or(0);
+            assert_eq!(
+                most, 1,
+                "tree #{instance}, α = {alpha}: a vertex expanded {most} times"
+            );
+            assert_eq!(
+                path.stats.expansions,
+                listings.iter().map(|&k| u64::from(k)).sum::<u64>()
             );
         }
     }

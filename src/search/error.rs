@@ -123,8 +123,9 @@ pub enum SearchError<S> {
         /// The successor without an index.
         to: S,
     },
-    /// A state's successors differed between two of its expansions (a bug in the lattice):
-    /// [`LraStar`](super::LraStar) identifies an edge by its position among them.
+    /// A state's successors differed in number or order between two of its expansions (a bug
+    /// in the lattice): [`LraStar`](super::LraStar) identifies an edge by its position among
+    /// them. (A changed edge value or estimate at the same position is not detected.)
     #[error(
         "the successors of {state:?} changed between two expansions: LRA* needs a lattice that \
          lists a state's successors in the same order every time"

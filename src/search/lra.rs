@@ -142,7 +142,7 @@ where
     /// [`SearchError::InvalidLookahead`] for a lookahead of 0,
     /// [`SearchError::RouteDependentMetric`] for a metric whose costs depend on the route,
     /// [`SearchError::SuccessorsChanged`] for a lattice that lists a state's successors
-    /// differently when it is expanded again, [`SearchError::NoPath`], the
+    /// in another number or order when it is expanded again, [`SearchError::NoPath`], the
     /// limit errors, [`SearchError::InvalidCost`], [`SearchError::InvalidEstimate`],
     /// [`SearchError::InvalidHeuristic`], and the input errors.
     pub fn search(
@@ -497,7 +497,10 @@ where
                     continue;
                 }
                 let cut = if target.in_tree {
-                    Self::reopen(store, lazy, v)
+                    // A cheaper lazy path to a tree vertex: its descendants' costs are stale and
+                    // can only fall, so they are cut, re-attached and expanded again.
+                    lazy.stats.reopened += u64::from(target.expanded);
+                    Self::cut(store, v, false)
                 } else {
                     Vec::new()
                 };
@@ -509,25 +512,6 @@ where
                 }
             }
         }
-    }
-
-    /// Cuts tree vertex `v`, which a cheaper lazy path reaches, with its subtree, and returns the
-    /// cut (`v` first). The descendants' costs are stale, so they are cut and re-attached (as
-    /// after a costlier edge), which keeps every expanded vertex's edges into them represented.
-    /// Their costs can only fall, so each must be expanded again to pass that on.
-    fn reopen<St: Store<L, Vertex>>(
-        store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
-        v: Slot,
-    ) -> Vec<Slot> {
-        lazy.stats.reopened += u64::from(store.record(v).expanded);
-        Self::detach(store, v);
-        let cut = Self::subtree(store, v);
-        for &w in &cut {
-            Self::remove(store, w);
-            store.record(w).expanded = false;
-        }
-        cut
     }
 
     /// The metric's estimate of an edge, checked.
@@ -619,10 +603,6 @@ where
                 break;
             }
         }
-        let vertex = *store.record(x);
-        if vertex.in_tree && !vertex.expanded && vertex.queue == Queue::None {
-            self.place(store, lazy, x);
-        }
         Ok(())
     }
 
@@ -656,12 +636,7 @@ where
         v: Slot,
         rises: bool,
     ) {
-        Self::detach(store, v);
-        let cut = Self::subtree(store, v);
-        for &w in &cut {
-            Self::remove(store, w);
-            store.record(w).expanded &= rises;
-        }
+        let cut = Self::cut(store, v, rises);
         lazy.stats.lazy.rewired += cut.len() as u64;
         self.repair(store, lazy, &cut);
     }
@@ -677,7 +652,7 @@ where
         for &w in cut {
             let mut id = store.record(w).incoming;
             while id != NO_EDGE {
-                self.offer(store, &mut heap, &lazy.edges, id);
+                Self::offer(store, &mut heap, &lazy.edges, id);
                 id = lazy.edges[id as usize].next_into;
             }
         }
@@ -689,7 +664,7 @@ where
             let (id, was_expanded) = (vertex.parent_edge, vertex.expanded);
             let edge = lazy.edges[id as usize];
             let Some((weight, evaluated)) = edge.weight() else {
-                continue;
+                unreachable!("the repair is offered no blocked edge");
             };
             Self::attach(store, w, edge.from, id, weight, evaluated);
             let vertex = store.record(w);
@@ -697,7 +672,7 @@ where
                 vertex.expanded = true;
                 let (first, degree) = (vertex.first_out, vertex.out_degree);
                 for id in first..first + degree {
-                    self.offer(store, &mut heap, &lazy.edges, id);
+                    Self::offer(store, &mut heap, &lazy.edges, id);
                 }
             } else {
                 self.place(store, lazy, w);
@@ -712,11 +687,10 @@ where
 
     /// Offers `edge` (record `id`) to the repair as its target's parent edge: taken as the
     /// target's tentative parent (its `g` and `parent_edge`) if the target is out of the tree
-    /// with a finite heuristic, the source is an expanded tree vertex, the edge is not blocked,
-    /// the path through it stays within the lookahead, and it is cheaper than the tentative
-    /// parent (or as cheap, from a lower slot).
+    /// with a finite heuristic, the source is an expanded tree vertex (so the path stays within
+    /// the lookahead), the edge is not blocked, and it is cheaper than the tentative parent (or
+    /// as cheap, from a lower slot).
     fn offer<St: Store<L, Vertex>>(
-        &self,
         store: &mut St,
         heap: &mut RepairHeap,
         edges: &[EdgeRecord<L::Edge>],
@@ -731,12 +705,9 @@ where
         if !(parent.in_tree && parent.expanded) {
             return;
         }
-        let Some((weight, evaluated)) = edge.weight() else {
+        let Some((weight, _)) = edge.weight() else {
             return;
         };
-        if !evaluated && parent.budget >= self.alpha {
-            return;
-        }
         let g = parent.g + weight;
         let better = g
             .total_cmp(&target.g)
@@ -750,16 +721,18 @@ where
         }
     }
 
-    /// Debug check of the tree invariants: budgets count unevaluated edges, stay within the
-    /// lookahead and match the queue a vertex is in; `g` is the parent's plus the edge's weight;
-    /// evaluated weights are the cached costs; the children lists, walked from the start, reach
-    /// every tree vertex once, each from its parent (so the tree has no cycle). `O(tree)`.
+    /// Debug check of the tree invariants: a tree vertex is either expanded or queued, a vertex
+    /// out of the tree neither; budgets count unevaluated edges, stay within the lookahead and
+    /// match the queue a vertex is in; `g` is the parent's plus the edge's weight; every edge out
+    /// of an expanded vertex is satisfied; the children lists, walked from the start, reach every
+    /// tree vertex once, each from its parent (so the tree has no cycle). `O(edges recorded)`.
     fn check_tree<St: Store<L, Vertex>>(&self, store: &mut St, lazy: &Lazy<L::Edge>, start: Slot) {
         let mut in_tree = 0_usize;
         for &slot in &lazy.touched {
             let vertex = *store.record(slot);
             if !vertex.in_tree {
                 assert_eq!(vertex.queue, Queue::None, "{slot}: queued outside the tree");
+                assert!(!vertex.expanded, "{slot}: expanded outside the tree");
                 continue;
             }
             in_tree += 1;
@@ -772,9 +745,10 @@ where
                 Queue::Extend => assert!(!vertex.goal && vertex.budget < self.alpha),
                 Queue::None => {}
             }
-            assert!(
-                !(vertex.expanded && vertex.queue != Queue::None),
-                "{slot}: expanded and queued"
+            assert_ne!(
+                vertex.expanded,
+                vertex.queue != Queue::None,
+                "{slot}: expanded and queued, or neither"
             );
             if slot == start {
                 assert_eq!((vertex.g, vertex.budget, vertex.parent), (0.0, 0, NONE));
@@ -952,17 +926,25 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
         cut
     }
 
-    /// Takes `w` out of the tree and its queue; its children and its `expanded` flag are left
-    /// to the caller.
-    fn remove<St: Store<L, Vertex>>(store: &mut St, w: Slot) {
-        let vertex = store.record(w);
-        vertex.in_tree = false;
-        vertex.queue = Queue::None;
-        vertex.version = vertex.version.wrapping_add(1);
-        vertex.first_child = NONE;
-        vertex.next_sibling = NONE;
-        vertex.previous_sibling = NONE;
-        vertex.parent = NONE;
-        vertex.g = f64::INFINITY;
+    /// Cuts `v` and its subtree out of the tree and their queues, and returns them, `v` first,
+    /// parents before children. Where the cut's costs can only rise, `keep_expanded` leaves their
+    /// `expanded` flags for the repair to read; else they are cleared (each must be expanded
+    /// again).
+    fn cut<St: Store<L, Vertex>>(store: &mut St, v: Slot, keep_expanded: bool) -> Vec<Slot> {
+        Self::detach(store, v);
+        let cut = Self::subtree(store, v);
+        for &w in &cut {
+            let vertex = store.record(w);
+            vertex.in_tree = false;
+            vertex.expanded &= keep_expanded;
+            vertex.queue = Queue::None;
+            vertex.version = vertex.version.wrapping_add(1);
+            vertex.first_child = NONE;
+            vertex.next_sibling = NONE;
+            vertex.previous_sibling = NONE;
+            vertex.parent = NONE;
+            vertex.g = f64::INFINITY;
+        }
+        cut
     }
 }

@@ -218,24 +218,24 @@ pub enum BoxPlacement {
 
 /// The 10 boxes of one UnitSquare field, with sides uniform in [0.1, 0.3].
 pub fn unit_square_boxes<R: Rng>(rng: &mut R, placement: BoxPlacement) -> Vec<Box2> {
-    let side = |rng: &mut R| [random(rng, 0.1, 0.3), random(rng, 0.1, 0.3)];
+    let side = |rng: &mut R| [rng.random_range(0.1..0.3), rng.random_range(0.1..0.3)];
     (0..10)
         .map(|_| {
             let (lo, side) = match placement {
                 BoxPlacement::LowerCorner => {
-                    let lo = [random(rng, 0.0, 1.0), random(rng, 0.0, 1.0)];
+                    let lo = [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
                     (lo, side(rng))
                 }
                 BoxPlacement::Centre => {
-                    let centre = [random(rng, 0.0, 1.0), random(rng, 0.0, 1.0)];
+                    let centre = [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
                     let side = side(rng);
                     ([centre[0] - side[0] / 2.0, centre[1] - side[1] / 2.0], side)
                 }
                 BoxPlacement::Inside => {
                     let side = side(rng);
                     let lo = [
-                        random(rng, 0.0, 1.0 - side[0]),
-                        random(rng, 0.0, 1.0 - side[1]),
+                        rng.random_range(0.0..1.0 - side[0]),
+                        rng.random_range(0.0..1.0 - side[1]),
                     ];
                     (lo, side)
                 }
@@ -243,10 +243,6 @@ pub fn unit_square_boxes<R: Rng>(rng: &mut R, placement: BoxPlacement) -> Vec<Bo
             (lo, [lo[0] + side[0], lo[1] + side[1]])
         })
         .collect()
-}
-
-fn random(rng: &mut impl Rng, low: f64, high: f64) -> f64 {
-    rng.random_range(low..high)
 }
 
 /// Whether `point` lies in (or on) one of `boxes`.
@@ -325,7 +321,6 @@ mod tests {
                 assert_eq!(boxes.len(), 10);
                 for &(lo, hi) in &boxes {
                     let centre = [lo[0].midpoint(hi[0]), lo[1].midpoint(hi[1])];
-                    assert!(in_boxes(&boxes, centre));
                     for k in 0..2 {
                         assert!((0.1..0.3).contains(&(hi[k] - lo[k])));
                         match placement {
@@ -339,6 +334,8 @@ mod tests {
             }
         }
         assert!(reaches_out, "no box reached past the square");
-        assert!(!in_boxes(&[([0.2, 0.2], [0.4, 0.4])], [0.5, 0.3]));
+        let square = [([0.2, 0.2], [0.4, 0.4])];
+        assert!(in_boxes(&square, [0.3, 0.4]) && in_boxes(&square, [0.2, 0.25]));
+        assert!(!in_boxes(&square, [0.5, 0.3]) && !in_boxes(&square, [0.3, 0.41]));
     }
 }
