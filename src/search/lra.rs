@@ -217,12 +217,18 @@ const NO_EDGE: u32 = u32::MAX;
 /// An edge out of an expanded vertex, recorded at its source's first expansion.
 #[derive(Clone, Copy, Debug)]
 struct EdgeRecord<E> {
-    from: Slot,
     to: Slot,
     edge: E,
     estimate: f64,
     cost: Evaluation,
-    /// The next edge into `to`.
+}
+
+/// Where an edge record sits among the edges into its target: its source and the next edge
+/// into the same target. Kept apart from the records, so that the repair's walks along these
+/// lists touch 8 bytes an edge.
+#[derive(Clone, Copy, Debug)]
+struct Link {
+    from: Slot,
     next_into: u32,
 }
 
@@ -269,6 +275,8 @@ struct Lazy<E> {
     frontier: Heap,
     /// Every edge out of an expanded vertex, each source's consecutive.
     edges: Vec<EdgeRecord<E>>,
+    /// Each edge's [`Link`], by the same index.
+    links: Vec<Link>,
     repair: RepairHeap,
     stats: Stats,
     /// Every slot given a record, for the invariant checks (debug builds).
@@ -321,6 +329,7 @@ where
             extend: Heap::new(),
             frontier: Heap::new(),
             edges: Vec::new(),
+            links: Vec::new(),
             repair: RepairHeap::new(),
             stats: Stats::default(),
             touched: Vec::new(),
@@ -462,13 +471,12 @@ where
                     Self::record_edge(
                         store,
                         lazy,
+                        u,
                         EdgeRecord {
-                            from: u,
                             to: v,
                             edge: *edge,
                             estimate,
                             cost: Evaluation::Pending,
-                            next_into: NO_EDGE,
                         },
                     );
                 }
@@ -538,7 +546,8 @@ where
     fn record_edge<St: Store<L, Vertex>>(
         store: &mut St,
         lazy: &mut Lazy<L::Edge>,
-        mut edge: EdgeRecord<L::Edge>,
+        from: Slot,
+        edge: EdgeRecord<L::Edge>,
     ) {
         let vertex = store.record(edge.to);
         if cfg!(debug_assertions)
@@ -548,7 +557,10 @@ where
         {
             lazy.touched.push(edge.to);
         }
-        edge.next_into = vertex.incoming;
+        lazy.links.push(Link {
+            from,
+            next_into: vertex.incoming,
+        });
         vertex.incoming = lazy.edges.len() as u32;
         lazy.edges.push(edge);
     }
@@ -576,10 +588,11 @@ where
         }
         let all = store.record(x).goal;
         for &v in unevaluated.iter().rev() {
-            let id = store.record(v).parent_edge as usize;
+            let vertex = *store.record(v);
+            let id = vertex.parent_edge as usize;
             let edge = lazy.edges[id];
             let (from, to) = (
-                store.state(self.lattice, edge.from)?,
+                store.state(self.lattice, vertex.parent)?,
                 store.state(self.lattice, v)?,
             );
             let started = Instant::now();
@@ -652,8 +665,9 @@ where
         for &w in cut {
             let mut id = store.record(w).incoming;
             while id != NO_EDGE {
-                Self::offer(store, &mut heap, &lazy.edges, id);
-                id = lazy.edges[id as usize].next_into;
+                let link = lazy.links[id as usize];
+                Self::offer(store, &mut heap, lazy, (link.from, w), id);
+                id = link.next_into;
             }
         }
         while let Some(Reverse((key, w))) = heap.pop() {
@@ -666,13 +680,21 @@ where
             let Some((weight, evaluated)) = edge.weight() else {
                 unreachable!("the repair is offered no blocked edge");
             };
-            Self::attach(store, w, edge.from, id, weight, evaluated);
+            Self::attach(
+                store,
+                w,
+                lazy.links[id as usize].from,
+                id,
+                weight,
+                evaluated,
+            );
             let vertex = store.record(w);
             if was_expanded && vertex.budget < self.alpha {
                 vertex.expanded = true;
                 let (first, degree) = (vertex.first_out, vertex.out_degree);
                 for id in first..first + degree {
-                    Self::offer(store, &mut heap, &lazy.edges, id);
+                    let to = lazy.edges[id as usize].to;
+                    Self::offer(store, &mut heap, lazy, (w, to), id);
                 }
             } else {
                 self.place(store, lazy, w);
@@ -693,31 +715,31 @@ where
     fn offer<St: Store<L, Vertex>>(
         store: &mut St,
         heap: &mut RepairHeap,
-        edges: &[EdgeRecord<L::Edge>],
+        lazy: &Lazy<L::Edge>,
+        (from, to): (Slot, Slot),
         id: u32,
     ) {
-        let edge = &edges[id as usize];
-        let target = *store.record(edge.to);
+        let target = *store.record(to);
         if target.in_tree || !target.h.is_finite() {
             return;
         }
-        let parent = *store.record(edge.from);
+        let parent = *store.record(from);
         if !(parent.in_tree && parent.expanded) {
             return;
         }
-        let Some((weight, _)) = edge.weight() else {
+        let Some((weight, _)) = lazy.edges[id as usize].weight() else {
             return;
         };
         let g = parent.g + weight;
         let better = g
             .total_cmp(&target.g)
-            .then_with(|| edge.from.cmp(&edges[target.parent_edge as usize].from))
+            .then_with(|| from.cmp(&lazy.links[target.parent_edge as usize].from))
             .is_lt();
         if better {
-            let target = store.record(edge.to);
+            let target = store.record(to);
             target.g = g;
             target.parent_edge = id;
-            heap.push(Reverse((key_of(g), edge.to)));
+            heap.push(Reverse((key_of(g), to)));
         }
     }
 
@@ -761,7 +783,7 @@ where
             );
             let edge = lazy.edges[vertex.parent_edge as usize];
             assert_eq!(
-                (edge.from, edge.to),
+                (lazy.links[vertex.parent_edge as usize].from, edge.to),
                 (vertex.parent, slot),
                 "{slot}: parent edge"
             );
