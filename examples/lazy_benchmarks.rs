@@ -108,11 +108,6 @@ fn compare_on<H: Heuristic<u32> + Copy>(
     heuristic: H,
     tallies: &mut [Tally],
 ) -> Result<(), String> {
-    let outcome = |result: Result<Found<u32>, SearchError<u32>>| match result {
-        Ok(path) => Ok((Some(path.cost), path.stats)),
-        Err(SearchError::NoPath { stats }) => Ok((None, stats)),
-        Err(error) => Err(error.to_string()),
-    };
     let costs = graph.costs();
     let (reference, stats) =
         outcome(AStar::new(graph, &costs, heuristic).search(&start, GoalState(goal)))?;
@@ -124,17 +119,30 @@ fn compare_on<H: Heuristic<u32> + Copy>(
                 .lookahead(alpha)
                 .search(&start, GoalState(goal)),
         )?;
-        let agree = match (found, reference) {
-            (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * b.max(1.0),
-            (None, None) => true,
-            _ => false,
-        };
-        if !agree {
+        if !agree(found, reference) {
             return Err(format!("α = {alpha}: LRA* {found:?}, A* {reference:?}"));
         }
         record(&mut tallies[i + 1], &costs, &stats);
     }
     Ok(())
+}
+
+/// A search's cost (`None`: no path) and statistics; any other error as text.
+fn outcome(result: Result<Found<u32>, SearchError<u32>>) -> Result<(Option<f64>, Stats), String> {
+    match result {
+        Ok(path) => Ok((Some(path.cost), path.stats)),
+        Err(SearchError::NoPath { stats }) => Ok((None, stats)),
+        Err(error) => Err(error.to_string()),
+    }
+}
+
+/// Whether two searches found the same cost, or both no path.
+fn agree(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * b.max(1.0),
+        (None, None) => true,
+        _ => false,
+    }
 }
 
 fn record(tally: &mut Tally, costs: &RoadmapCosts<'_>, stats: &Stats) {
@@ -278,24 +286,15 @@ fn unit_square_readings(fields: usize, pairs: usize) -> Result<(), String> {
             for (start, goal) in problems {
                 let heuristic = StraightLineTo::new(&graph, goal);
                 let (costs_a, costs_l) = (graph.costs(), graph.costs());
-                let found = |result: Result<Found<u32>, SearchError<u32>>| match result {
-                    Ok(path) => Ok(Some(path.cost)),
-                    Err(SearchError::NoPath { .. }) => Ok(None),
-                    Err(error) => Err(error.to_string()),
-                };
-                let a =
-                    found(AStar::new(&graph, &costs_a, heuristic).search(&start, GoalState(goal)))?;
-                let l = found(
+                let (a, _) = outcome(
+                    AStar::new(&graph, &costs_a, heuristic).search(&start, GoalState(goal)),
+                )?;
+                let (l, _) = outcome(
                     LraStar::new(&graph, &costs_l, heuristic)
                         .lookahead(INFINITE_LOOKAHEAD)
                         .search(&start, GoalState(goal)),
                 )?;
-                let agree = match (a, l) {
-                    (Some(a), Some(l)) => (a - l).abs() <= 1e-9 * a.max(1.0),
-                    (None, None) => true,
-                    _ => false,
-                };
-                if !agree {
+                if !agree(l, a) {
                     return Err(format!("{}: LazySP {l:?}, A* {a:?}", reading.name));
                 }
                 solvable += usize::from(a.is_some());
