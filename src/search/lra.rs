@@ -203,7 +203,8 @@ struct Vertex {
     first_child: Slot,
     next_sibling: Slot,
     previous_sibling: Slot,
-    /// Head of the list of edges into this vertex from expanded vertices.
+    /// The first edge of the list (through [`Link::next_into`]) of the edges into this vertex
+    /// from expanded vertices.
     incoming: u32,
     /// This vertex's out-edges, `first_out..first_out + out_degree` in the edge records;
     /// `NO_EDGE` until its first expansion (a vertex expanded again has the same edges).
