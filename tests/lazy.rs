@@ -293,6 +293,39 @@ fn inflated_estimates_cost_at_most_epsilon_times_the_optimum() {
     }
 }
 
+#[test]
+fn estimates_above_and_below_the_costs_stay_within_epsilon() {
+    // Edges cheaper and costlier than their estimates, and blocked ones, in one graph: the repair
+    // keeps some cuts expanded and expands others again, and the tree checks (debug builds) run
+    // after every iteration.
+    let mut rng = StdRng::seed_from_u64(8);
+    let epsilon = 1.5;
+    let mut checked = 0;
+    for _ in 0..40 {
+        let mut graph = exact(40, 0.15, &mut rng);
+        for (estimate, cost) in graph.estimates.iter_mut().zip(graph.costs.iter_mut()) {
+            *estimate = cost.unwrap() * rng.random_range(1.0 / epsilon..epsilon);
+            if rng.random_bool(0.2) {
+                *cost = None;
+            }
+        }
+        let expected = optimum(&graph, 0, 39);
+        for alpha in LOOKAHEADS {
+            let (found, _) = lazy_search(&graph, 0, 39, alpha);
+            match (found, expected) {
+                (Some(found), Some(expected)) => assert!(
+                    found <= epsilon * expected + 1e-9 && found >= expected - 1e-9,
+                    "α = {alpha}: {found} outside [1, ε]·{expected}"
+                ),
+                (None, None) => {}
+                _ => panic!("α = {alpha}: LRA* {found:?}, Dijkstra {expected:?}"),
+            }
+        }
+        checked += usize::from(expected.is_some());
+    }
+    assert!(checked > 20, "only {checked} graphs with a path");
+}
+
 /// LazySP with the forward selector, written independently of LRA\*: Dijkstra on the lazy
 /// weights (true costs where evaluated, estimates elsewhere, each directed edge on its own),
 /// then evaluate the first unevaluated edge of the path; until the path is evaluated or there
