@@ -222,6 +222,33 @@ fn a_sweep_over_every_planner_agrees_on_the_optimal_cost() {
     assert!(found[0].starts_with(&none), "{found:?}");
 }
 
+/// Among obstacles a record counts the configurations checked, and the summary shows them;
+/// without obstacles there are none, and no such column.
+#[test]
+fn collision_checks_are_recorded_and_summarised_where_there_are_obstacles() {
+    let dir = Scratch::new("collisions");
+    let text = std::fs::read_to_string("scenarios/narrow-passage.toml").unwrap();
+    let coarse = text.replace("resolution = 0.1", "resolution = 0.2");
+    assert_ne!(coarse, text, "no resolution = 0.1");
+    std::fs::write(dir.0.join("narrow-passage-coarse.toml"), coarse).unwrap();
+    let scenario = ProblemSpec::scenarios(&dir.0).unwrap();
+    let among = sweep(&scenario, "astar,lra:1", 1);
+    let checks =
+        |planner: &str| runs_of(&among, "narrow-passage-coarse", planner)[0].collision_checks;
+    assert!(checks("astar") > 0 && checks("lra:1") > 0, "{among:?}");
+    assert!(checks("lra:1") < checks("astar"), "{among:?}");
+    let text = markdown(&among);
+    assert!(text.contains("configurations checked: median |"), "{text}");
+    assert!(
+        text.contains(&format!(" {} |\n", checks("astar"))),
+        "{text}"
+    );
+
+    let free = sweep(&[ProblemSpec::PartConn], "astar", 1);
+    assert!(free.iter().all(|r| r.collision_checks == 0));
+    assert!(!markdown(&free).contains("configurations checked"));
+}
+
 /// Sweeps to shard: 2 problems × 3 seeds × 2 planners × 2 runs, 24 jobs, which 1 to 4 shards
 /// split equally, and 23, which no shards do.
 fn matrices() -> [Vec<Job>; 2] {
@@ -367,10 +394,10 @@ fn the_ompl_log_has_the_layout_ompl_reads() {
         let head = [
             name,
             "0 common properties".into(),
-            "13 properties for each run".into(),
+            "14 properties for each run".into(),
         ];
         expect(&mut lines, &head);
-        for property in lines.by_ref().take(13) {
+        for property in lines.by_ref().take(14) {
             let kind = property.rsplit(' ').next().unwrap();
             let typed = ["REAL", "INTEGER", "BOOLEAN", "ENUM"].contains(&kind);
             assert!(typed, "{property}");
@@ -379,14 +406,15 @@ fn the_ompl_log_has_the_layout_ompl_reads() {
         for r in mine {
             let line = lines.next().unwrap();
             let fields: Vec<&str> = line.split("; ").collect();
-            assert_eq!((fields.len(), fields[13]), (14, ""), "{line}");
+            assert_eq!((fields.len(), fields[14]), (15, ""), "{line}");
             let time = fields[0].parse::<f64>().map(f64::to_bits);
             assert_eq!(time, Ok(r.time_total.to_bits()), "{line}");
             let status = STATUSES.split('|').position(|s| s == r.status).unwrap();
             let solved = if r.solved { "1" } else { "0" };
             assert_eq!((fields[1], fields[2]), (solved, &*status.to_string()));
-            assert_eq!(fields[12], r.seed.to_string(), "{line}");
-            assert!(!fields[11].is_empty(), "{line}: no memory figure");
+            assert_eq!(fields[13], r.seed.to_string(), "{line}");
+            assert!(!fields[12].is_empty(), "{line}: no memory figure");
+            assert_eq!(fields[9], r.collision_checks.to_string(), "{line}");
             if r.solved {
                 assert_eq!(fields[3].parse::<f64>().ok(), r.cost, "{line}");
                 assert_eq!(fields[4].parse().ok(), r.path_edges, "{line}");

@@ -245,6 +245,10 @@ pub struct Record {
     /// Edge evaluations: calls of the metric's true cost (an undirected edge evaluated from both
     /// ends counts twice; the LazySP papers, and `lazy_benchmarks`, count it once).
     pub edge_evaluations: u64,
+    /// Configurations checked for collision (scenarios among obstacles; 0 elsewhere): what lazy
+    /// search saves there.
+    #[serde(default)]
+    pub collision_checks: u64,
     /// Evaluations answered from a cache (LRA\*'s, or the metric's).
     pub cache_hits: u64,
     /// Vertices re-attached in the lazy tree (LRA\*).
@@ -455,6 +459,7 @@ impl Job {
             time_searching: total - evaluating,
             expansions: outcome.stats.expansions,
             edge_evaluations: outcome.stats.edge_evaluations,
+            collision_checks: outcome.stats.metric.collision_checks,
             cache_hits: outcome.cache_hits,
             rewires: outcome.stats.lazy.rewired,
             peak_memory_bytes: PeakAllocator::peak(),

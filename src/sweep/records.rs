@@ -112,7 +112,7 @@ pub fn merge(shards: Vec<Vec<Record>>) -> Result<Vec<Record>, String> {
 }
 
 /// The properties of every run in the OMPL log, with their types.
-const PROPERTIES: [&str; 13] = [
+const PROPERTIES: [&str; 14] = [
     "time REAL",
     "solved BOOLEAN",
     "status ENUM",
@@ -122,6 +122,7 @@ const PROPERTIES: [&str; 13] = [
     "time searching REAL",
     "expansions INTEGER",
     "edge evaluations INTEGER",
+    "collision checks INTEGER",
     "cache hits INTEGER",
     "rewires INTEGER",
     "memory REAL",
@@ -196,6 +197,7 @@ pub fn ompl_log(problem: &str, records: &[Record], time_limit: f64) -> String {
                 r.time_searching.to_string(),
                 r.expansions.to_string(),
                 r.edge_evaluations.to_string(),
+                r.collision_checks.to_string(),
                 r.cache_hits.to_string(),
                 r.rewires.to_string(),
                 optional(

@@ -56,6 +56,8 @@ pub struct Line {
     pub evaluations: Spread,
     /// Expansions per run (all runs).
     pub expansions: Spread,
+    /// Configurations checked for collision per run (all runs).
+    pub collision_checks: Spread,
 }
 
 /// Per problem, per planner (in planner order): the summary lines.
@@ -84,6 +86,7 @@ pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
             time: spread(|r| r.time_total),
             evaluations: spread(|r| r.edge_evaluations as f64),
             expansions: spread(|r| r.expansions as f64),
+            collision_checks: spread(|r| r.collision_checks as f64),
         });
     }
     tables
@@ -113,15 +116,26 @@ impl PlannerKey {
 pub fn markdown(records: &[Record]) -> String {
     let mut out = String::new();
     for (problem, lines) in table(records) {
+        // Configurations checked only where there are obstacles to check them against.
+        let checks = lines.iter().any(|line| line.collision_checks.median > 0.0);
         let _ = writeln!(out, "### {problem}\n");
         let _ = writeln!(
             out,
-            "| planner | solved | time (ms): median [Q1, Q3] | edge evaluations: median [Q1, Q3] | expansions: median |"
+            "| planner | solved | time (ms): median [Q1, Q3] | edge evaluations: median [Q1, Q3] | expansions: median |{}",
+            if checks {
+                " configurations checked: median |"
+            } else {
+                ""
+            }
         );
-        let _ = writeln!(out, "|---|---:|---:|---:|---:|");
+        let _ = writeln!(
+            out,
+            "|---|---:|---:|---:|---:|{}",
+            if checks { "---:|" } else { "" }
+        );
         for line in lines {
             let ms = |x: f64| x * 1e3;
-            let _ = writeln!(
+            let _ = write!(
                 out,
                 "| {} | {}/{} ({:.0} %) | {:.2} [{:.2}, {:.2}] | {:.0} [{:.0}, {:.0}] | {:.0} |",
                 line.planner,
@@ -136,6 +150,10 @@ pub fn markdown(records: &[Record]) -> String {
                 line.evaluations.q3,
                 line.expansions.median,
             );
+            if checks {
+                let _ = write!(out, " {:.0} |", line.collision_checks.median);
+            }
+            let _ = writeln!(out);
         }
         let _ = writeln!(out);
     }
