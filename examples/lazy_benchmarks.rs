@@ -178,12 +178,16 @@ fn print_tallies(title: &str, tallies: &[Tally]) {
 /// The seed of the UnitSquare problems.
 const UNIT_SQUARE_SEED: u64 = 1;
 
-/// `count` start/goal pairs of distinct roadmap vertices, each vertex accepted by `usable`.
+/// `count` start/goal pairs of distinct roadmap vertices, each vertex accepted by `usable`
+/// (none if fewer than two are).
 fn start_goal_pairs(
     rng: &mut StdRng,
     count: usize,
     usable: impl Fn(u32) -> bool,
 ) -> Vec<(u32, u32)> {
+    if (0..100).filter(|&v| usable(v)).nth(1).is_none() {
+        return Vec::new();
+    }
     (0..count)
         .map(|_| {
             loop {
