@@ -30,6 +30,7 @@ use covplan::sweep::families::{
     BoxPlacement, RoadmapCosts, RoadmapGraph, StraightLineTo, in_boxes, part_conn, unit_square,
     unit_square_boxes,
 };
+use indicatif::{ProgressBar, ProgressStyle};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
@@ -373,6 +374,7 @@ struct Sweep {
 fn covariant_sweep<const N: usize>(
     scenario: &Scenario<N>,
     delay: Duration,
+    progress: &ProgressBar,
 ) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
     let settings = IkSettings::default();
     let start_q = scenario.start_joints()?;
@@ -409,6 +411,7 @@ fn covariant_sweep<const N: usize>(
             )
             .into());
         }
+        progress.inc(1);
         runs.push(Sweep {
             evaluations: path.stats.edge_evaluations,
             millis: path.stats.elapsed.as_secs_f64() * 1e3,
@@ -467,27 +470,46 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             )?;
         }
     }
+    let delays: Vec<u64> = if args.quick {
+        vec![0, 10]
+    } else {
+        vec![0, 10, 100]
+    };
+    let repeats = if args.quick { 1 } else { 5 };
+    // The long parts, counted in planner runs: 3 arms × delays × planners, and 2 scenarios ×
+    // (Dijkstra and the planners) × repeats.
+    let planner_count = (1 + LOOKAHEADS.len()) as u64;
+    let mut total = 0;
     if runs(Part::Covariant) {
-        let delays: Vec<u64> = if args.quick {
-            vec![0, 10]
-        } else {
-            vec![0, 10, 100]
-        };
-        covariant_report(&delays, figures, &categories)?;
+        total += 3 * delays.len() as u64 * planner_count;
     }
     if runs(Part::Obstacles) {
-        obstacle_report(if args.quick { 1 } else { 5 })?;
+        total += 2 * (planner_count + 1) * repeats as u64;
     }
+    let progress = ProgressBar::new(total).with_style(ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} planner runs, {elapsed} (ETA {eta})",
+    )?);
+    if runs(Part::Covariant) {
+        covariant_report(&delays, figures, &categories, &progress)?;
+    }
+    if runs(Part::Obstacles) {
+        obstacle_report(repeats, &progress)?;
+    }
+    progress.finish_and_clear();
     println!("\nrun time: {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }
 
 /// The covariant sweep of one arm, by name.
-fn sweep_named(name: &str, delay: Duration) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
+fn sweep_named(
+    name: &str,
+    delay: Duration,
+    progress: &ProgressBar,
+) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
     match name {
-        "arm 1" => covariant_sweep(&Scenario::arm1(false)?, delay),
-        "arm 2" => covariant_sweep(&Scenario::arm2(false)?, delay),
-        _ => covariant_sweep(&Scenario::three_link()?, delay),
+        "arm 1" => covariant_sweep(&Scenario::arm1(false)?, delay, progress),
+        "arm 2" => covariant_sweep(&Scenario::arm2(false)?, delay, progress),
+        _ => covariant_sweep(&Scenario::three_link()?, delay, progress),
     }
 }
 
@@ -496,6 +518,7 @@ fn covariant_report(
     delays: &[u64],
     figures: Option<&std::path::Path>,
     categories: &[String],
+    progress: &ProgressBar,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let mut evaluation_series = Vec::new();
     let mut time_series = Vec::new();
@@ -506,12 +529,14 @@ fn covariant_report(
     println!("|---|---:|---|---:|---:|---:|");
     for name in ["arm 1", "arm 2", "3-link"] {
         for &delay in delays {
-            let runs = sweep_named(name, Duration::from_micros(delay))?;
+            let runs = sweep_named(name, Duration::from_micros(delay), progress)?;
             for (planner, run) in planners().iter().zip(&runs) {
-                println!(
-                    "| {name} | {delay} | {planner} | {} | {} | {:.1} |",
-                    run.evaluations, run.ik_calls, run.millis
-                );
+                progress.suspend(|| {
+                    println!(
+                        "| {name} | {delay} | {planner} | {} | {} | {:.1} |",
+                        run.evaluations, run.ik_calls, run.millis
+                    );
+                });
             }
             if delay == 0 {
                 evaluation_series.push(Series {
@@ -549,13 +574,18 @@ fn covariant_report(
 }
 
 /// A\* and LRA\* on the scenarios with obstacles: median time of `repeats` runs.
-fn obstacle_report(repeats: usize) -> Result<(), Box<dyn std::error::Error>> {
-    println!("\nScenarios with obstacles (real collision checks; median of {repeats} runs)\n");
-    println!(
-        "| scenario | planner | edge evaluations | configurations checked | collision time (ms) | \
-         total time (ms) |"
-    );
-    println!("|---|---|---:|---:|---:|---:|");
+fn obstacle_report(
+    repeats: usize,
+    progress: &ProgressBar,
+) -> Result<(), Box<dyn std::error::Error>> {
+    progress.suspend(|| {
+        println!("\nScenarios with obstacles (real collision checks; median of {repeats} runs)\n");
+        println!(
+            "| scenario | planner | edge evaluations | configurations checked | collision time \
+             (ms) | total time (ms) |"
+        );
+        println!("|---|---|---:|---:|---:|---:|");
+    });
     for file in [
         "scenarios/narrow-passage.toml",
         "scenarios/cluttered-shelf.toml",
@@ -571,7 +601,10 @@ fn obstacle_report(repeats: usize) -> Result<(), Box<dyn std::error::Error>> {
             problem.planning.search = search;
             problem.planning.lookahead = alpha;
             let mut solutions = (0..repeats)
-                .map(|_| problem.solve(false))
+                .map(|_| {
+                    progress.inc(1);
+                    problem.solve(false)
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             solutions.sort_by_key(|solution| solution.stats.elapsed);
             let median = &solutions[repeats / 2];
@@ -583,14 +616,16 @@ fn obstacle_report(repeats: usize) -> Result<(), Box<dyn std::error::Error>> {
                 return Err(format!("{file}: {planner} cost {cost} ≠ Dijkstra's {optimum}").into());
             }
             let m = &median.stats.metric;
-            println!(
-                "| {} | {planner} | {} | {} | {:.1} | {:.1} |",
-                problem.name(),
-                median.stats.edge_evaluations,
-                m.collision_checks,
-                m.collision_time.as_secs_f64() * 1e3,
-                median.stats.elapsed.as_secs_f64() * 1e3
-            );
+            progress.suspend(|| {
+                println!(
+                    "| {} | {planner} | {} | {} | {:.1} | {:.1} |",
+                    problem.name(),
+                    median.stats.edge_evaluations,
+                    m.collision_checks,
+                    m.collision_time.as_secs_f64() * 1e3,
+                    median.stats.elapsed.as_secs_f64() * 1e3
+                );
+            });
         }
     }
     Ok(())
