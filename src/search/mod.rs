@@ -441,9 +441,9 @@ pub struct LazyStats {
     /// Times the search used an evaluated edge's cached cost instead of its estimate (when it
     /// generated the edge again).
     pub cache_hits: u64,
-    /// Vertices cut from the search tree, to be re-attached where a parent outside the cut
-    /// exists: below an edge that turned out costlier than its estimate (or cheaper, or
-    /// blocked), or below a vertex that found a cheaper parent.
+    /// Vertices cut from the search tree and re-attached where they find an expanded parent:
+    /// below an edge that turned out costlier than its estimate (or cheaper, or blocked), or
+    /// below a vertex that found a cheaper parent.
     pub rewired: u64,
     /// Vertices whose count of unevaluated edges was decreased after an edge turned out to cost
     /// its estimate.
