@@ -1,6 +1,6 @@
 //! Inverse kinematics: Newton–Raphson with the pseudo-inverse, seeded or canonical.
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use super::{
     Covariance, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_angle,
@@ -226,7 +226,7 @@ impl<const N: usize> PlanarArm<N> {
             return Ok((q, self.jacobian(&q)));
         }
         let start = self.facing(reference, pose);
-        self.newton(pose, start, Some(sigma.inverse()), settings)
+        self.newton(pose, start, Some(sigma), settings)
     }
 
     /// `reference` turned at the base towards `target`'s position, and at the last joint to its
@@ -245,12 +245,12 @@ impl<const N: usize> PlanarArm<N> {
     }
 
     /// Newton–Raphson towards `target` from `q`, each step the least change of the pose error in
-    /// the joint metric `W` (identity without a weight): `Δq = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e`.
+    /// the joint metric `W = Σ` (identity without one): `Δq = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e`.
     fn newton(
         &self,
         target: &Pose,
         mut q: Joints<N>,
-        weight_inverse: Option<&SMatrix<f64, N, N>>,
+        weight: Option<&Covariance<N>>,
         settings: &IkSettings,
     ) -> Result<Solution<N>, Unusable> {
         let tolerance_squared = settings.tolerance * settings.tolerance;
@@ -269,10 +269,7 @@ impl<const N: usize> PlanarArm<N> {
             {
                 return Ok((wrap_joints(&q), jacobian));
             }
-            let weighted = match weight_inverse {
-                Some(w) => w * jacobian.transpose(),
-                None => jacobian.transpose(),
-            };
+            let weighted = weighted_transpose(&jacobian, weight);
             let Some(y) = solve_damped(&(jacobian * weighted), &error, settings.damping) else {
                 break;
             };
@@ -377,10 +374,42 @@ impl<const N: usize> PlanarArm<N> {
     }
 }
 
+/// `W⁻¹Jᵀ` for the joint metric `W = Σ` (`Jᵀ` without one). For a diagonal `Σ` it scales the
+/// rows of `Jᵀ`: the product with the diagonal inverse bit for bit, in `3N` products instead of
+/// `3N²`.
+fn weighted_transpose<const N: usize>(
+    jacobian: &Jacobian<N>,
+    weight: Option<&Covariance<N>>,
+) -> nalgebra::SMatrix<f64, N, 3> {
+    let mut weighted = jacobian.transpose();
+    match weight {
+        Some(sigma) if sigma.is_diagonal() => {
+            let inverse = sigma.inverse();
+            for (i, mut row) in weighted.row_iter_mut().enumerate() {
+                row *= inverse[(i, i)];
+            }
+        }
+        Some(sigma) => weighted = sigma.inverse() * weighted,
+        None => {}
+    }
+    weighted
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::SymmetricEigen;
+
+    #[test]
+    fn a_diagonal_weight_scales_rows_exactly_as_the_full_product() {
+        let jacobian = Jacobian::<7>::from_fn(|r, c| ((r * 7 + c) as f64 * 0.37).sin() * 1.7);
+        let sigma = Covariance::from_std_devs([1.0, 0.7, 0.5, 0.35, 0.25, 0.18, 0.125]).unwrap();
+        assert!(sigma.is_diagonal());
+        let fast = weighted_transpose(&jacobian, Some(&sigma));
+        let full = sigma.inverse() * jacobian.transpose();
+        assert_eq!(fast.map(f64::to_bits), full.map(f64::to_bits));
+        assert_eq!(weighted_transpose(&jacobian, None), jacobian.transpose());
+    }
 
     #[test]
     fn closed_form_eigenvalue_matches_nalgebra() {
