@@ -38,6 +38,18 @@ impl Scratch {
     }
 }
 
+/// The scenario file `scenarios/{name}.toml` with its lattice coarsened from 0.1 to
+/// `resolution`, alone in a scratch folder (kept alive by the returned guard), as a problem.
+fn coarse_scenario(name: &str, resolution: f64) -> (Scratch, Vec<ProblemSpec>) {
+    let dir = Scratch::new(name);
+    let text = std::fs::read_to_string(format!("scenarios/{name}.toml")).unwrap();
+    let coarse = text.replace("resolution = 0.1", &format!("resolution = {resolution}"));
+    assert_ne!(coarse, text, "no resolution = 0.1");
+    std::fs::write(dir.0.join(format!("{name}-coarse.toml")), coarse).unwrap();
+    let problems = ProblemSpec::scenarios(&dir.0).unwrap();
+    (dir, problems)
+}
+
 impl Drop for Scratch {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
@@ -166,12 +178,7 @@ fn records_round_trip_through_json_lines() {
 /// length are present exactly for solved runs.
 #[test]
 fn a_sweep_over_every_planner_agrees_on_the_optimal_cost() {
-    let dir = Scratch::new("optimality");
-    let text = std::fs::read_to_string("scenarios/three-link.toml").unwrap();
-    let coarse = text.replace("resolution = 0.1", "resolution = 0.3");
-    assert_ne!(coarse, text, "no resolution = 0.1");
-    std::fs::write(dir.0.join("three-link-coarse.toml"), coarse).unwrap();
-    let scenario = ProblemSpec::scenarios(&dir.0).unwrap();
+    let (_dir, scenario) = coarse_scenario("three-link", 0.3);
     let families = [ProblemSpec::Grid { side: 20 }, ProblemSpec::UnitSquare];
     let families = [&families[..], &[ProblemSpec::PartConn]].concat();
     let mut all = sweep(&scenario, ALL, 1);
@@ -226,12 +233,7 @@ fn a_sweep_over_every_planner_agrees_on_the_optimal_cost() {
 /// without obstacles there are none, and no such column.
 #[test]
 fn collision_checks_are_recorded_and_summarised_where_there_are_obstacles() {
-    let dir = Scratch::new("collisions");
-    let text = std::fs::read_to_string("scenarios/narrow-passage.toml").unwrap();
-    let coarse = text.replace("resolution = 0.1", "resolution = 0.2");
-    assert_ne!(coarse, text, "no resolution = 0.1");
-    std::fs::write(dir.0.join("narrow-passage-coarse.toml"), coarse).unwrap();
-    let scenario = ProblemSpec::scenarios(&dir.0).unwrap();
+    let (_dir, scenario) = coarse_scenario("narrow-passage", 0.2);
     let among = sweep(&scenario, "astar,lra:1", 1);
     let checks =
         |planner: &str| runs_of(&among, "narrow-passage-coarse", planner)[0].collision_checks;
