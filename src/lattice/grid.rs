@@ -450,6 +450,13 @@ impl<const D: usize> Metric<Cell, u32> for GridCost<'_, D> {
             .get(step as usize)
             .map_or(0.0, |step| step.length * self.grid.min_multiplier)
     }
+
+    /// The shortest step's length times the smallest multiplier: the cost of that step into
+    /// that cell, and by the monotonicity of rounding no more than any other step's cost.
+    fn min_cost(&self) -> f64 {
+        let shortest = self.grid.steps.iter().map(|step| step.length);
+        shortest.fold(f64::INFINITY, f64::min) * self.grid.min_multiplier
+    }
 }
 
 /// The heuristic of a [`Grid`]: [`Grid::lattice_distance`] to the goal times the smallest

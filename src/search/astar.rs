@@ -245,7 +245,7 @@ where
     {
         let lattice = self.lattice;
         let route_dependent = self.metric.route_dependent();
-        let budget = Budget::start(self.limits);
+        let budget = Budget::start(self.limits, self.metric.min_cost())?;
         let mut stats = Stats::default();
         let mut successors = Vec::new();
         let mut open = Vec::new();
@@ -283,7 +283,7 @@ where
             }
             let state = store.state(lattice, slot)?;
             if self.goal.is_goal(&state) {
-                let states = store.trace(lattice, slot, |node| node.parent)?;
+                let states = store.trace(lattice, slot, |store, slot| store.record(slot).parent)?;
                 let cost = if stats.reopened == 0 {
                     node.g
                 } else {

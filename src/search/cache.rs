@@ -101,6 +101,10 @@ where
         self.inner.estimate(from, to, edge)
     }
 
+    fn min_cost(&self) -> f64 {
+        self.inner.min_cost()
+    }
+
     fn route_dependent(&self) -> bool {
         self.inner.route_dependent()
     }

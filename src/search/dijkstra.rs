@@ -1,6 +1,6 @@
 //! Dijkstra's algorithm.
 
-use super::queue::{Frontier, key_of};
+use super::queue::{CostFrom, Frontier, RadixKey};
 use super::run::{
     BestFirst, Budget, Settings, dispatch, evaluate, record_metric, settings_builder, settle,
 };
@@ -101,14 +101,6 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
     }
 }
 
-/// What Dijkstra keeps per state.
-#[derive(Clone, Copy)]
-struct Node {
-    /// The cheapest cost from the start found so far.
-    g: f64,
-    parent: Slot,
-}
-
 /// One call of [`Dijkstra::search`].
 struct Run<'r, L: Lattice, M, G> {
     lattice: &'r L,
@@ -124,15 +116,21 @@ where
     M: Metric<L::State, L::Edge>,
     G: Goal<L::State>,
 {
-    type Record = Node;
-    type Key = u64;
-    const UNSEEN: Node = Node {
-        g: f64::INFINITY,
-        parent: NO_PARENT,
-    };
+    /// The cheapest cost from the start found so far: 8 bytes, read on every edge. The parent
+    /// travels in the queue key instead.
+    type Record = f64;
+    type Key = CostFrom;
+    const UNSEEN: f64 = f64::INFINITY;
 
     fn monotone(&self) -> bool {
         true
+    }
+
+    fn bucket_width(&self) -> Option<f64> {
+        let min_cost = self.metric.min_cost();
+        // An invalid minimum is reported when the search starts.
+        (min_cost > 0.0 && min_cost.is_finite() && !self.metric.route_dependent())
+            .then_some(min_cost / 2.0)
     }
 
     fn run<St, Q>(
@@ -141,15 +139,17 @@ where
         mut queue: Q,
     ) -> Result<Path<L::State>, SearchError<L::State>>
     where
-        St: Store<L, Node>,
-        Q: Frontier<u64>,
+        St: Store<L, f64>,
+        Q: Frontier<CostFrom>,
     {
         let lattice = self.lattice;
         let route_dependent = self.metric.route_dependent();
-        let budget = Budget::start(self.limits);
+        let budget = Budget::start(self.limits, self.metric.min_cost())?;
         let mut stats = Stats::default();
         let mut successors = Vec::new();
         let mut open = Vec::new();
+        // The parent of each expanded slot (slots are dense in both stores).
+        let mut parents: Vec<Slot> = Vec::new();
 
         let start =
             store
@@ -157,41 +157,53 @@ where
                 .ok_or_else(|| SearchError::StartNotInLattice {
                     start: self.start.clone(),
                 })?;
-        *store.record(start) = Node {
-            g: 0.0,
-            parent: NO_PARENT,
-        };
-        queue.push(start, key_of(0.0));
+        *store.record(start) = 0.0;
+        queue.push(start, CostFrom::new(0.0, NO_PARENT));
         stats.heap_pushes += 1;
 
         while let Some((slot, key)) = queue.pop() {
             // Costs are non-negative, so a state's first pop carries its final cost and every
-            // later one is stale. Testing the expanded bit instead of the record keeps a load
-            // from the large record array off this path (measured: ~7% of the 2-D grid search).
+            // later one is stale (with the bucket queue too: it pops a state's newest entry
+            // first). Testing the expanded bit instead of the record keeps a load from the large
+            // record array off this path (measured: ~7% of the 2-D grid search).
             if store.expanded().contains(slot) {
                 stats.stale_pops += 1;
                 continue;
             }
-            let g_here = f64::from_bits(key);
-            debug_assert_eq!(
-                key,
-                key_of(store.record(slot).g),
-                "first pop is not the best"
-            );
+            let g_here = key.cost();
+            debug_assert_eq!(key.primary(), store.record(slot).to_bits(), "pop not final");
+            grow(&mut parents, slot);
+            parents[slot as usize] = key.parent;
             let state = store.state(lattice, slot)?;
             if self.goal.is_goal(&state) {
+                let (mut goal, mut cost) = (slot, g_here);
+                if !Q::EXACT {
+                    // A band comes out in no order: a cheaper goal, or one as cheap in a lower
+                    // slot, may still be in it. Nowhere else: every state of the band has its
+                    // final cost, and every edge out of the band leads past it.
+                    while let Some((other, key)) = queue.pop_same_band() {
+                        let current = key.primary() == store.record(other).to_bits();
+                        if current
+                            && (key.cost(), other) < (cost, goal)
+                            && self.goal.is_goal(&store.state(lattice, other)?)
+                        {
+                            (goal, cost) = (other, key.cost());
+                            grow(&mut parents, other);
+                            parents[other as usize] = key.parent;
+                        }
+                    }
+                }
                 budget.stop(&mut stats);
-                let states = store.trace(lattice, slot, |node| node.parent)?;
+                let states = store.trace(lattice, goal, |_, slot| parents[slot as usize])?;
                 return Ok(Path {
                     states,
-                    cost: g_here,
+                    cost,
                     stats,
                 });
             }
             budget.check(&mut stats)?;
             if route_dependent {
-                let parent = store.record(slot).parent;
-                settle(&mut self.metric, &store, lattice, &state, parent)?;
+                settle(&mut self.metric, &store, lattice, &state, key.parent)?;
             }
             stats.expansions += 1;
             store.expanded().set(slot, true);
@@ -202,7 +214,7 @@ where
             store.open_successors(lattice, &state, &successors, true, &mut open)?;
             for &(next_slot, position) in &open {
                 let (next, edge) = &successors[position as usize];
-                let next_g = store.record(next_slot).g;
+                let next_g = *store.record(next_slot);
                 let Some(cost) =
                     evaluate(&mut self.metric, (&state, next, *edge), &mut stats, &budget)?
                 else {
@@ -210,13 +222,21 @@ where
                 };
                 let g = g_here + cost;
                 if g < next_g {
-                    *store.record(next_slot) = Node { g, parent: slot };
-                    queue.push(next_slot, key_of(g));
+                    *store.record(next_slot) = g;
+                    queue.push(next_slot, CostFrom::new(g, slot));
                     stats.heap_pushes += 1;
                 }
             }
         }
         budget.stop(&mut stats);
         Err(SearchError::NoPath { stats })
+    }
+}
+
+/// Makes room in `parents` for `slot`.
+#[inline]
+fn grow(parents: &mut Vec<Slot>, slot: Slot) {
+    if slot as usize >= parents.len() {
+        parents.resize(slot as usize + 1, NO_PARENT);
     }
 }

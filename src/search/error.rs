@@ -76,6 +76,32 @@ pub enum SearchError<S> {
         /// The work done.
         stats: Stats,
     },
+    /// The metric returned a cost below the [`min_cost`](super::Metric::min_cost) it declares.
+    #[error(
+        "edge cost {cost} for {from:?} -> {to:?} is below the metric's declared `min_cost` \
+         {min_cost}: lower `min_cost` to at most the cheapest edge (0 always holds)"
+    )]
+    CostBelowMinimum {
+        /// The edge's source.
+        from: S,
+        /// The edge's target.
+        to: S,
+        /// The value returned.
+        cost: f64,
+        /// The minimum the metric declares.
+        min_cost: f64,
+        /// The work done.
+        stats: Stats,
+    },
+    /// The metric declares a [`min_cost`](super::Metric::min_cost) that is NaN, negative or
+    /// infinite.
+    #[error(
+        "metric declares min_cost {min_cost}: it must be finite and non-negative (0 if unknown)"
+    )]
+    InvalidMinimumCost {
+        /// The value declared.
+        min_cost: f64,
+    },
     /// The metric returned a NaN or negative estimate.
     #[error(
         "invalid edge estimate {estimate} for {from:?} -> {to:?}: a metric's estimate must be \
@@ -163,6 +189,14 @@ pub enum SearchError<S> {
          and a consistent heuristic; use `QueueKind::Auto` or `QueueKind::BinaryHeap`"
     )]
     QueueNeedsMonotoneKeys,
+    /// [`QueueKind::Buckets`](super::QueueKind::Buckets) was asked for a search other than
+    /// Dijkstra, or for Dijkstra on a metric without a positive
+    /// [`min_cost`](super::Metric::min_cost) or with route-dependent costs.
+    #[error(
+        "the bucket queue is for Dijkstra on a metric with a positive `min_cost` and costs that \
+         do not depend on the route; use `QueueKind::Auto` or `QueueKind::Radix`"
+    )]
+    QueueNeedsMinimumCost,
     /// Lazy search needs edge costs that do not depend on the route to an edge.
     #[error(
         "LRA* needs a metric whose costs do not depend on the route (edges evaluated once and \
@@ -191,6 +225,7 @@ impl<S> SearchError<S> {
             | Self::ExpansionLimit { stats, .. }
             | Self::TimeLimit { stats, .. }
             | Self::InvalidCost { stats, .. }
+            | Self::CostBelowMinimum { stats, .. }
             | Self::InvalidEstimate { stats, .. }
             | Self::InvalidHeuristic { stats, .. } => Some(stats),
             _ => None,
@@ -204,6 +239,7 @@ impl<S> SearchError<S> {
             | Self::ExpansionLimit { stats, .. }
             | Self::TimeLimit { stats, .. }
             | Self::InvalidCost { stats, .. }
+            | Self::CostBelowMinimum { stats, .. }
             | Self::InvalidEstimate { stats, .. }
             | Self::InvalidHeuristic { stats, .. } => Some(stats),
             _ => None,

@@ -325,7 +325,7 @@ where
         St: Store<L, Self::Record>,
         Q: Frontier<u64>,
     {
-        let budget = Budget::start(self.limits);
+        let budget = Budget::start(self.limits, self.metric.min_cost())?;
         let mut lazy = Lazy {
             extend: Heap::new(),
             frontier: Heap::new(),
@@ -376,7 +376,7 @@ where
             lazy.stats.lazy.frontier_pops += 1;
             let vertex = *store.record(x);
             if vertex.goal && vertex.budget == 0 {
-                let states = store.trace(self.lattice, x, |v| v.parent)?;
+                let states = store.trace(self.lattice, x, |store, v| store.record(v).parent)?;
                 budget.stop(&mut lazy.stats);
                 return Ok(Path {
                     states,

@@ -151,6 +151,16 @@ pub trait Metric<S, E> {
         0.0
     }
 
+    /// A lower bound on every finite [`cost`](Metric::cost): finite, non-negative, and 0 by
+    /// default.
+    ///
+    /// A positive bound lets Dijkstra pop its queue band by band instead of in exact order
+    /// ([`QueueKind::Buckets`]), which is about a third faster on grids. The searches hold the
+    /// metric to it: a cost below it stops them with [`SearchError::CostBelowMinimum`].
+    fn min_cost(&self) -> f64 {
+        0.0
+    }
+
     /// Whether costs out of a state depend on the route to it; `false` by default.
     fn route_dependent(&self) -> bool {
         false
@@ -175,6 +185,9 @@ impl<S, E, M: Metric<S, E> + ?Sized> Metric<S, E> for &mut M {
     }
     fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
         (**self).estimate(from, to, edge)
+    }
+    fn min_cost(&self) -> f64 {
+        (**self).min_cost()
     }
     fn route_dependent(&self) -> bool {
         (**self).route_dependent()

@@ -13,16 +13,35 @@ use super::store::Slot;
 
 /// Which priority queue a search uses.
 ///
-/// All of them pop entries in the same order, so they give the same result; they differ in
-/// speed. `benches/search.rs` measures them against each other on large grids.
+/// All of them but [`Buckets`](QueueKind::Buckets) pop entries in the same order, so they give
+/// the same result; they differ in speed. `benches/search.rs` measures them against each other
+/// on large grids.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum QueueKind {
-    /// The fastest queue the search allows: [`Radix`](QueueKind::Radix) when keys never
-    /// decrease (Dijkstra, and unweighted A\* with a consistent heuristic), otherwise
-    /// [`BinaryHeap`](QueueKind::BinaryHeap).
+    /// The fastest queue the search allows: [`Buckets`](QueueKind::Buckets) for Dijkstra on a
+    /// metric with a positive [`min_cost`](super::Metric::min_cost), else
+    /// [`Radix`](QueueKind::Radix) when keys never decrease (Dijkstra, and unweighted A\* with a
+    /// consistent heuristic), else [`BinaryHeap`](QueueKind::BinaryHeap).
     #[default]
     Auto,
+    /// Dinitz's bucket queue, for Dijkstra on a metric whose every edge costs at least a known
+    /// [`min_cost`](super::Metric::min_cost) `δ > 0` (and whose costs do not depend on the
+    /// route). Costs are cut into bands `δ / 2` wide, popped band by band, each band in
+    /// last-in first-out order: a state popped has its final cost all the same, since no path
+    /// through another state of its band can be cheaper. Pushes and pops cost about a third of
+    /// the radix heap's.
+    ///
+    /// The costs found are those of the exact order, bit for bit, and of several goals the
+    /// cheapest is returned (the lowest slot among equally cheap ones). Only where two paths
+    /// to a state cost exactly the same can the parent, and so the path, differ from the other
+    /// queues'. Asked for elsewhere, it gives
+    /// [`SearchError::QueueNeedsMinimumCost`](super::SearchError::QueueNeedsMinimumCost).
+    ///
+    /// References: R. B. Dial, "Algorithm 360: shortest-path forest with topological ordering",
+    /// *Communications of the ACM* 12 (1969); E. A. Dinic, "Economical algorithms for finding
+    /// shortest paths in a network", *Transportation Modeling Systems* (1978).
+    Buckets,
     /// A radix heap with lazy deletion (Ahuja, Mehlhorn, Orlin, Tarjan 1990), in base 64: pushes
     /// append to a bucket chosen by the first digit in which the key differs from the last key
     /// popped, so most work is sequential memory access. It needs keys that never drop below the
@@ -47,10 +66,16 @@ pub(crate) fn key_of(value: f64) -> u64 {
 }
 
 /// A key with a 64-bit integer primary part, which the radix heap buckets by; keys order by the
-/// primary part first.
+/// primary part first. The primary part is the bit pattern ([`key_of`]) of a cost.
 pub(crate) trait RadixKey: Ord + Copy {
     /// The primary part.
     fn primary(&self) -> u64;
+
+    /// The cost whose bit pattern is the primary part.
+    #[inline]
+    fn cost(&self) -> f64 {
+        f64::from_bits(self.primary())
+    }
 }
 
 impl RadixKey for u64 {
@@ -69,14 +94,74 @@ impl RadixKey for [u32; 3] {
     }
 }
 
+/// Dijkstra's key: the bit pattern of a cost `g` (in two halves, so that an entry with its slot
+/// takes 16 bytes), and the slot it was reached from. The parent rides along in what would
+/// otherwise be padding and takes no part in the order: Dijkstra records it when the entry is
+/// popped, so the per-state record it reads on every edge holds `g` alone.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CostFrom {
+    cost: [u32; 2],
+    /// The slot the cost was reached from.
+    pub(crate) parent: Slot,
+}
+
+impl CostFrom {
+    /// The key of cost `g` reached from `parent`.
+    #[inline]
+    pub(crate) fn new(g: f64, parent: Slot) -> Self {
+        let bits = key_of(g);
+        Self {
+            cost: [(bits >> 32) as u32, bits as u32],
+            parent,
+        }
+    }
+}
+
+impl PartialEq for CostFrom {
+    #[inline]
+    fn eq(&self, other: &Self) -> bool {
+        self.cost == other.cost
+    }
+}
+
+impl Eq for CostFrom {}
+
+impl Ord for CostFrom {
+    #[inline]
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.cost.cmp(&other.cost)
+    }
+}
+
+impl PartialOrd for CostFrom {
+    #[inline]
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl RadixKey for CostFrom {
+    #[inline]
+    fn primary(&self) -> u64 {
+        u64::from(self.cost[0]) << 32 | u64::from(self.cost[1])
+    }
+}
+
 /// A min-priority queue of slots.
 pub(crate) trait Frontier<K> {
-    /// An empty queue.
-    fn new() -> Self;
+    /// Whether [`pop`](Frontier::pop) returns entries in exact `(key, slot)` order. The bucket
+    /// queue only orders them by bands of keys.
+    const EXACT: bool = true;
     /// Queues `slot` with `key`; a queue with decrease-key replaces the slot's larger key.
     fn push(&mut self, slot: Slot, key: K);
-    /// Removes the entry with the smallest `(key, slot)`.
+    /// Removes the entry with the smallest `(key, slot)` (for the bucket queue: an entry of the
+    /// lowest band).
     fn pop(&mut self) -> Option<(Slot, K)>;
+    /// For a queue that is not [`EXACT`](Frontier::EXACT): removes another entry of the band of
+    /// the last pop, if one is left.
+    fn pop_same_band(&mut self) -> Option<(Slot, K)> {
+        None
+    }
 }
 
 /// A heap entry, ordered so that `BinaryHeap` (a max-heap) pops the smallest `(key, slot)`.
@@ -106,11 +191,13 @@ impl<K: Ord> PartialOrd for Entry<K> {
 /// [`QueueKind::BinaryHeap`].
 pub(crate) struct LazyHeap<K>(BinaryHeap<Entry<K>>);
 
-impl<K: Ord + Copy> Frontier<K> for LazyHeap<K> {
-    fn new() -> Self {
+impl<K: Ord> LazyHeap<K> {
+    pub(crate) fn new() -> Self {
         Self(BinaryHeap::new())
     }
+}
 
+impl<K: Ord + Copy> Frontier<K> for LazyHeap<K> {
     #[inline]
     fn push(&mut self, slot: Slot, key: K) {
         self.0.push(Entry { key, slot });
@@ -125,11 +212,13 @@ impl<K: Ord + Copy> Frontier<K> for LazyHeap<K> {
 /// [`QueueKind::DecreaseKey`]: one entry per slot, whose priority a push replaces.
 pub(crate) struct DecreaseKeyQueue<K: Ord>(PriorityQueue<Slot, Reverse<(K, Slot)>, FxBuildHasher>);
 
-impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
-    fn new() -> Self {
+impl<K: Ord> DecreaseKeyQueue<K> {
+    pub(crate) fn new() -> Self {
         Self(PriorityQueue::with_hasher(FxBuildHasher))
     }
+}
 
+impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
     #[inline]
     fn push(&mut self, slot: Slot, key: K) {
         // Replace, never keep, an existing priority: searches push only when `g` improves, and an
@@ -143,23 +232,15 @@ impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
     }
 }
 
-/// [`QueueKind::Radix`]: a radix heap in base 64.
+/// The buckets of a radix heap in base 64, over 64-bit integer keys ("primary" keys).
 ///
-/// Invariant: every entry's primary key, raised to `last` if below it, is at least `last`.
-/// Entries whose (raised) primary key equals `last` are in `top`, ordered by their whole key and
-/// slot. Any other key differs from `last` first in some base-64 digit, at `level`, where the
-/// key's digit `d` is the larger; the entry is in `buckets[64 * level + d]`. Every key of a bucket
-/// is smaller than every key of a higher bucket, so the lowest non-empty bucket holds the next
-/// entries: when `top` runs dry, `last` becomes that bucket's smallest key and its entries move
-/// to `top` or to lower buckets. An entry moves at most 11 times. Keys below `last`, from a
-/// rounding error of a consistent heuristic, go to `top` and are popped next.
-///
-/// Base 64 measured fastest on the benchmark grids: 2-D Dijkstra took 1.12× as long in base 2
-/// (the classic radix heap), 1.05× in base 16 and 1.08× in base 256.
-pub(crate) struct RadixHeap<K> {
+/// Invariant: every filed key is above `last`, and differs from it first in some base-64 digit,
+/// at `level`, where the key's digit `d` is the larger; the entry is in `buckets[64 * level + d]`.
+/// Every key of a bucket is smaller than every key of a higher bucket, so the lowest non-empty
+/// bucket holds the next entries. The entries of a level-0 bucket all have the same key.
+struct RadixBuckets<E> {
     last: u64,
-    top: BinaryHeap<Entry<K>>,
-    buckets: Vec<Vec<Entry<K>>>,
+    buckets: Vec<Vec<E>>,
     /// Bit `b % 64` of word `b / 64` is set iff `buckets[b]` is not empty.
     filled: [u64; FILLED_WORDS],
 }
@@ -169,45 +250,195 @@ const DIGIT_BITS: u32 = 6;
 /// Buckets: one per value of each digit of a 64-bit key; the top digit (level 10) has 4 bits.
 const BUCKETS: usize = ((63 / DIGIT_BITS as usize) << DIGIT_BITS) + (1 << (64 % DIGIT_BITS));
 const FILLED_WORDS: usize = BUCKETS.div_ceil(64);
+/// The buckets of level 0, whose entries share one key.
+const LEVEL_0: usize = 1 << DIGIT_BITS;
+
+impl<E> RadixBuckets<E> {
+    fn new() -> Self {
+        Self {
+            last: 0,
+            buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
+            filled: [0; FILLED_WORDS],
+        }
+    }
+
+    /// Files `entry` under `primary`, which must be above `last`.
+    #[expect(
+        clippy::inline_always,
+        reason = "called per entry in the re-filing loops of the pops; measured faster inlined"
+    )]
+    #[inline(always)]
+    fn file(&mut self, primary: u64, entry: E) {
+        debug_assert!(primary > self.last);
+        let level = (primary ^ self.last).ilog2() / DIGIT_BITS;
+        let digit = (primary >> (DIGIT_BITS * level)) & ((1 << DIGIT_BITS) - 1);
+        let bucket = ((level << DIGIT_BITS) as usize) + digit as usize;
+        self.buckets[bucket].push(entry);
+        self.filled[bucket / 64] |= 1 << (bucket % 64);
+    }
+
+    /// Empties the lowest non-empty bucket: its number and its entries, whose allocation
+    /// [`restore`](Self::restore) gives back.
+    #[inline]
+    fn take_lowest(&mut self) -> Option<(usize, Vec<E>)> {
+        let word = self.filled.iter().position(|&word| word != 0)?;
+        let bucket = 64 * word + self.filled[word].trailing_zeros() as usize;
+        self.filled[word] &= !(1 << (bucket % 64));
+        Some((bucket, std::mem::take(&mut self.buckets[bucket])))
+    }
+
+    /// Gives an emptied bucket its allocation back.
+    #[inline]
+    fn restore(&mut self, bucket: usize, mut entries: Vec<E>) {
+        debug_assert!(self.buckets[bucket].is_empty());
+        entries.clear();
+        self.buckets[bucket] = entries;
+    }
+}
+
+/// [`QueueKind::Radix`]: a radix heap in base 64 over the keys' primary parts.
+///
+/// Entries whose primary key, raised to `last` if below it, equals `last` wait in `top`, ordered
+/// by their whole key and slot; the others are in the buckets. When `top` runs dry, `last`
+/// becomes the smallest key of the lowest bucket and its entries move to `top` or to lower
+/// buckets, so an entry moves at most 11 times. Keys below `last`, from a rounding error of a
+/// consistent heuristic, go to `top` and are popped next.
+///
+/// Base 64 measured fastest on the benchmark grids: 2-D Dijkstra took 1.12× as long in base 2
+/// (the classic radix heap), 1.05× in base 16 and 1.08× in base 256.
+pub(crate) struct RadixHeap<K> {
+    top: BinaryHeap<Entry<K>>,
+    radix: RadixBuckets<Entry<K>>,
+}
 
 impl<K: RadixKey> RadixHeap<K> {
+    pub(crate) fn new() -> Self {
+        Self {
+            top: BinaryHeap::new(),
+            radix: RadixBuckets::new(),
+        }
+    }
+
     #[expect(
         clippy::inline_always,
         reason = "called per entry in the re-filing loop of `pop`; measured faster inlined"
     )]
     #[inline(always)]
     fn file(&mut self, entry: Entry<K>) {
-        let primary = entry.key.primary().max(self.last);
-        if primary == self.last {
+        let primary = entry.key.primary();
+        if primary <= self.radix.last {
             self.top.push(entry);
         } else {
-            let level = (primary ^ self.last).ilog2() / DIGIT_BITS;
-            let digit = (primary >> (DIGIT_BITS * level)) & ((1 << DIGIT_BITS) - 1);
-            let bucket = ((level << DIGIT_BITS) as usize) + digit as usize;
-            self.buckets[bucket].push(entry);
-            self.filled[bucket / 64] |= 1 << (bucket % 64);
+            self.radix.file(primary, entry);
         }
-    }
-
-    /// The lowest non-empty bucket.
-    #[inline]
-    fn lowest_bucket(&self) -> Option<usize> {
-        self.filled
-            .iter()
-            .position(|&word| word != 0)
-            .map(|word| 64 * word + self.filled[word].trailing_zeros() as usize)
     }
 }
 
 impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
-    fn new() -> Self {
+    #[expect(
+        clippy::inline_always,
+        reason = "the searches push once per improvement; measured faster inlined"
+    )]
+    #[inline(always)]
+    fn push(&mut self, slot: Slot, key: K) {
+        self.file(Entry { key, slot });
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(Slot, K)> {
+        if self.top.is_empty() {
+            let (bucket, mut entries) = self.radix.take_lowest()?;
+            // Every key in a bucket is above `last`.
+            self.radix.last = entries
+                .iter()
+                .map(|e| e.key.primary())
+                .min()
+                .unwrap_or(self.radix.last);
+            if let [only] = entries[..] {
+                // The common case on continuous costs: no tie, nothing to file.
+                self.radix.restore(bucket, entries);
+                return Some((only.slot, only.key));
+            }
+            for entry in entries.drain(..) {
+                self.file(entry);
+            }
+            self.radix.restore(bucket, entries);
+        }
+        self.top.pop().map(|entry| (entry.slot, entry.key))
+    }
+}
+
+/// [`QueueKind::Buckets`]: Dinitz's bucket queue for Dijkstra, on the buckets of a radix heap.
+///
+/// Costs are cut into bands of width `w`, at most half the smallest edge cost, and the queue
+/// pops band after band, each in last-in first-out order. That is enough for Dijkstra: a state
+/// popped from a band has its final cost, because a cheaper path would come through another
+/// state of the band by an edge costing at least `2w`, more than the band is wide. The band
+/// index is the primary key of a radix heap, whose level-0 buckets hold one band each and
+/// become the top in one swap, so an entry moves about once instead of about three times.
+///
+/// The entries of one band come out newest first: a bucket keeps the order of its pushes, and
+/// two entries of one band are always filed to the same bucket. So a state's first pop is its
+/// newest entry, which is its cheapest, as with the exact queues.
+///
+/// Above `2^40` bands (costs past `2^40 w`) each distinct cost is its own band, so that the
+/// rounding of `cost / w` never merges costs more than `w` apart.
+pub(crate) struct BucketQueue<K> {
+    /// The band of the last pop, in no order.
+    top: Vec<Entry<K>>,
+    radix: RadixBuckets<Entry<K>>,
+    /// `1 / w`.
+    bands_per_unit: f64,
+    /// `2^40 w`: where bands stop.
+    banded_below: f64,
+}
+
+/// The number of bands before each cost is a band of its own.
+const BANDS: u64 = 1 << 40;
+
+impl<K: RadixKey> BucketQueue<K> {
+    /// A queue whose bands are `width` wide: positive and finite, and at most half of every edge
+    /// cost.
+    pub(crate) fn new(width: f64) -> Self {
+        debug_assert!(width > 0.0 && width.is_finite());
         Self {
-            last: 0,
-            top: BinaryHeap::new(),
-            buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
-            filled: [0; FILLED_WORDS],
+            top: Vec::new(),
+            radix: RadixBuckets::new(),
+            bands_per_unit: width.recip(),
+            banded_below: width * BANDS as f64,
         }
     }
+
+    /// The band of `cost`: non-decreasing in the cost, and equal for two costs only if they are
+    /// less than `w` (plus rounding) apart.
+    #[inline]
+    fn band(&self, cost: f64) -> u64 {
+        if cost < self.banded_below {
+            ((cost * self.bands_per_unit) as u64).min(BANDS - 1)
+        } else {
+            BANDS + (key_of(cost) - key_of(self.banded_below))
+        }
+    }
+
+    #[expect(
+        clippy::inline_always,
+        reason = "called per entry in the re-filing loop of `pop`; measured faster inlined"
+    )]
+    #[inline(always)]
+    fn file(&mut self, entry: Entry<K>) {
+        let band = self.band(entry.key.cost());
+        if band <= self.radix.last {
+            // A cost in the band being popped: Dijkstra pushes one only where adding an edge
+            // cost leaves a cost unchanged (past 2^52 edge costs), and it is final too.
+            self.top.push(entry);
+        } else {
+            self.radix.file(band, entry);
+        }
+    }
+}
+
+impl<K: RadixKey> Frontier<K> for BucketQueue<K> {
+    const EXACT: bool = false;
 
     #[expect(
         clippy::inline_always,
@@ -221,28 +452,28 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
     #[inline]
     fn pop(&mut self) -> Option<(Slot, K)> {
         if self.top.is_empty() {
-            let bucket = self.lowest_bucket()?;
-            self.filled[bucket / 64] &= !(1 << (bucket % 64));
-            let mut entries = std::mem::take(&mut self.buckets[bucket]);
-            // Every key in a bucket is above `last`.
-            self.last = entries
-                .iter()
-                .map(|e| e.key.primary())
-                .min()
-                .unwrap_or(self.last);
-            if let [only] = entries[..] {
-                // The common case on continuous costs: no tie, nothing to file.
-                entries.clear();
-                self.buckets[bucket] = entries;
-                return Some((only.slot, only.key));
+            let (bucket, mut entries) = self.radix.take_lowest()?;
+            if bucket < LEVEL_0 {
+                // One band: it becomes the top as it is.
+                self.radix.last = self.band(entries[0].key.cost());
+                std::mem::swap(&mut self.top, &mut entries);
+            } else {
+                self.radix.last = entries
+                    .iter()
+                    .map(|e| self.band(e.key.cost()))
+                    .min()
+                    .unwrap_or(self.radix.last);
+                for entry in entries.drain(..) {
+                    self.file(entry);
+                }
             }
-            for entry in entries.drain(..) {
-                self.file(entry);
-            }
-            // Every entry moved to a lower bucket or to `top`; keep this one's allocation.
-            debug_assert!(self.buckets[bucket].is_empty());
-            self.buckets[bucket] = entries;
+            self.radix.restore(bucket, entries);
         }
+        self.top.pop().map(|entry| (entry.slot, entry.key))
+    }
+
+    #[inline]
+    fn pop_same_band(&mut self) -> Option<(Slot, K)> {
         self.top.pop().map(|entry| (entry.slot, entry.key))
     }
 }
@@ -300,6 +531,86 @@ mod tests {
             let heap = replay(LazyHeap::new(), &ops);
             let radix = replay(RadixHeap::new(), &ops);
             prop_assert_eq!(heap, radix);
+        }
+    }
+
+    proptest! {
+        /// Pushed as Dijkstra pushes (each cost at least `2w` above the last pop's), the bucket
+        /// queue pops every entry once, band after band, and of one state's entries in a band
+        /// the newest first.
+        #[test]
+        fn bucket_queue_pops_band_by_band(
+            width in prop_oneof![Just(1e-3), Just(0.5), 0.01..10.0f64],
+            ops in proptest::collection::vec(
+                proptest::option::weighted(0.6, (0.0..8.0f64, 0u32..20)),
+                0..400,
+            ),
+        ) {
+            let mut queue = BucketQueue::new(width);
+            let mut last = 0.0;
+            let mut pushed = Vec::new();
+            let mut popped = Vec::new();
+            let pop = |queue: &mut BucketQueue<CostFrom>, popped: &mut Vec<_>, last: &mut f64| {
+                let entry = queue.pop();
+                if let Some((_, key)) = entry {
+                    popped.push(entry);
+                    *last = key.cost();
+                }
+                entry.is_some()
+            };
+            for (n, op) in ops.iter().enumerate() {
+                match *op {
+                    Some((above, slot)) => {
+                        let key = CostFrom::new(last + 2.0 * width + above * width, n as Slot);
+                        queue.push(slot, key);
+                        pushed.push((slot, key));
+                    }
+                    None => {
+                        pop(&mut queue, &mut popped, &mut last);
+                    }
+                }
+            }
+            while pop(&mut queue, &mut popped, &mut last) {}
+            let popped: Vec<_> = popped.into_iter().flatten().collect();
+            let bands: Vec<u64> = popped.iter().map(|(_, k)| queue.band(k.cost())).collect();
+            prop_assert!(bands.windows(2).all(|w| w[0] <= w[1]), "{:?}", bands);
+            let order = |entries: &[(Slot, CostFrom)]| {
+                let mut order: Vec<_> = entries.iter().map(|&(s, k)| (s, k.parent)).collect();
+                order.sort_unstable();
+                order
+            };
+            prop_assert_eq!(order(&popped), order(&pushed));
+            // The parent field numbers the pushes.
+            for (i, a) in popped.iter().enumerate() {
+                for b in &popped[i + 1..] {
+                    let same_band = queue.band(a.1.cost()) == queue.band(b.1.cost());
+                    prop_assert!(!(same_band && a.0 == b.0 && a.1.parent < b.1.parent));
+                }
+            }
+        }
+
+        /// Bands never decrease with the cost, and merge only costs less than a band width
+        /// apart (or, past `2^40` bands, only equal costs).
+        #[test]
+        fn bands_order_and_separate_costs(
+            width in prop_oneof![Just(1e-3), Just(1.0), 1e-6..1e6f64],
+            scale in prop_oneof![Just(1.0), Just(1e3), Just(2f64.powi(39)), Just(2f64.powi(41))],
+            a in 0.0..1.0f64,
+            b in 0.0..1.0f64,
+        ) {
+            let queue = BucketQueue::<u64>::new(width);
+            let (low, high) = (a.min(b) * scale * width, a.max(b) * scale * width);
+            let (band_low, band_high) = (queue.band(low), queue.band(high));
+            prop_assert!(band_low <= band_high);
+            if band_low == band_high {
+                prop_assert!(
+                    high - low < width * (1.0 + 1e-3) || low.to_bits() == high.to_bits(),
+                    "{} and {} share band {}",
+                    low,
+                    high,
+                    band_low
+                );
+            }
         }
     }
 

@@ -3,7 +3,9 @@
 
 use std::time::Instant;
 
-use super::queue::{DecreaseKeyQueue, Frontier, LazyHeap, QueueKind, RadixHeap, RadixKey};
+use super::queue::{
+    BucketQueue, DecreaseKeyQueue, Frontier, LazyHeap, QueueKind, RadixHeap, RadixKey,
+};
 use super::store::{DenseStore, HashStore, NO_PARENT, Slot, Store};
 use super::{Heuristic, Lattice, Limits, Metric, MetricStats, Path, SearchError, Stats};
 
@@ -19,6 +21,11 @@ pub(crate) trait BestFirst<L: Lattice> {
 
     /// Whether keys never decrease from one pop to the next, as a radix heap needs.
     fn monotone(&self) -> bool;
+
+    /// The band width for [`QueueKind::Buckets`], if the search can use that queue.
+    fn bucket_width(&self) -> Option<f64> {
+        None
+    }
 
     /// Runs the search.
     fn run<St, Q>(self, store: St, queue: Q) -> Result<Path<L::State>, SearchError<L::State>>
@@ -41,13 +48,13 @@ pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
             start: start.clone(),
         });
     }
-    let kind = match settings.queue {
-        QueueKind::Auto if search.monotone() => QueueKind::Radix,
-        QueueKind::Auto => QueueKind::BinaryHeap,
-        QueueKind::Radix if !search.monotone() => {
-            return Err(SearchError::QueueNeedsMonotoneKeys);
-        }
-        kind => kind,
+    let kind = match (settings.queue, search.bucket_width()) {
+        (QueueKind::Auto | QueueKind::Buckets, Some(width)) => Queue::Buckets(width),
+        (QueueKind::Buckets, None) => return Err(SearchError::QueueNeedsMinimumCost),
+        (QueueKind::Auto, None) | (QueueKind::Radix, _) if search.monotone() => Queue::Radix,
+        (QueueKind::Radix, _) => return Err(SearchError::QueueNeedsMonotoneKeys),
+        (QueueKind::Auto, None) | (QueueKind::BinaryHeap, _) => Queue::BinaryHeap,
+        (QueueKind::DecreaseKey, _) => Queue::DecreaseKey,
     };
     if lattice.index_count().is_some() {
         let store = DenseStore::new(lattice, A::UNSEEN)?;
@@ -58,15 +65,25 @@ pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
     }
 }
 
+/// The queue a search runs on, with what it needs to be built.
+#[derive(Clone, Copy)]
+enum Queue {
+    Buckets(f64),
+    Radix,
+    BinaryHeap,
+    DecreaseKey,
+}
+
 fn run_on<L: Lattice, A: BestFirst<L>, St: Store<L, A::Record>>(
     store: St,
-    kind: QueueKind,
+    queue: Queue,
     search: A,
 ) -> Result<Path<L::State>, SearchError<L::State>> {
-    match kind {
-        QueueKind::Radix => search.run(store, RadixHeap::new()),
-        QueueKind::DecreaseKey => search.run(store, DecreaseKeyQueue::new()),
-        QueueKind::BinaryHeap | QueueKind::Auto => search.run(store, LazyHeap::new()),
+    match queue {
+        Queue::Buckets(width) => search.run(store, BucketQueue::new(width)),
+        Queue::Radix => search.run(store, RadixHeap::new()),
+        Queue::BinaryHeap => search.run(store, LazyHeap::new()),
+        Queue::DecreaseKey => search.run(store, DecreaseKeyQueue::new()),
     }
 }
 
@@ -124,19 +141,28 @@ pub(crate) use limits_builder;
 /// How often, in expansions, the clock is read for the time limit.
 const CLOCK_PERIOD: u64 = 256;
 
-/// The limits of one search, and its clock.
+/// The limits of one search, its clock, and the smallest edge cost its metric declares, which
+/// [`evaluate`] holds every cost to.
 pub(crate) struct Budget {
     started: Instant,
     limits: Limits,
+    /// The bit pattern of the metric's [`min_cost`](Metric::min_cost).
+    min_cost: u64,
 }
 
 impl Budget {
-    /// Starts the clock.
-    pub(crate) fn start(limits: Limits) -> Self {
-        Self {
+    /// Starts the clock, for a search whose metric declares `min_cost`;
+    /// [`SearchError::InvalidMinimumCost`] unless it is finite and non-negative.
+    pub(crate) fn start<S>(limits: Limits, min_cost: f64) -> Result<Self, SearchError<S>> {
+        if !(0.0..f64::INFINITY).contains(&min_cost) {
+            return Err(SearchError::InvalidMinimumCost { min_cost });
+        }
+        Ok(Self {
             started: Instant::now(),
             limits,
-        }
+            // +0 for −0, so that the bit pattern orders with the costs.
+            min_cost: (min_cost + 0.0).to_bits(),
+        })
     }
 
     /// Whether another expansion is allowed; called before each one.
@@ -171,7 +197,8 @@ impl Budget {
 }
 
 /// The true cost of the edge `from → to`, counted in `stats`: `Ok(None)` for an edge that cannot
-/// be traversed, [`SearchError::InvalidCost`] for NaN or a negative cost.
+/// be traversed, [`SearchError::InvalidCost`] for NaN or a negative cost,
+/// [`SearchError::CostBelowMinimum`] for one below the metric's declared minimum.
 #[inline]
 pub(crate) fn evaluate<S: Clone, E, M: Metric<S, E>>(
     metric: &mut M,
@@ -180,18 +207,39 @@ pub(crate) fn evaluate<S: Clone, E, M: Metric<S, E>>(
     budget: &Budget,
 ) -> Result<Option<f64>, SearchError<S>> {
     stats.edge_evaluations += 1;
-    match metric.cost(from, to, edge) {
-        // Finite and non-negative; false for NaN.
-        Some(c) if (0.0..f64::INFINITY).contains(&c) => Ok(Some(c)),
+    let cost = metric.cost(from, to, edge);
+    if let Some(c) = cost {
+        // At least the minimum and finite, in one integer comparison: the bit patterns of the
+        // non-negative numbers order as the numbers do, and infinity's is above all finite ones;
+        // negative numbers and NaNs lie above it (in the sign bit or the mantissa), and so wrap
+        // or stay out of range. The rest, −0 included, is the rare case.
+        let bits = c.to_bits();
+        if bits.wrapping_sub(budget.min_cost) < f64::INFINITY.to_bits() - budget.min_cost {
+            return Ok(Some(c));
+        }
+    }
+    match cost {
         None => Ok(None),
         Some(c) if c == f64::INFINITY => Ok(None),
+        Some(c) if c == 0.0 && budget.min_cost == 0 => Ok(Some(0.0)),
         Some(cost) => {
             budget.stop(stats);
-            Err(SearchError::InvalidCost {
-                from: from.clone(),
-                to: to.clone(),
-                cost,
-                stats: *stats,
+            let (from, to, stats) = (from.clone(), to.clone(), *stats);
+            Err(if cost >= 0.0 {
+                SearchError::CostBelowMinimum {
+                    from,
+                    to,
+                    cost,
+                    min_cost: f64::from_bits(budget.min_cost),
+                    stats,
+                }
+            } else {
+                SearchError::InvalidCost {
+                    from,
+                    to,
+                    cost,
+                    stats,
+                }
             })
         }
     }

@@ -63,18 +63,18 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
         Ok(())
     }
 
-    /// The states from the start to `last`, following `parent`.
+    /// The states from the start to `last`, following `parent` (of a slot).
     fn trace(
         &mut self,
         lattice: &L,
         last: Slot,
-        parent: impl Fn(&R) -> Slot,
+        mut parent: impl FnMut(&mut Self, Slot) -> Slot,
     ) -> Result<Vec<L::State>, SearchError<L::State>> {
         let mut path = Vec::new();
         let mut slot = last;
         while slot != NO_PARENT {
             path.push(self.state(lattice, slot)?);
-            slot = parent(self.record(slot));
+            slot = parent(self, slot);
         }
         path.reverse();
         Ok(path)

@@ -509,6 +509,10 @@ impl<S, E, M: Metric<S, E>> Metric<S, E> for &Timed<M> {
     fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
         self.inner.borrow().estimate(from, to, edge)
     }
+
+    fn min_cost(&self) -> f64 {
+        self.inner.borrow().min_cost()
+    }
 }
 
 /// The machine: its host name and CPU model, as far as the system tells.
