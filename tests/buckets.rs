@@ -1,6 +1,11 @@
 //! The bucket queue (`QueueKind::Buckets`) against the exact queues, and the checks on a
 //! metric's declared `min_cost`.
 
+#![allow(
+    clippy::float_cmp,
+    reason = "costs compared exactly are sums of exactly representable values, derived by hand"
+)]
+
 use std::fmt::Debug;
 
 use covplan::lattice::{EdgeWeights, GraphLattice, Grid, GridDistance, Neighbourhood};
