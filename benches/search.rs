@@ -194,6 +194,7 @@ impl<const D: usize> Case<D> {
         };
         let runs = [
             covplan(QueueKind::Auto),
+            covplan(QueueKind::Radix),
             covplan(QueueKind::BinaryHeap),
             covplan(QueueKind::DecreaseKey),
             pick(Self::covplan_graph_dijkstra, Self::covplan_graph_astar),
@@ -232,10 +233,12 @@ impl<const D: usize> Case<D> {
 }
 
 const ALGORITHMS: [&str; 2] = ["dijkstra", "astar"];
-/// `covplan` runs with its default queue ([`QueueKind::Auto`]: a radix heap here), the next two
-/// with the other queues.
-const CONTENDERS: [&str; 6] = [
+/// `covplan` runs with its default queue ([`QueueKind::Auto`]: the bucket queue for Dijkstra, the
+/// radix heap for A\*), the next three with the other queues. For A\*, `covplan-radix` is the
+/// default again, so its ratio to `covplan` shows the noise of the run.
+const CONTENDERS: [&str; 7] = [
     "covplan",
+    "covplan-radix",
     "covplan-binary-heap",
     "covplan-decrease-key",
     "covplan-petgraph",

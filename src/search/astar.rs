@@ -275,7 +275,10 @@ where
             });
         }
 
-        while let Some((slot, key)) = queue.pop() {
+        while let Some((slot, key)) = queue.pop(
+            |slot| store.expanded().contains(slot),
+            &mut stats.stale_pops,
+        ) {
             let node = *store.record(slot);
             if store.expanded().contains(slot) || key != self.key(node.g, node.h) {
                 stats.stale_pops += 1;

@@ -161,7 +161,10 @@ where
         queue.push(start, CostFrom::new(0.0, NO_PARENT));
         stats.heap_pushes += 1;
 
-        while let Some((slot, key)) = queue.pop() {
+        while let Some((slot, key)) = queue.pop(
+            |slot| store.expanded().contains(slot),
+            &mut stats.stale_pops,
+        ) {
             // Costs are non-negative, so a state's first pop carries its final cost and every
             // later one is stale (with the bucket queue too: it pops a state's newest entry
             // first). Testing the expanded bit instead of the record keeps a load from the large

@@ -156,7 +156,12 @@ pub(crate) trait Frontier<K> {
     fn push(&mut self, slot: Slot, key: K);
     /// Removes the entry with the smallest `(key, slot)` (for the bucket queue: an entry of the
     /// lowest band).
-    fn pop(&mut self) -> Option<(Slot, K)>;
+    ///
+    /// Entries of slots that `done` reports (expanded states, whose every queued entry is stale)
+    /// may be dropped on the way, counted in `dropped`, instead of being returned for the caller
+    /// to skip. The radix queues drop them when they re-file a bucket, which spares moving them
+    /// again: 45 % of A\*'s entries on the 2-D benchmark grid are stale.
+    fn pop(&mut self, done: impl FnMut(Slot) -> bool, dropped: &mut u64) -> Option<(Slot, K)>;
     /// For a queue that is not [`EXACT`](Frontier::EXACT): removes another entry of the band of
     /// the last pop, if one is left.
     fn pop_same_band(&mut self) -> Option<(Slot, K)> {
@@ -204,7 +209,7 @@ impl<K: Ord + Copy> Frontier<K> for LazyHeap<K> {
     }
 
     #[inline]
-    fn pop(&mut self) -> Option<(Slot, K)> {
+    fn pop(&mut self, _: impl FnMut(Slot) -> bool, _: &mut u64) -> Option<(Slot, K)> {
         self.0.pop().map(|entry| (entry.slot, entry.key))
     }
 }
@@ -227,7 +232,7 @@ impl<K: Ord + Copy> Frontier<K> for DecreaseKeyQueue<K> {
     }
 
     #[inline]
-    fn pop(&mut self) -> Option<(Slot, K)> {
+    fn pop(&mut self, _: impl FnMut(Slot) -> bool, _: &mut u64) -> Option<(Slot, K)> {
         self.0.pop().map(|(slot, Reverse((key, _)))| (slot, key))
     }
 }
@@ -345,8 +350,8 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
     }
 
     #[inline]
-    fn pop(&mut self) -> Option<(Slot, K)> {
-        if self.top.is_empty() {
+    fn pop(&mut self, mut done: impl FnMut(Slot) -> bool, dropped: &mut u64) -> Option<(Slot, K)> {
+        while self.top.is_empty() {
             let (bucket, mut entries) = self.radix.take_lowest()?;
             // Every key in a bucket is above `last`.
             self.radix.last = entries
@@ -360,7 +365,11 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
                 return Some((only.slot, only.key));
             }
             for entry in entries.drain(..) {
-                self.file(entry);
+                if done(entry.slot) {
+                    *dropped += 1;
+                } else {
+                    self.file(entry);
+                }
             }
             self.radix.restore(bucket, entries);
         }
@@ -450,8 +459,8 @@ impl<K: RadixKey> Frontier<K> for BucketQueue<K> {
     }
 
     #[inline]
-    fn pop(&mut self) -> Option<(Slot, K)> {
-        if self.top.is_empty() {
+    fn pop(&mut self, mut done: impl FnMut(Slot) -> bool, dropped: &mut u64) -> Option<(Slot, K)> {
+        while self.top.is_empty() {
             let (bucket, mut entries) = self.radix.take_lowest()?;
             if bucket < LEVEL_0 {
                 // One band: it becomes the top as it is.
@@ -464,7 +473,11 @@ impl<K: RadixKey> Frontier<K> for BucketQueue<K> {
                     .min()
                     .unwrap_or(self.radix.last);
                 for entry in entries.drain(..) {
-                    self.file(entry);
+                    if done(entry.slot) {
+                        *dropped += 1;
+                    } else {
+                        self.file(entry);
+                    }
                 }
             }
             self.radix.restore(bucket, entries);
@@ -502,14 +515,14 @@ mod tests {
                     queue.push(slot, key(last.saturating_add(increment), tie));
                 }
                 None => {
-                    if let Some(entry) = queue.pop() {
+                    if let Some(entry) = queue.pop(|_| false, &mut 0) {
                         last = entry.1.primary();
                         popped.push(entry);
                     }
                 }
             }
         }
-        while let Some(entry) = queue.pop() {
+        while let Some(entry) = queue.pop(|_| false, &mut 0) {
             popped.push(entry);
         }
         popped
@@ -551,7 +564,7 @@ mod tests {
             let mut pushed = Vec::new();
             let mut popped = Vec::new();
             let pop = |queue: &mut BucketQueue<CostFrom>, popped: &mut Vec<_>, last: &mut f64| {
-                let entry = queue.pop();
+                let entry = queue.pop(|_| false, &mut 0);
                 if let Some((_, key)) = entry {
                     popped.push(entry);
                     *last = key.cost();
@@ -614,17 +627,75 @@ mod tests {
         }
     }
 
+    proptest! {
+        /// Entries of slots reported done may be dropped (and are counted), never reordered:
+        /// the other entries come out as from a queue without the report.
+        #[test]
+        fn done_entries_are_dropped_and_counted(
+            keys in proptest::collection::vec((0u64..1 << 20, 0u32..40), 0..300),
+            done_slots in proptest::collection::vec(any::<bool>(), 40),
+        ) {
+            fn drain<Q: Frontier<u64>>(
+                mut queue: Q,
+                keys: &[(u64, Slot)],
+                done: impl Fn(Slot) -> bool + Copy,
+            ) -> (Vec<(Slot, u64)>, u64) {
+                for &(key, slot) in keys {
+                    queue.push(slot, key);
+                }
+                let mut dropped = 0;
+                let mut popped = Vec::new();
+                while let Some(entry) = queue.pop(done, &mut dropped) {
+                    popped.push(entry);
+                }
+                (popped, dropped)
+            }
+            let done = |slot: Slot| done_slots[slot as usize];
+            let (expected, _) = drain(LazyHeap::new(), &keys, |_| false);
+            let keys_f: Vec<_> = keys.iter().map(|&(k, s)| (key_of(k as f64), s)).collect();
+            let (expected_f, _) = drain(LazyHeap::new(), &keys_f, |_| false);
+            let kept = |popped: &[(Slot, u64)]| -> Vec<(Slot, u64)> {
+                popped.iter().copied().filter(|&(slot, _)| !done(slot)).collect()
+            };
+            let total_done = keys.iter().filter(|&&(_, slot)| done(slot)).count() as u64;
+            let (popped, dropped) = drain(RadixHeap::new(), &keys, done);
+            prop_assert_eq!(kept(&popped), kept(&expected));
+            prop_assert_eq!(dropped + (popped.len() - kept(&popped).len()) as u64, total_done);
+
+            // The bucket queue pops band by band: compare as sets.
+            let (popped, dropped) = drain(BucketQueue::new(1.0), &keys_f, done);
+            let sorted = |mut entries: Vec<(Slot, u64)>| {
+                entries.sort_unstable();
+                entries
+            };
+            prop_assert_eq!(sorted(kept(&popped)), sorted(kept(&expected_f)));
+            prop_assert_eq!(dropped + (popped.len() - kept(&popped).len()) as u64, total_done);
+        }
+    }
+
+    #[test]
+    fn radix_heap_drops_done_entries_when_it_refiles_them() {
+        let mut queue = RadixHeap::new();
+        // 64..=127 share a level-1 bucket; 128 has one of its own.
+        for key in 64..=128u64 {
+            queue.push(key as Slot, key);
+        }
+        let mut dropped = 0;
+        assert_eq!(queue.pop(|slot| slot < 128, &mut dropped), Some((128, 128)));
+        assert_eq!(dropped, 64);
+    }
+
     #[test]
     fn radix_heap_raises_keys_below_the_last_pop() {
         let mut queue = RadixHeap::new();
         queue.push(0, 10u64);
         queue.push(1, 20);
-        assert_eq!(queue.pop(), Some((0, 10)));
+        assert_eq!(queue.pop(|_| false, &mut 0), Some((0, 10)));
         // A key one below the last pop, as a rounding error could make: still popped, first.
         queue.push(2, 9);
-        assert_eq!(queue.pop(), Some((2, 9)));
-        assert_eq!(queue.pop(), Some((1, 20)));
-        assert_eq!(queue.pop(), None);
+        assert_eq!(queue.pop(|_| false, &mut 0), Some((2, 9)));
+        assert_eq!(queue.pop(|_| false, &mut 0), Some((1, 20)));
+        assert_eq!(queue.pop(|_| false, &mut 0), None);
     }
 
     #[test]
