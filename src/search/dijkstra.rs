@@ -21,11 +21,20 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 /// States of equal `g` are expanded in increasing slot order: the lattice's dense index when it
 /// has one, the order of discovery otherwise. The result is the same on every run.
 ///
+/// On a metric that declares a positive [`min_cost`](Metric::min_cost) δ, the default queue is
+/// the bucket queue ([`QueueKind::Buckets`](super::QueueKind::Buckets)), which expands states in
+/// bands of `g` δ/2 wide, each band newest first. The costs are the same bit for bit, and of
+/// several goals the cheapest is returned (the lowest slot among equally cheap ones); only where
+/// two paths to a state cost exactly the same can the path differ from the exact order's. Ask
+/// for [`QueueKind::Radix`](super::QueueKind::Radix) to get the exact order.
+///
 /// # Complexity
 ///
-/// `O((V + E) log V)` time for `V` states and `E` edges reached. Space: a record per state (a
-/// `Vec` of 16 bytes per lattice state, allocated per search, when the lattice has a dense index)
-/// and a queue entry of 16 bytes per improvement, `O(E)` at worst.
+/// `O((V + E) log V)` time for `V` states and `E` edges reached; with the bucket queue,
+/// `O(V + E + (g* / δ))` for a goal at cost `g*`, as long as the edge costs span a bounded
+/// multiple of δ. Space: 12 bytes per state (8 for `g`, 4 for the parent; for every lattice
+/// state, allocated per search, when the lattice has a dense index) and a queue entry of 16
+/// bytes per improvement, `O(E)` at worst.
 ///
 /// # Example
 ///
