@@ -49,7 +49,15 @@ struct Case {
 }
 
 fn case() -> impl Strategy<Value = Case> {
-    let min_cost = prop_oneof![Just(1e-3), Just(0.5), Just(1.0), Just(7.0), 0.01..5.0f64];
+    // 1e-12: costs past 2^40 bands, where each cost is a band of its own.
+    let min_cost = prop_oneof![
+        Just(1e-12),
+        Just(1e-3),
+        Just(0.5),
+        Just(1.0),
+        Just(7.0),
+        0.01..5.0f64
+    ];
     (1usize..=30, min_cost)
         .prop_flat_map(|(n, min_cost)| {
             let above = prop_oneof![
@@ -125,7 +133,7 @@ proptest! {
     /// On graphs whose edges all cost at least the declared minimum, Dijkstra on the bucket queue
     /// finds the costs of the exact radix queue bit for bit, to one goal and to the nearest of
     /// several, on a dense and a hashed lattice; of several equally near goals it returns the
-    /// same one (lowest slot). `Auto` picks the bucket queue.
+    /// same one (lowest slot).
     #[test]
     fn bucket_queue_finds_the_exact_costs(case in case()) {
         let mut graph = DiGraph::<(), f64>::new();
@@ -175,6 +183,68 @@ proptest! {
             }
         }
     }
+}
+
+/// Two paths of exactly equal cost, `0 → 1 → 3` and `0 → 2 → 3`: the exact order expands 1
+/// first (lower slot) and keeps its path; the bucket queue expands the band {1, 2} newest first,
+/// so 2 first, and keeps that path. `Auto` picks the bucket queue on a metric with a minimum.
+#[test]
+fn auto_picks_the_bucket_queue_and_ties_may_differ() {
+    let mut graph = DiGraph::<(), f64>::new();
+    let n: Vec<_> = (0..4).map(|_| graph.add_node(())).collect();
+    // petgraph lists a node's edges newest first: 1, then 2.
+    for (u, v) in [(0, 2), (0, 1), (1, 3), (2, 3)] {
+        graph.add_edge(n[u], n[v], 1.0);
+    }
+    let lattice = GraphLattice::new(&graph);
+    let metric = Floored {
+        inner: EdgeWeights,
+        min_cost: 1.0,
+    };
+    let run = |queue| {
+        let path = Dijkstra::new(&lattice, metric)
+            .queue(queue)
+            .search(&n[0], GoalState(n[3]))
+            .unwrap();
+        assert_eq!(path.cost, 2.0);
+        path.states.iter().map(|v| v.index()).collect::<Vec<_>>()
+    };
+    assert_eq!(run(QueueKind::Radix), [0, 1, 3]);
+    assert_eq!(run(QueueKind::Buckets), [0, 2, 3]);
+    assert_eq!(run(QueueKind::Auto), [0, 2, 3]);
+    // Without a declared minimum, `Auto` is the exact radix heap.
+    let exact = Dijkstra::new(&lattice, EdgeWeights)
+        .search(&n[0], GoalState(n[3]))
+        .unwrap();
+    assert_eq!(exact.states, [n[0], n[1], n[3]]);
+}
+
+/// A subnormal minimum is too small for bands: the search falls back to the exact queue (and
+/// finds the right cost), and the bucket queue is refused.
+#[test]
+fn a_subnormal_minimum_falls_back_to_the_exact_queue() {
+    let tiny = 1e-309;
+    // 0 → 1 → 2 costs 2·tiny, the direct 0 → 2 costs 3·tiny.
+    let lattice = FnLattice::new(move |&v: &usize| match v {
+        0 => vec![(1, tiny), (2, 3.0 * tiny)],
+        1 => vec![(2, tiny)],
+        _ => vec![],
+    });
+    let metric = Floored {
+        inner: CarriedCost,
+        min_cost: tiny,
+    };
+    let path = Dijkstra::new(&lattice, metric)
+        .search(&0, GoalState(2))
+        .unwrap();
+    assert_eq!((path.states, path.cost), (vec![0, 1, 2], 2.0 * tiny));
+    let refused = Dijkstra::new(&lattice, metric)
+        .queue(QueueKind::Buckets)
+        .search(&0, GoalState(2));
+    assert!(
+        matches!(refused, Err(SearchError::QueueNeedsMinimumCost)),
+        "{refused:?}"
+    );
 }
 
 /// On terrain with continuous multipliers there are no ties, so the bucket queue returns the
@@ -303,6 +373,25 @@ fn a_cost_below_the_declared_minimum_is_an_error() {
         message.contains("0.5") && message.contains("0.75") && message.contains("1 -> 2"),
         "{message}"
     );
+    // With a minimum declared, the other bad values are told apart as without one.
+    for (middle, expected) in [
+        (f64::NAN, "InvalidCost"),
+        (-1.0, "InvalidCost"),
+        (-0.0, "CostBelowMinimum"),
+    ] {
+        let result = Dijkstra::new(&chain(middle), metric).search(&0, GoalState(3));
+        let name = match result {
+            Err(SearchError::InvalidCost { .. }) => "InvalidCost",
+            Err(SearchError::CostBelowMinimum { .. }) => "CostBelowMinimum",
+            _ => "something else",
+        };
+        assert_eq!(name, expected, "{middle}: {result:?}");
+    }
+    let blocked = Dijkstra::new(&chain(f64::INFINITY), metric).search(&0, GoalState(3));
+    assert!(
+        matches!(blocked, Err(SearchError::NoPath { .. })),
+        "{blocked:?}"
+    );
     // A cost of exactly the minimum is fine.
     let path = Dijkstra::new(&chain(0.75), metric)
         .search(&0, GoalState(3))
@@ -320,6 +409,9 @@ fn an_invalid_declared_minimum_is_an_error() {
         let lattice = chain(1.0);
         for result in [
             Dijkstra::new(&lattice, metric).search(&0, GoalState(3)),
+            Dijkstra::new(&lattice, metric)
+                .queue(QueueKind::Buckets)
+                .search(&0, GoalState(3)),
             AStar::new(&lattice, metric, Zero).search(&0, GoalState(3)),
             LraStar::new(&lattice, metric, Zero).search(&0, GoalState(3)),
         ] {

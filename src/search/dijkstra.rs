@@ -30,9 +30,8 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 ///
 /// # Complexity
 ///
-/// `O((V + E) log V)` time for `V` states and `E` edges reached; with the bucket queue,
-/// `O(V + E + (g* / δ))` for a goal at cost `g*`, as long as the edge costs span a bounded
-/// multiple of δ. Space: 12 bytes per state (8 for `g`, 4 for the parent; for every lattice
+/// `O((V + E) log V)` time for `V` states and `E` edges reached (the radix and bucket queues
+/// bound the moves of an entry by the 11 digits of its key instead). Space: 12 bytes per state (8 for `g`, 4 for the parent; for every lattice
 /// state, allocated per search, when the lattice has a dense index) and a queue entry of 16
 /// bytes per improvement, `O(E)` at worst.
 ///
@@ -135,11 +134,14 @@ where
         true
     }
 
-    fn bucket_width(&self) -> Option<f64> {
+    fn bucket_width(&self) -> Result<Option<f64>, SearchError<L::State>> {
         let min_cost = self.metric.min_cost();
-        // An invalid minimum is reported when the search starts.
-        (min_cost > 0.0 && min_cost.is_finite() && !self.metric.route_dependent())
-            .then_some(min_cost / 2.0)
+        if !(0.0..f64::INFINITY).contains(&min_cost) {
+            return Err(SearchError::InvalidMinimumCost { min_cost });
+        }
+        // Below the smallest normal number the band index `cost / width` would overflow.
+        let width = min_cost / 2.0;
+        Ok((width >= f64::MIN_POSITIVE && !self.metric.route_dependent()).then_some(width))
     }
 
     fn run<St, Q>(
@@ -190,11 +192,13 @@ where
             if self.goal.is_goal(&state) {
                 let (mut goal, mut cost) = (slot, g_here);
                 if !Q::EXACT {
-                    // A band comes out in no order: a cheaper goal, or one as cheap in a lower
-                    // slot, may still be in it. Nowhere else: every state of the band has its
-                    // final cost, and every edge out of the band leads past it.
+                    // A band comes out newest first, not in `(g, slot)` order: a cheaper goal,
+                    // or one as cheap in a lower slot, may still be in it. Nowhere else: every
+                    // state of the band has its final cost, and every edge out of the band
+                    // leads past it.
                     while let Some((other, key)) = queue.pop_same_band() {
                         let current = key.primary() == store.record(other).to_bits();
+                        stats.stale_pops += u64::from(!current);
                         if current
                             && (key.cost(), other) < (cost, goal)
                             && self.goal.is_goal(&store.state(lattice, other)?)

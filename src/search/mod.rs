@@ -427,7 +427,9 @@ pub struct Stats {
     pub generated: u64,
     /// Pushes onto the priority queue (with the decrease-key queue, pushes and decreases).
     pub heap_pushes: u64,
-    /// Entries popped from the queue that were out of date and skipped (lazy deletion).
+    /// Queue entries found out of date and skipped (lazy deletion): popped, or dropped by the
+    /// radix and bucket queues when they re-file a bucket, so that queues popping in the same
+    /// order can count differently.
     pub stale_pops: u64,
     /// Expanded states put back on the queue because a cheaper route to them was found (A\* with
     /// an inconsistent heuristic).

@@ -26,11 +26,11 @@ pub enum QueueKind {
     #[default]
     Auto,
     /// Dinitz's bucket queue, for Dijkstra on a metric whose every edge costs at least a known
-    /// [`min_cost`](super::Metric::min_cost) `δ > 0` (and whose costs do not depend on the
-    /// route). Costs are cut into bands `δ / 2` wide, popped band by band, each band in
-    /// last-in first-out order: a state popped has its final cost all the same, since no path
-    /// through another state of its band can be cheaper. Pushes and pops cost about a third of
-    /// the radix heap's.
+    /// [`min_cost`](super::Metric::min_cost) `δ > 0` (a normal number, not a subnormal one), and
+    /// whose costs do not depend on the route. Costs are cut into bands `δ / 2` wide, popped band
+    /// by band, each band in last-in first-out order: a state popped has its final cost all the same, since no path
+    /// through another state of its band can be cheaper. On the benchmark grids Dijkstra took
+    /// 0.78–0.88× the time it takes on the radix heap (`cargo bench --bench search`).
     ///
     /// The costs found are those of the exact order, bit for bit, and of several goals the
     /// cheapest is returned (the lowest slot among equally cheap ones). Only where two paths
@@ -364,16 +364,28 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
                 self.radix.restore(bucket, entries);
                 return Some((only.slot, only.key));
             }
-            for entry in entries.drain(..) {
-                if done(entry.slot) {
-                    *dropped += 1;
-                } else {
-                    self.file(entry);
-                }
-            }
+            refile(&mut entries, &mut done, dropped, |entry| self.file(entry));
             self.radix.restore(bucket, entries);
         }
         self.top.pop().map(|entry| (entry.slot, entry.key))
+    }
+}
+
+/// Files each of `entries` with `file`, except those of slots `done` reports, which it counts in
+/// `dropped`.
+#[inline]
+fn refile<K>(
+    entries: &mut Vec<Entry<K>>,
+    done: &mut impl FnMut(Slot) -> bool,
+    dropped: &mut u64,
+    mut file: impl FnMut(Entry<K>),
+) {
+    for entry in entries.drain(..) {
+        if done(entry.slot) {
+            *dropped += 1;
+        } else {
+            file(entry);
+        }
     }
 }
 
@@ -384,7 +396,7 @@ impl<K: RadixKey> Frontier<K> for RadixHeap<K> {
 /// popped from a band has its final cost, because a cheaper path would come through another
 /// state of the band by an edge costing at least `2w`, more than the band is wide. The band
 /// index is the primary key of a radix heap, whose level-0 buckets hold one band each and
-/// become the top in one swap, so an entry moves about once instead of about three times.
+/// become the top in one swap instead of being re-filed entry by entry.
 ///
 /// The entries of one band come out newest first: a bucket keeps the order of its pushes, and
 /// two entries of one band are always filed to the same bucket. So a state's first pop is its
@@ -472,13 +484,7 @@ impl<K: RadixKey> Frontier<K> for BucketQueue<K> {
                     .map(|e| self.band(e.key.cost()))
                     .min()
                     .unwrap_or(self.radix.last);
-                for entry in entries.drain(..) {
-                    if done(entry.slot) {
-                        *dropped += 1;
-                    } else {
-                        self.file(entry);
-                    }
-                }
+                refile(&mut entries, &mut done, dropped, |entry| self.file(entry));
             }
             self.radix.restore(bucket, entries);
         }

@@ -22,9 +22,10 @@ pub(crate) trait BestFirst<L: Lattice> {
     /// Whether keys never decrease from one pop to the next, as a radix heap needs.
     fn monotone(&self) -> bool;
 
-    /// The band width for [`QueueKind::Buckets`], if the search can use that queue.
-    fn bucket_width(&self) -> Option<f64> {
-        None
+    /// The band width for [`QueueKind::Buckets`], if the search can use that queue;
+    /// [`SearchError::InvalidMinimumCost`] for a metric whose minimum is invalid.
+    fn bucket_width(&self) -> Result<Option<f64>, SearchError<L::State>> {
+        Ok(None)
     }
 
     /// Runs the search.
@@ -48,7 +49,7 @@ pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
             start: start.clone(),
         });
     }
-    let kind = match (settings.queue, search.bucket_width()) {
+    let kind = match (settings.queue, search.bucket_width()?) {
         (QueueKind::Auto | QueueKind::Buckets, Some(width)) => Queue::Buckets(width),
         (QueueKind::Buckets, None) => return Err(SearchError::QueueNeedsMinimumCost),
         (QueueKind::Auto, None) | (QueueKind::Radix, _) if search.monotone() => Queue::Radix,

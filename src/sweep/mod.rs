@@ -513,6 +513,14 @@ impl<S, E, M: Metric<S, E>> Metric<S, E> for &Timed<M> {
     fn min_cost(&self) -> f64 {
         self.inner.borrow().min_cost()
     }
+
+    fn route_dependent(&self) -> bool {
+        self.inner.borrow().route_dependent()
+    }
+
+    fn settle(&mut self, state: &S, parent: Option<&S>) {
+        self.inner.borrow_mut().settle(state, parent);
+    }
 }
 
 /// The machine: its host name and CPU model, as far as the system tells.
