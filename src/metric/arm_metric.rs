@@ -4,7 +4,9 @@ use super::{
     ArmNodes, CostRule, MetricError, Node, Tensor, certified_bound_constant, quadratic_form,
     tensor_length, weighted_length,
 };
-use crate::kinematics::{Pose, wrap_joints};
+use std::f64::consts::TAU;
+
+use crate::kinematics::{Joints, Pose, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::search::{Metric, MetricStats};
 
@@ -81,8 +83,8 @@ const BOUND_HEADING_SCALE: f64 = 1.0;
 /// effector more than `|d|/4` (with `r = 1`) from the middle of the edge, as an elbow flipping
 /// through a singularity does. For 3 links, whose two branches are the elbows, an edge whose
 /// elbow angle `q₂` changes sign is rejected outright. The tests are symmetric in `a` and `b`, so the lattice stays
-/// undirected, and the midpoint's forward kinematics is paid only on the rare doubtful edge
-/// (notes §3.2).
+/// undirected, and the midpoint's pose is computed only on a doubtful edge, from the two
+/// nodes' Jacobians rather than by trigonometry (notes §3.2).
 ///
 /// # Example
 ///
@@ -249,9 +251,55 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             return true;
         }
         // In between, look at where the joint-space midpoint puts the end effector.
-        let middle = self.nodes.arm().pose(&(a.q + step * 0.5));
+        let middle = self.midpoint_pose(a, b, &step);
         let deviation = weighted_length(&self.along(from, d, 0.5).difference(&middle), 1.0);
         deviation > MIDPOINT_DEVIATION * weighted_length(d, 1.0)
+    }
+}
+
+impl<const N: usize> ArmMetric<'_, N> {
+    /// The end effector's pose at the joint-space midpoint `a.q + step / 2` of the edge `a → b`
+    /// (`step` the wrapped joint chord), mostly without trigonometry: there each link points
+    /// along the bisector of its directions at the two ends, which the nodes' Jacobians hold
+    /// (column `k` less column `k + 1` is link `k`'s vector turned by a right angle). A link that
+    /// turns by nearly half a turn, where the bisector is ill-conditioned, takes its sine and
+    /// cosine. The sines and cosines were a third of a cached edge's time on the 7-link arm.
+    fn midpoint_pose(&self, a: &Node<N>, b: &Node<N>, step: &Joints<N>) -> Pose {
+        let links = self.nodes.arm().links();
+        // Link `k`'s vector at `node`, from the Jacobian's lever arms.
+        let link = |node: &Node<N>, k: usize| {
+            let j = &node.jacobian;
+            let (next_x, next_y) = if k + 1 < N {
+                (j[(1, k + 1)], -j[(0, k + 1)])
+            } else {
+                (0.0, 0.0)
+            };
+            (j[(1, k)] - next_x, -j[(0, k)] - next_y)
+        };
+        let (mut x, mut y, mut heading, mut turned) = (0.0, 0.0, 0.0, 0.0);
+        for k in 0..N {
+            // Link `k` turns by the sum of the joint steps up to it, `turned`, on the way.
+            turned += step[k];
+            heading += a.q[k] + 0.5 * step[k];
+            let ((ax, ay), (bx, by)) = (link(a, k), link(b, k));
+            let wrapped = wrap_angle(turned);
+            if wrapped.abs() < 3.0 {
+                // The bisector's angle is the start's plus `wrapped / 2`; the midpoint's is the
+                // start's plus `turned / 2`, half a turn away when they differ by an odd
+                // number of turns.
+                let turns = ((turned - wrapped) / TAU).round() as i64;
+                let sign = if turns % 2 == 0 { 1.0 } else { -1.0 };
+                let (sum_x, sum_y) = (ax + bx, ay + by);
+                let scale = sign * links[k] / (sum_x * sum_x + sum_y * sum_y).sqrt();
+                x += scale * sum_x;
+                y += scale * sum_y;
+            } else {
+                let (sin, cos) = heading.sin_cos();
+                x += links[k] * cos;
+                y += links[k] * sin;
+            }
+        }
+        Pose::new(x, y, wrap_angle(heading))
     }
 }
 
@@ -289,5 +337,63 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
 
     fn stats(&self) -> MetricStats {
         self.nodes.stats()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::PI;
+
+    use super::*;
+    use crate::kinematics::{Covariance, IkSettings, PlanarArm};
+    use crate::lattice::Se2Lattice;
+    use crate::metric::IkPolicy;
+    use nalgebra::Matrix3;
+
+    /// `a.q + step / 2` by bisectors agrees with forward kinematics there, for joint steps up to
+    /// half a turn each (so links that turn by more than half a turn, and the fallback near it).
+    fn check<const N: usize>(links: [f64; N]) {
+        let arm = PlanarArm::new(links).unwrap();
+        let sigma = Covariance::from_std_devs([0.5; N]).unwrap();
+        let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
+        let policy = IkPolicy::Canonical {
+            reference: Joints::from_element(0.3),
+        };
+        let nodes = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
+        let metric = ArmMetric::new(&nodes, EdgeCost::default()).unwrap();
+        let node = |q: Joints<N>| Node {
+            q,
+            jacobian: arm.jacobian(&q),
+            m: Matrix3::zeros(),
+            m_star: Matrix3::zeros(),
+            sigma_min: 1.0,
+        };
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut angle = |scale: f64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            scale * ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0)
+        };
+        for case in 0..2000 {
+            let scale = [0.05, 0.5, PI][case % 3];
+            let a = node(wrap_joints(&Joints::from_fn(|_, _| angle(PI))));
+            let b = node(wrap_joints(&(a.q + Joints::from_fn(|_, _| angle(scale)))));
+            let step = wrap_joints(&(b.q - a.q));
+            let fast = metric.midpoint_pose(&a, &b, &step);
+            let exact = arm.pose(&(a.q + step * 0.5));
+            let error = fast.difference(&exact);
+            assert!(
+                error.iter().all(|e| e.abs() < 1e-12),
+                "{N} links, {a:?} -> {b:?}: {fast:?} against {exact:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn midpoint_pose_matches_forward_kinematics() {
+        check([1.0, 0.8, 0.6]);
+        check([1.0, 0.9, 0.7, 0.5]);
+        check([0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2]);
     }
 }
