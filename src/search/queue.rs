@@ -405,7 +405,7 @@ fn refile<K>(
 /// Above `2^40` bands (costs past `2^40 w`) each distinct cost is its own band, so that the
 /// rounding of `cost / w` never merges costs more than `w` apart.
 pub(crate) struct BucketQueue<K> {
-    /// The band of the last pop, in no order.
+    /// The entries of the band being popped, newest last.
     top: Vec<Entry<K>>,
     radix: RadixBuckets<Entry<K>>,
     /// `1 / w`.
