@@ -31,9 +31,10 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
 /// # Complexity
 ///
 /// `O((V + E) log V)` time for `V` states and `E` edges reached (the radix and bucket queues
-/// bound the moves of an entry by the 11 digits of its key instead). Space: 12 bytes per state (8 for `g`, 4 for the parent; for every lattice
-/// state, allocated per search, when the lattice has a dense index) and a queue entry of 16
-/// bytes per improvement, `O(E)` at worst.
+/// bound the moves of an entry by the 11 digits of its key instead). Space: 8 bytes of `g` per
+/// state (for every lattice state, allocated per search, when the lattice has a dense index), 4
+/// bytes of parent per slot up to the highest one expanded, and a queue entry of 16 bytes per
+/// improvement, `O(E)` at worst.
 ///
 /// # Example
 ///

@@ -28,9 +28,10 @@ pub enum QueueKind {
     /// Dinitz's bucket queue, for Dijkstra on a metric whose every edge costs at least a known
     /// [`min_cost`](super::Metric::min_cost) `δ > 0` (a normal number, not a subnormal one), and
     /// whose costs do not depend on the route. Costs are cut into bands `δ / 2` wide, popped band
-    /// by band, each band in last-in first-out order: a state popped has its final cost all the same, since no path
-    /// through another state of its band can be cheaper. On the benchmark grids Dijkstra took
-    /// 0.78–0.88× the time it takes on the radix heap (`cargo bench --bench search`).
+    /// by band, each band in last-in first-out order: a state popped has its final cost all the
+    /// same, since no path through another state of its band can be cheaper. On the benchmark
+    /// grids Dijkstra took 0.78–0.88× the time it takes on the radix heap
+    /// (`cargo bench --bench search`).
     ///
     /// The costs found are those of the exact order, bit for bit, and of several goals the
     /// cheapest is returned (the lowest slot among equally cheap ones). Only where two paths
@@ -159,8 +160,8 @@ pub(crate) trait Frontier<K> {
     ///
     /// Entries of slots that `done` reports (expanded states, whose every queued entry is stale)
     /// may be dropped on the way, counted in `dropped`, instead of being returned for the caller
-    /// to skip. The radix queues drop them when they re-file a bucket, which spares moving them
-    /// again: 45 % of A\*'s entries on the 2-D benchmark grid are stale.
+    /// to skip. The radix and bucket queues drop them when they re-file a bucket, sparing moves
+    /// down the levels: 45 % of A\*'s entries on the 2-D benchmark grid are stale.
     fn pop(&mut self, done: impl FnMut(Slot) -> bool, dropped: &mut u64) -> Option<(Slot, K)>;
     /// For a queue that is not [`EXACT`](Frontier::EXACT): removes another entry of the band of
     /// the last pop, if one is left.
