@@ -345,7 +345,7 @@ fn link_segments<const N: usize>(arm: &PlanarArm<N>, q: &Joints<N>) -> [([f64; 2
     let (mut x, mut y, mut s) = (0.0, 0.0, 0.0);
     for (k, (length, angle)) in arm.links().iter().zip(q.iter()).enumerate() {
         s += angle;
-        let (sin, cos) = s.sin_cos();
+        let (sin, cos) = crate::kinematics::sin_cos(s);
         let start = [x, y];
         x += length * cos;
         y += length * sin;

@@ -1,5 +1,6 @@
 //! The planar arm: links, joint limits, forward kinematics and Jacobians.
 
+use super::trig::sin_cos;
 use super::{Jacobian, Joints, KinematicsError, Pose, Unusable, wrap_angle};
 
 /// Per-joint limits on the wrapped joint angles, in radians.
@@ -152,7 +153,7 @@ impl<const N: usize> PlanarArm<N> {
         let (mut x, mut y, mut s) = (0.0, 0.0, 0.0);
         for (length, angle) in self.links.iter().zip(q.iter()) {
             s += angle;
-            let (sin, cos) = s.sin_cos();
+            let (sin, cos) = sin_cos(s);
             x += length * cos;
             y += length * sin;
         }
@@ -166,7 +167,7 @@ impl<const N: usize> PlanarArm<N> {
         points.push([x, y]);
         for (length, angle) in self.links.iter().zip(q.iter()) {
             s += angle;
-            let (sin, cos) = s.sin_cos();
+            let (sin, cos) = sin_cos(s);
             x += length * cos;
             y += length * sin;
             points.push([x, y]);
@@ -186,7 +187,7 @@ impl<const N: usize> PlanarArm<N> {
         let mut s = 0.0;
         for k in 0..N {
             s += q[k];
-            let (sin, cos) = s.sin_cos();
+            let (sin, cos) = sin_cos(s);
             dx[k] = self.links[k] * cos;
             dy[k] = self.links[k] * sin;
         }
@@ -211,7 +212,7 @@ impl<const N: usize> PlanarArm<N> {
     /// end effector's axes, `J_b = blockdiag(R(φ)ᵀ, 1) · J_w`.
     pub fn body_jacobian(&self, q: &Joints<N>) -> Jacobian<N> {
         let (pose, world) = self.pose_and_jacobian(q);
-        let (sin, cos) = pose.phi.sin_cos();
+        let (sin, cos) = sin_cos(pose.phi);
         let mut body = world;
         for j in 0..N {
             let (vx, vy) = (world[(0, j)], world[(1, j)]);
@@ -240,7 +241,7 @@ impl<const N: usize> PlanarArm<N> {
     /// [`Unusable::Unreachable`] with the wrist distance and the annulus.
     pub fn reachability(&self, pose: &Pose) -> Result<(), Unusable> {
         let last = self.links[N - 1];
-        let (sin, cos) = pose.phi.sin_cos();
+        let (sin, cos) = sin_cos(pose.phi);
         let (wx, wy) = (pose.x - last * cos, pose.y - last * sin);
         let wrist_distance = (wx * wx + wy * wy).sqrt();
         let (min, max) = self.wrist_annulus;

@@ -190,6 +190,11 @@ impl<const N: usize> Covariance<N> {
         self.diagonal.is_some()
     }
 
+    /// The variances when Σ is diagonal.
+    pub(crate) fn variances(&self) -> Option<&Joints<N>> {
+        self.diagonal.as_ref()
+    }
+
     /// `vᵀ Σ v`.
     #[inline]
     pub fn norm_squared(&self, v: &Joints<N>) -> f64 {

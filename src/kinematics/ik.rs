@@ -2,6 +2,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::trig::sin_cos;
+
 use super::{
     Covariance, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_angle,
     wrap_joints,
@@ -94,8 +96,13 @@ impl Default for IkSettings {
 /// The smallest singular value of a `3 × N` Jacobian: `sqrt(λ_min(J Jᵀ))`, 0 when `J` has rank
 /// below 3.
 pub fn smallest_singular_value<const N: usize>(jacobian: &Jacobian<N>) -> f64 {
+    singular_value_of(&(jacobian * jacobian.transpose()))
+}
+
+/// `sqrt(λ_min)` of a Gram matrix `JJᵀ`.
+pub(crate) fn singular_value_of(gram: &Matrix3<f64>) -> f64 {
     // Negative rounding clamps to 0; NaN stays NaN, for the conditioning test to refuse.
-    let smallest = smallest_eigenvalue(&(jacobian * jacobian.transpose()));
+    let smallest = smallest_eigenvalue(gram);
     if smallest < 0.0 { 0.0 } else { smallest.sqrt() }
 }
 
@@ -118,15 +125,22 @@ pub(crate) fn smallest_eigenvalue(m: &Matrix3<f64>) -> f64 {
     mean + 2.0 * p * (angle + 2.0 * std::f64::consts::FRAC_PI_3).cos()
 }
 
+/// Whether the smallest eigenvalue of a symmetric positive semi-definite 3 × 3 matrix is at least
+/// `floor`: decided by a cheap certificate where it is clear, by the eigenvalue itself where not.
+/// False for NaN.
+fn smallest_eigenvalue_at_least(a: &Matrix3<f64>, determinant: f64, floor: f64) -> bool {
+    // λ_min ≥ det / (λ_mid λ_max) ≥ det / (tr / 2)².
+    let half_trace = a.trace() / 2.0;
+    determinant >= floor * half_trace * half_trace || smallest_eigenvalue(a) >= floor
+}
+
 /// Solves `a x = b` for a symmetric positive semi-definite 3 × 3 `a`, adding `λ²I` to `a` when its
 /// smallest eigenvalue is below `λ²` (a damped solve near singularities). Closed form (adjugate),
 /// as this is in the inner loop of inverse kinematics.
 fn solve_damped(a: &Matrix3<f64>, b: &Vector3<f64>, damping: f64) -> Option<Vector3<f64>> {
     let floor = damping * damping;
     let (inverse_scaled, determinant) = adjugate(a);
-    // λ_min ≥ det / (λ_mid λ_max) ≥ det / (tr / 2)²: a cheap certificate for the common case.
-    let half_trace = a.trace() / 2.0;
-    if determinant >= floor * half_trace * half_trace || smallest_eigenvalue(a) >= floor {
+    if smallest_eigenvalue_at_least(a, determinant, floor) {
         return (determinant != 0.0).then(|| inverse_scaled * b / determinant);
     }
     let (inverse_scaled, determinant) = adjugate(&(a + Matrix3::identity() * floor));
@@ -134,7 +148,7 @@ fn solve_damped(a: &Matrix3<f64>, b: &Vector3<f64>, damping: f64) -> Option<Vect
 }
 
 /// The adjugate and the determinant of a symmetric 3 × 3 matrix.
-fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
+pub(crate) fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
     let c00 = a[(1, 1)] * a[(2, 2)] - a[(1, 2)] * a[(1, 2)];
     let c01 = a[(0, 2)] * a[(1, 2)] - a[(0, 1)] * a[(2, 2)];
     let c02 = a[(0, 1)] * a[(1, 2)] - a[(0, 2)] * a[(1, 1)];
@@ -324,7 +338,7 @@ impl<const N: usize> PlanarArm<N> {
     fn elbow_solutions(&self, pose: &Pose) -> [Joints<N>; 2] {
         debug_assert_eq!(N, 3, "closed-form IK is for 3 links");
         let [l1, l2, l3] = [self.links()[0], self.links()[1], self.links()[2]];
-        let (sin, cos) = pose.phi.sin_cos();
+        let (sin, cos) = sin_cos(pose.phi);
         let (wx, wy) = (pose.x - l3 * cos, pose.y - l3 * sin);
         let cos_elbow =
             ((wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
@@ -352,25 +366,26 @@ impl<const N: usize> PlanarArm<N> {
         settings: &IkSettings,
     ) -> Result<(Jacobian<N>, f64), Unusable> {
         let jacobian = self.jacobian(q);
-        let sigma_min = self.validate(&(*q, jacobian), settings)?;
-        Ok((jacobian, sigma_min))
+        self.validate(q, &(jacobian * jacobian.transpose()), settings)?;
+        Ok((jacobian, smallest_singular_value(&jacobian)))
     }
 
-    /// [`configure`](Self::configure) for a solution whose Jacobian is known: returns `σ_min`.
+    /// [`configure`](Self::configure) for a configuration whose Gram matrix `JJᵀ` is known.
     pub(crate) fn validate(
         &self,
-        (q, jacobian): &Solution<N>,
+        q: &Joints<N>,
+        gram: &Matrix3<f64>,
         settings: &IkSettings,
-    ) -> Result<f64, Unusable> {
-        let sigma_min = smallest_singular_value(jacobian);
-        if sigma_min.is_nan() || sigma_min < settings.min_singular_value {
+    ) -> Result<(), Unusable> {
+        let threshold = settings.min_singular_value;
+        let (_, determinant) = adjugate(gram);
+        if !smallest_eigenvalue_at_least(gram, determinant, threshold * threshold) {
             return Err(Unusable::IllConditioned {
-                sigma_min,
-                threshold: settings.min_singular_value,
+                sigma_min: singular_value_of(gram),
+                threshold,
             });
         }
-        self.check_limits(q)?;
-        Ok(sigma_min)
+        self.check_limits(q)
     }
 }
 

@@ -20,11 +20,14 @@ mod arm;
 mod covariance;
 mod error;
 mod ik;
+mod trig;
 
 pub use arm::{JointLimits, PlanarArm};
 pub use covariance::{Covariance, CovarianceError};
 pub use error::{KinematicsError, Unusable};
+pub(crate) use ik::adjugate;
 pub use ik::{IkSettings, smallest_singular_value};
+pub(crate) use trig::sin_cos;
 
 pub use crate::lattice::{Pose, wrap_angle};
 

@@ -6,7 +6,7 @@ use super::{
 };
 use std::f64::consts::TAU;
 
-use crate::kinematics::{Joints, Pose, wrap_angle, wrap_joints};
+use crate::kinematics::{Joints, Pose, sin_cos, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::search::{Metric, MetricStats};
 
@@ -294,7 +294,7 @@ impl<const N: usize> ArmMetric<'_, N> {
                 x += scale * sum_x;
                 y += scale * sum_y;
             } else {
-                let (sin, cos) = heading.sin_cos();
+                let (sin, cos) = sin_cos(heading);
                 x += links[k] * cos;
                 y += links[k] * sin;
             }
@@ -366,7 +366,6 @@ mod tests {
             jacobian: arm.jacobian(&q),
             m: Matrix3::zeros(),
             m_star: Matrix3::zeros(),
-            sigma_min: 1.0,
         };
         let mut state = 0x9E37_79B9_7F4A_7C15_u64;
         let mut angle = |scale: f64| {

@@ -25,7 +25,7 @@ pub use nodes::{ArmNodes, Endpoint, EvaluatedEdge, IkPolicy, Node, QueryError};
 
 use nalgebra::Matrix3;
 
-use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable};
+use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable, adjugate};
 
 /// A metric or heuristic that cannot be built as asked.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -111,9 +111,7 @@ pub fn inverse_pullback<const N: usize>(
     jacobian: &Jacobian<N>,
     sigma: &Covariance<N>,
 ) -> Option<Matrix3<f64>> {
-    let a = (jacobian * jacobian.transpose()).try_inverse()?;
-    let m = a * pushforward(jacobian, sigma) * a;
-    Some(symmetrised(&m))
+    Grams::new(jacobian, sigma).inverse_pullback()
 }
 
 /// `M* = (J Σ⁻¹ Jᵀ)⁻¹`; `None` when it cannot be inverted.
@@ -121,14 +119,75 @@ pub fn submersion<const N: usize>(
     jacobian: &Jacobian<N>,
     sigma: &Covariance<N>,
 ) -> Option<Matrix3<f64>> {
-    let m = (jacobian * sigma.inverse() * jacobian.transpose()).try_inverse()?;
-    Some(symmetrised(&m))
+    Grams::new(jacobian, sigma).submersion()
 }
 
 /// The push-forward `C = J Σ Jᵀ`: the first-order task-space covariance of a joint error with
 /// covariance Σ (the ellipse of the paper's Fig. 1, which is not `M`'s unit ball).
 pub fn pushforward<const N: usize>(jacobian: &Jacobian<N>, sigma: &Covariance<N>) -> Matrix3<f64> {
-    symmetrised(&(jacobian * sigma.matrix() * jacobian.transpose()))
+    Grams::new(jacobian, sigma).sigma
+}
+
+/// The three Gram matrices of a Jacobian that the tensors are made of, symmetric by
+/// construction. With a diagonal Σ all three come from one pass over the columns of `J`: `24N`
+/// operations, where the general products take about `12N²`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Grams {
+    /// `J Jᵀ`.
+    pub(crate) plain: Matrix3<f64>,
+    /// `J Σ Jᵀ`.
+    pub(crate) sigma: Matrix3<f64>,
+    /// `J Σ⁻¹ Jᵀ`.
+    pub(crate) inverse: Matrix3<f64>,
+}
+
+impl Grams {
+    pub(crate) fn new<const N: usize>(jacobian: &Jacobian<N>, sigma: &Covariance<N>) -> Self {
+        let Some(variances) = sigma.variances() else {
+            let transpose = jacobian.transpose();
+            return Self {
+                plain: symmetrised(&(jacobian * transpose)),
+                sigma: symmetrised(&(jacobian * sigma.matrix() * transpose)),
+                inverse: symmetrised(&(jacobian * sigma.inverse() * transpose)),
+            };
+        };
+        // The upper triangles, entry by entry: (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
+        let (mut plain, mut weighted, mut inverse) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        for k in 0..N {
+            let (a, b, c) = (jacobian[(0, k)], jacobian[(1, k)], jacobian[(2, k)]);
+            let products = [a * a, a * b, a * c, b * b, b * c, c * c];
+            let (variance, precision) = (variances[k], sigma.inverse()[(k, k)]);
+            for (entry, product) in products.iter().enumerate() {
+                plain[entry] += product;
+                weighted[entry] += variance * product;
+                inverse[entry] += precision * product;
+            }
+        }
+        let full = |[m00, m01, m02, m11, m12, m22]: [f64; 6]| {
+            Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
+        };
+        Self {
+            plain: full(plain),
+            sigma: full(weighted),
+            inverse: full(inverse),
+        }
+    }
+
+    /// `M = A (JΣJᵀ) A`, `A = (JJᵀ)⁻¹`.
+    pub(crate) fn inverse_pullback(&self) -> Option<Matrix3<f64>> {
+        let (adjugate, determinant) = adjugate(&self.plain);
+        if determinant == 0.0 {
+            return None;
+        }
+        let a = adjugate / determinant;
+        Some(symmetrised(&(a * self.sigma * a)))
+    }
+
+    /// `M* = (JΣ⁻¹Jᵀ)⁻¹`.
+    pub(crate) fn submersion(&self) -> Option<Matrix3<f64>> {
+        let (adjugate, determinant) = adjugate(&self.inverse);
+        (determinant != 0.0).then(|| adjugate / determinant)
+    }
 }
 
 fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {

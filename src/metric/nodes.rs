@@ -5,10 +5,11 @@ use std::time::Instant;
 
 use nalgebra::Matrix3;
 
-use super::{Tensor, inverse_pullback, submersion};
+use super::{Grams, Tensor};
 use crate::collision::Workspace;
 use crate::kinematics::{
     Covariance, IkSettings, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable,
+    smallest_singular_value,
 };
 use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
 use crate::search::MetricStats;
@@ -58,11 +59,15 @@ pub struct Node<const N: usize> {
     pub m: Matrix3<f64>,
     /// `M* = (JΣ⁻¹Jᵀ)⁻¹`.
     pub m_star: Matrix3<f64>,
-    /// `σ_min(J)`.
-    pub sigma_min: f64,
 }
 
 impl<const N: usize> Node<N> {
+    /// `σ_min(J)`, the node's distance from a singularity (computed on each call: planning only
+    /// needs to know that it clears [`IkSettings::min_singular_value`]).
+    pub fn sigma_min(&self) -> f64 {
+        smallest_singular_value(&self.jacobian)
+    }
+
     /// The tensor `T` of the given kind.
     pub fn tensor(&self, tensor: Tensor) -> &Matrix3<f64> {
         match tensor {
@@ -137,7 +142,7 @@ struct Seeded<const N: usize> {
 /// and heuristics share one table by reference, so a node solved for an edge cost is not solved
 /// again for the heuristic.
 ///
-/// Memory: one entry (about `8·(4N + 20)` bytes) per lattice cell, allocated up front.
+/// Memory: one entry (about `8·(4N + 19)` bytes) per lattice cell, allocated up front.
 ///
 /// # Example
 ///
@@ -373,7 +378,10 @@ impl<const N: usize> ArmNodes<N> {
             let pose = self.lattice.pose(goal_cell);
             self.arm
                 .canonical_solution(&pose, self.policy.joints(), &self.sigma, &self.settings)
-                .and_then(|solution| self.arm.validate(&solution, &self.settings))
+                .and_then(|(q, jacobian)| {
+                    let gram = jacobian * jacobian.transpose();
+                    self.arm.validate(&q, &gram, &self.settings)
+                })
                 .map_err(unusable(Endpoint::Goal, *goal))?;
         } else {
             self.node(start_cell)
@@ -509,18 +517,21 @@ impl<const N: usize> ArmNodes<N> {
             self.arm
                 .canonical_solution(pose, self.policy.joints(), &self.sigma, &self.settings)?
         };
-        let sigma_min = self.arm.validate(&solution, &self.settings)?;
         let (q, jacobian) = solution;
-        let ill = Unusable::IllConditioned {
-            sigma_min,
-            threshold: self.settings.min_singular_value,
+        let grams = Grams::new(&jacobian, &self.sigma);
+        self.arm.validate(&q, &grams.plain, &self.settings)?;
+        let tensors = grams.inverse_pullback().zip(grams.submersion());
+        let Some((m, m_star)) = tensors else {
+            return Err(Unusable::IllConditioned {
+                sigma_min: smallest_singular_value(&jacobian),
+                threshold: self.settings.min_singular_value,
+            });
         };
         Ok(Node {
             q,
             jacobian,
-            m: inverse_pullback(&jacobian, &self.sigma).ok_or(ill)?,
-            m_star: submersion(&jacobian, &self.sigma).ok_or(ill)?,
-            sigma_min,
+            m,
+            m_star,
         })
     }
 
