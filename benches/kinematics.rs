@@ -9,7 +9,7 @@
 //! - `node/canonical-N`: a usable cell's pose solved from scratch by canonical IK (cycling over
 //!   all usable cells, so each call is a different pose);
 //! - `node/seeded-N`: a successor's pose solved by Newton–Raphson seeded with its parent's
-//!   configuration, as the paper's planner does on every edge it generates;
+//!   configuration and Jacobian, as the paper's planner does on every edge it generates;
 //! - `edge/trapezoid-N`: the covariant cost of an edge under the default rule (trapezoid, `M`),
 //!   both end nodes cached; `edge/chord-N` the same with the joint-chord rule.
 //!
@@ -32,8 +32,10 @@ struct Arm<const N: usize> {
     nodes: ArmNodes<N>,
     /// Poses of usable cells.
     poses: Vec<Pose>,
-    /// (parent configuration, successor pose) of usable edges.
-    seeded: Vec<(Joints<N>, Pose)>,
+    /// The nodes of usable cells, parents of the seeded solves.
+    parents: Vec<Node<N>>,
+    /// (parent, successor pose) of usable edges, grouped by parent as a search generates them.
+    seeded: Vec<(usize, Pose)>,
     /// Usable edges (from, to, move).
     edges: Vec<(Se2Cell, Se2Cell, u8)>,
 }
@@ -65,21 +67,23 @@ impl<const N: usize> Arm<N> {
         let mut metric = ArmMetric::new(&nodes, EdgeCost::default()).expect("metric");
         let mut successors = Vec::new();
         let (mut seeded, mut edges) = (Vec::new(), Vec::new());
-        for (cell, node) in &usable {
+        for (parent, (cell, _)) in usable.iter().enumerate() {
             successors.clear();
             lattice.successors(cell, &mut successors);
             for &(to, step) in &successors {
                 if metric.cost(cell, &to, step).is_some() {
-                    seeded.push((node.q, lattice.pose(to)));
+                    seeded.push((parent, lattice.pose(to)));
                     edges.push((*cell, to, step));
                 }
             }
         }
         let poses = usable.iter().map(|(cell, _)| lattice.pose(*cell)).collect();
+        let parents = usable.into_iter().map(|(_, node)| node).collect();
         Self {
             name: format!("{N}"),
             nodes,
             poses,
+            parents,
             seeded,
             edges,
         }
@@ -113,8 +117,8 @@ impl<const N: usize> Arm<N> {
         group.bench_function(format!("seeded-{}", self.name), |b| {
             b.iter(|| {
                 next = (next + 1) % self.seeded.len();
-                let (seed, pose) = &self.seeded[next];
-                black_box(seeded_nodes.solve(pose, seed).ok())
+                let (parent, pose) = &self.seeded[next];
+                black_box(seeded_nodes.solve_from(pose, &self.parents[*parent]).ok())
             });
         });
         group.finish();

@@ -9,7 +9,7 @@
 use crate::kinematics::{Joints, Pose, Unusable, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::metric::{
-    ArmMetric, ArmNodes, CertifiedBound, EdgeCost, JointDistance, MetricError, QueryError,
+    ArmMetric, ArmNodes, CertifiedBound, EdgeCost, JointDistance, MetricError, Node, QueryError,
     StraightLine, weighted_length,
 };
 use crate::search::{
@@ -260,14 +260,18 @@ fn executed_joints<const N: usize>(
     cells: &[Se2Cell],
 ) -> Result<Vec<Joints<N>>, PlanError> {
     let mut joints: Vec<Joints<N>> = Vec::with_capacity(cells.len());
+    let mut previous: Option<Node<N>> = None;
     for &cell in cells {
-        let seed = joints.last().unwrap_or(nodes.policy().joints());
-        let node = if nodes.is_seeded() {
-            nodes.solve(&nodes.lattice().pose(cell), seed)
-        } else {
-            nodes.node(cell)
-        };
-        joints.push(node.map_err(|reason| PlanError::Replay { cell, reason })?.q);
+        let pose = nodes.lattice().pose(cell);
+        let node = match (&previous, nodes.is_seeded()) {
+            // As the search settled it: from the parent's node.
+            (Some(parent), true) => nodes.solve_from(&pose, parent),
+            (None, true) => nodes.solve(&pose, nodes.policy().joints()),
+            (_, false) => nodes.node(cell),
+        }
+        .map_err(|reason| PlanError::Replay { cell, reason })?;
+        joints.push(node.q);
+        previous = Some(node);
     }
     Ok(joints)
 }

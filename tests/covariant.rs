@@ -707,6 +707,52 @@ fn seeded_configurations_depend_on_the_route() {
 }
 
 #[test]
+fn seeding_from_a_node_reaches_what_seeding_from_its_joints_does() {
+    // `solve_from` starts Newton–Raphson from the node's Jacobian instead of evaluating it again:
+    // the same iteration up to rounding, so the same configuration to far below the tolerance.
+    let (arm, sigma) = four_link([1.0; 4]);
+    let (lattice, start, _) = paper_query(&arm, 0.2);
+    let q0 = four_link_start(&arm, &start);
+    let policy = IkPolicy::Seeded { start: q0 };
+    let nodes = ArmNodes::new(arm, sigma, lattice.clone(), policy, IkSettings::default()).unwrap();
+    let (mut compared, mut successors) = (0, Vec::new());
+    for cell in (0..lattice.len()).step_by(11).map(|i| Se2Cell(i as u32)) {
+        let Ok(node) = nodes.solve(&lattice.pose(cell), &q0) else {
+            continue;
+        };
+        // The node's own pose: nothing to do, the node comes back.
+        let same = nodes.solve_from(&lattice.pose(cell), &node).unwrap();
+        assert_eq!(same.q, node.q);
+        successors.clear();
+        lattice.successors(&cell, &mut successors);
+        for &(to, _) in &successors {
+            let pose = lattice.pose(to);
+            match (nodes.solve_from(&pose, &node), nodes.solve(&pose, &node.q)) {
+                (Ok(a), Ok(b)) => {
+                    let gap = wrap_joints(&(a.q - b.q)).amax();
+                    assert!(
+                        gap < 1e-9,
+                        "{cell:?} -> {to:?}: {:?} against {:?}",
+                        a.q,
+                        b.q
+                    );
+                    let reached = arm.pose(&a.q).difference(&pose);
+                    assert!(reached.iter().all(|e| e.abs() < 1e-9), "{reached:?}");
+                    compared += 1;
+                }
+                (Err(a), Err(b)) => assert_eq!(
+                    std::mem::discriminant(&a),
+                    std::mem::discriminant(&b),
+                    "{a} against {b}"
+                ),
+                (a, b) => panic!("{cell:?} -> {to:?}: {a:?} against {b:?}"),
+            }
+        }
+    }
+    assert!(compared > 1000, "only {compared} edges compared");
+}
+
+#[test]
 fn joint_limits_make_nodes_unusable_and_change_the_plan() {
     let (arm, sigma) = four_link([1.0; 4]);
     let limit = 160_f64.to_radians();

@@ -125,13 +125,18 @@ pub(crate) fn smallest_eigenvalue(m: &Matrix3<f64>) -> f64 {
     mean + 2.0 * p * (angle + 2.0 * std::f64::consts::FRAC_PI_3).cos()
 }
 
-/// Whether the smallest eigenvalue of a symmetric positive semi-definite 3 × 3 matrix is at least
-/// `floor`: decided by a cheap certificate where it is clear, by the eigenvalue itself where not.
-/// False for NaN.
-fn smallest_eigenvalue_at_least(a: &Matrix3<f64>, determinant: f64, floor: f64) -> bool {
-    // λ_min ≥ det / (λ_mid λ_max) ≥ det / (tr / 2)².
-    let half_trace = a.trace() / 2.0;
-    determinant >= floor * half_trace * half_trace || smallest_eigenvalue(a) >= floor
+/// Whether the smallest eigenvalue of a symmetric positive semi-definite 3 × 3 matrix `a` is at
+/// least `floor`, given its adjugate and determinant: decided by a cheap certificate where it is
+/// clear, by the eigenvalue itself where not. False for NaN.
+fn smallest_eigenvalue_at_least(
+    a: &Matrix3<f64>,
+    (adjugate, determinant): &(Matrix3<f64>, f64),
+    floor: f64,
+) -> bool {
+    // λ_min = det / (λ_mid λ_max) ≥ det / (λ_min λ_mid + λ_min λ_max + λ_mid λ_max), and the
+    // denominator is the trace of the adjugate: within a factor 3 of λ_min, and much closer when
+    // λ_min is small beside the others, so the exact test is rarely needed.
+    *determinant >= floor * adjugate.trace() || smallest_eigenvalue(a) >= floor
 }
 
 /// Solves `a x = b` for a symmetric positive semi-definite 3 × 3 `a`, adding `λ²I` to `a` when its
@@ -139,11 +144,12 @@ fn smallest_eigenvalue_at_least(a: &Matrix3<f64>, determinant: f64, floor: f64) 
 /// as this is in the inner loop of inverse kinematics.
 fn solve_damped(a: &Matrix3<f64>, b: &Vector3<f64>, damping: f64) -> Option<Vector3<f64>> {
     let floor = damping * damping;
-    let (inverse_scaled, determinant) = adjugate(a);
-    if smallest_eigenvalue_at_least(a, determinant, floor) {
-        return (determinant != 0.0).then(|| inverse_scaled * b / determinant);
-    }
-    let (inverse_scaled, determinant) = adjugate(&(a + Matrix3::identity() * floor));
+    let factors = adjugate(a);
+    let (inverse_scaled, determinant) = if smallest_eigenvalue_at_least(a, &factors, floor) {
+        factors
+    } else {
+        adjugate(&(a + Matrix3::identity() * floor))
+    };
     (determinant > 0.0).then(|| inverse_scaled * b / determinant)
 }
 
@@ -165,6 +171,18 @@ pub(crate) fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
 /// A configuration found by inverse kinematics and the Jacobian there (computed on the way).
 pub(crate) type Solution<const N: usize> = (Joints<N>, Jacobian<N>);
 
+/// Where Newton–Raphson starts: a configuration, and its Jacobian if known.
+struct Start<'a, const N: usize> {
+    q: Joints<N>,
+    jacobian: Option<&'a Jacobian<N>>,
+}
+
+/// The pose at `q` from its Jacobian `J`: column 0 holds the end effector's position
+/// (`[−y, x, 1]`, the base at the origin), the heading is the sum of the angles.
+fn pose_from_jacobian<const N: usize>(jacobian: &Jacobian<N>, q: &Joints<N>) -> Pose {
+    Pose::new(jacobian[(1, 0)], -jacobian[(0, 0)], wrap_angle(q.sum()))
+}
+
 impl<const N: usize> PlanarArm<N> {
     /// The configuration reached by Newton–Raphson from `seed`: the paper's IK.
     ///
@@ -185,18 +203,25 @@ impl<const N: usize> PlanarArm<N> {
         seed: &Joints<N>,
         settings: &IkSettings,
     ) -> Result<Joints<N>, Unusable> {
-        self.seeded_solution(pose, seed, settings).map(|(q, _)| q)
+        self.seeded_solution(pose, seed, None, settings)
+            .map(|(q, _)| q)
     }
 
-    /// [`solve_seeded`](Self::solve_seeded), with the Jacobian at the result.
+    /// [`solve_seeded`](Self::solve_seeded), with the Jacobian at the result; `seed` may come
+    /// with its Jacobian (a neighbouring node's), which saves the first evaluation.
     pub(crate) fn seeded_solution(
         &self,
         pose: &Pose,
         seed: &Joints<N>,
+        seed_jacobian: Option<&Jacobian<N>>,
         settings: &IkSettings,
     ) -> Result<Solution<N>, Unusable> {
         self.reachability(pose)?;
-        self.newton(pose, *seed, None, settings)
+        let start = Start {
+            q: *seed,
+            jacobian: seed_jacobian,
+        };
+        self.newton(pose, start, None, settings)
     }
 
     /// The canonical configuration of `pose`: one per pose, whatever the route to it, close to
@@ -239,7 +264,10 @@ impl<const N: usize> PlanarArm<N> {
             let q = self.nearest_elbow(pose, reference, sigma)?;
             return Ok((q, self.jacobian(&q)));
         }
-        let start = self.facing(reference, pose);
+        let start = Start {
+            q: self.facing(reference, pose),
+            jacobian: None,
+        };
         self.newton(pose, start, Some(sigma), settings)
     }
 
@@ -258,21 +286,26 @@ impl<const N: usize> PlanarArm<N> {
         wrap_joints(&q)
     }
 
-    /// Newton–Raphson towards `target` from `q`, each step the least change of the pose error in
-    /// the joint metric `W = Σ` (identity without one): `Δq = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e`.
+    /// Newton–Raphson towards `target` from `start`, each step the least change of the pose error
+    /// in the joint metric `W = Σ` (identity without one): `Δq = W⁻¹Jᵀ(JW⁻¹Jᵀ)⁻¹e`.
     fn newton(
         &self,
         target: &Pose,
-        mut q: Joints<N>,
+        start: Start<'_, N>,
         weight: Option<&Covariance<N>>,
         settings: &IkSettings,
     ) -> Result<Solution<N>, Unusable> {
         let tolerance_squared = settings.tolerance * settings.tolerance;
         let mut error = Vector3::repeat(f64::INFINITY);
         let mut iterations = 0;
+        let mut q = start.q;
+        let mut known = start.jacobian;
         for _ in 0..settings.max_iterations {
             iterations += 1;
-            let (pose, jacobian) = self.pose_and_jacobian(&q);
+            let (pose, jacobian) = match known.take() {
+                Some(jacobian) => (pose_from_jacobian(jacobian, &q), *jacobian),
+                None => self.pose_and_jacobian(&q),
+            };
             error = Vector3::new(
                 target.x - pose.x,
                 target.y - pose.y,
@@ -287,13 +320,12 @@ impl<const N: usize> PlanarArm<N> {
             let Some(y) = solve_damped(&(jacobian * weighted), &error, settings.damping) else {
                 break;
             };
-            let step = weighted * y;
+            let mut step = weighted * y;
             let largest = step.amax();
-            q += if largest > settings.max_step {
-                step * (settings.max_step / largest)
-            } else {
-                step
-            };
+            if largest > settings.max_step {
+                step *= settings.max_step / largest;
+            }
+            q += step;
         }
         Err(Unusable::NotConverged {
             iterations,
@@ -378,8 +410,7 @@ impl<const N: usize> PlanarArm<N> {
         settings: &IkSettings,
     ) -> Result<(), Unusable> {
         let threshold = settings.min_singular_value;
-        let (_, determinant) = adjugate(gram);
-        if !smallest_eigenvalue_at_least(gram, determinant, threshold * threshold) {
+        if !smallest_eigenvalue_at_least(gram, &adjugate(gram), threshold * threshold) {
             return Err(Unusable::IllConditioned {
                 sigma_min: singular_value_of(gram),
                 threshold,

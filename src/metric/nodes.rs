@@ -438,10 +438,11 @@ impl<const N: usize> ArmNodes<N> {
     /// it, found from `parent`'s settled configuration (from the start configuration for `None`).
     pub(crate) fn settle(&self, cell: Se2Cell, parent: Option<Se2Cell>) -> Entry<N> {
         self.check(cell)?;
-        let seed = parent
-            .and_then(|p| self.settled(p).ok())
-            .map_or(*self.policy.joints(), |node| node.q);
-        let entry = self.solve(&self.lattice.pose(cell), &seed);
+        let pose = self.lattice.pose(cell);
+        let entry = match parent.and_then(|p| self.settled(p).ok()) {
+            Some(node) => self.solve_from(&pose, &node),
+            None => self.solve(&pose, self.policy.joints()),
+        };
         let mut seeded = self.seeded.borrow_mut();
         seeded.settled[cell.0 as usize] = Some(entry);
         seeded.latest[cell.0 as usize] = Some(entry);
@@ -459,7 +460,7 @@ impl<const N: usize> ArmNodes<N> {
     /// Seeded policy: the configuration of `cell` reached from `from`, remembered as its latest.
     pub(crate) fn seeded_from(&self, cell: Se2Cell, from: &Node<N>) -> Entry<N> {
         self.check(cell)?;
-        let entry = self.solve(&self.lattice.pose(cell), &from.q);
+        let entry = self.solve_from(&self.lattice.pose(cell), from);
         self.seeded.borrow_mut().latest[cell.0 as usize] = Some(entry);
         entry
     }
@@ -469,7 +470,7 @@ impl<const N: usize> ArmNodes<N> {
     /// either policy. Counted as an IK call, not a node.
     pub(crate) fn interior(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
         let started = Instant::now();
-        let entry = self.configure(pose, seed, true);
+        let entry = self.configure(pose, seed, None, true);
         self.count(|s| {
             s.ik_calls += 1;
             s.evaluation_time += started.elapsed();
@@ -485,8 +486,28 @@ impl<const N: usize> ArmNodes<N> {
     ///
     /// The [`Unusable`] reason when the pose is not a usable node.
     pub fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Result<Node<N>, Unusable> {
+        self.solve_seeded(pose, seed, None)
+    }
+
+    /// [`solve`](Self::solve) seeded from a neighbouring node, as the seeded policy solves each
+    /// successor from its parent: Newton–Raphson starts from the node's configuration and
+    /// Jacobian, which saves it one evaluation of forward kinematics.
+    ///
+    /// # Errors
+    ///
+    /// The [`Unusable`] reason when the pose is not a usable node.
+    pub fn solve_from(&self, pose: &Pose, from: &Node<N>) -> Result<Node<N>, Unusable> {
+        self.solve_seeded(pose, &from.q, Some(&from.jacobian))
+    }
+
+    fn solve_seeded(
+        &self,
+        pose: &Pose,
+        seed: &Joints<N>,
+        seed_jacobian: Option<&Jacobian<N>>,
+    ) -> Result<Node<N>, Unusable> {
         let started = Instant::now();
-        let entry = self.configure(pose, seed, self.is_seeded());
+        let entry = self.configure(pose, seed, seed_jacobian, self.is_seeded());
         let solved = Instant::now();
         let contact = match (&entry, &self.workspace) {
             (Ok(node), Some(workspace)) => workspace.collision(&self.arm, &node.q),
@@ -508,11 +529,18 @@ impl<const N: usize> ArmNodes<N> {
         }
     }
 
-    /// IK (seeded from `seed`, or canonical from the policy's reference), conditioning, limits,
-    /// tensors.
-    fn configure(&self, pose: &Pose, seed: &Joints<N>, seeded: bool) -> Entry<N> {
+    /// IK (seeded from `seed`, with its Jacobian if known, or canonical from the policy's
+    /// reference), conditioning, limits, tensors.
+    fn configure(
+        &self,
+        pose: &Pose,
+        seed: &Joints<N>,
+        seed_jacobian: Option<&Jacobian<N>>,
+        seeded: bool,
+    ) -> Entry<N> {
         let solution = if seeded {
-            self.arm.seeded_solution(pose, seed, &self.settings)?
+            self.arm
+                .seeded_solution(pose, seed, seed_jacobian, &self.settings)?
         } else {
             self.arm
                 .canonical_solution(pose, self.policy.joints(), &self.sigma, &self.settings)?
