@@ -172,6 +172,7 @@ pub(crate) fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
 pub(crate) type Solution<const N: usize> = (Joints<N>, Jacobian<N>);
 
 /// Where Newton–Raphson starts: a configuration, and its Jacobian if known.
+#[derive(Clone, Copy)]
 struct Start<'a, const N: usize> {
     q: Joints<N>,
     jacobian: Option<&'a Jacobian<N>>,
