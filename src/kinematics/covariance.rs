@@ -196,7 +196,8 @@ impl<const N: usize> Covariance<N> {
     }
 
     /// `vᵀ Σ v`.
-    #[inline]
+    #[expect(clippy::inline_always, reason = "a call cost a fifth of a cached edge")]
+    #[inline(always)]
     pub fn norm_squared(&self, v: &Joints<N>) -> f64 {
         match &self.diagonal {
             Some(diagonal) => (0..N).map(|i| diagonal[i] * v[i] * v[i]).sum(),

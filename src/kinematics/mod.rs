@@ -40,7 +40,8 @@ pub type Joints<const N: usize> = SVector<f64, N>;
 pub type Jacobian<const N: usize> = SMatrix<f64, 3, N>;
 
 /// Every component of `q` wrapped to (−π, π].
-#[inline]
+#[expect(clippy::inline_always, reason = "a call cost a tenth of a cached edge")]
+#[inline(always)]
 pub fn wrap_joints<const N: usize>(q: &Joints<N>) -> Joints<N> {
     q.map(wrap_angle)
 }

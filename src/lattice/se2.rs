@@ -38,7 +38,15 @@ pub fn wrap_angle(angle: f64) -> f64 {
     if angle > -PI && angle <= PI {
         return angle;
     }
-    let wrapped = angle - TAU * (angle / TAU).round();
+    // One turn out, the usual case, skips the rounding (a library call on baseline x86-64): there
+    // `(angle / TAU).round()` is ±1, so this is the general formula's result bit for bit.
+    let wrapped = if angle > PI && angle < 2.5 * PI {
+        angle - TAU
+    } else if angle <= -PI && angle > -2.5 * PI {
+        angle + TAU
+    } else {
+        angle - TAU * (angle / TAU).round()
+    };
     if wrapped <= -PI {
         wrapped + TAU
     } else if wrapped > PI {
@@ -442,6 +450,38 @@ impl Lattice for Se2Lattice {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrap_angle_one_turn_out_is_the_general_formula_bit_for_bit() {
+        let general = |angle: f64| {
+            let wrapped = angle - TAU * (angle / TAU).round();
+            if wrapped <= -PI {
+                wrapped + TAU
+            } else if wrapped > PI {
+                wrapped - TAU
+            } else {
+                wrapped
+            }
+        };
+        let mut edges = vec![PI, -PI, 2.5 * PI, -2.5 * PI, 3.0 * PI, -3.0 * PI];
+        edges.extend(
+            edges
+                .clone()
+                .iter()
+                .flat_map(|a| [a.next_up(), a.next_down()]),
+        );
+        let sweep = (0..20_000).map(|i| -9.0 + f64::from(i) * 9e-4);
+        for angle in edges.into_iter().chain(sweep) {
+            if angle > -PI && angle <= PI {
+                continue;
+            }
+            assert_eq!(
+                wrap_angle(angle).to_bits(),
+                general(angle).to_bits(),
+                "{angle}"
+            );
+        }
+    }
 
     #[test]
     #[expect(clippy::float_cmp, reason = "values that wrapping must leave exact")]

@@ -170,8 +170,15 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     }
 
     /// The cost of the edge `a → b` (out of `from`, task increment `d`), once both ends are known
-    /// to be usable.
-    fn between(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
+    /// to be usable; `chord_squared` is the squared Σ-length of its joint chord if known.
+    fn between(
+        &self,
+        from: Se2Cell,
+        a: &Node<N>,
+        b: &Node<N>,
+        d: &[f64; 3],
+        chord_squared: Option<f64>,
+    ) -> Option<f64> {
         let (tensor, rule) = match self.cost {
             EdgeCost::Euclidean { heading_scale } => {
                 return Some(weighted_length(d, heading_scale));
@@ -181,9 +188,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         let at = |t: f64| -> Option<f64> {
             let seed = a.q + wrap_joints(&(b.q - a.q)) * t;
             let node = self.nodes.interior(&self.along(from, d, t), &seed).ok()?;
-            if self.jumps(from, a, &node, &[t * d[0], t * d[1], t * d[2]]) {
-                return None;
-            }
+            self.smooth_chord(from, a, &node, &[t * d[0], t * d[1], t * d[2]])?;
             Some(tensor_length(node.tensor(tensor), d))
         };
         Some(match rule {
@@ -196,7 +201,11 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
                 let offset = 0.5 / 3.0_f64.sqrt();
                 0.5 * (at(0.5 - offset)? + at(0.5 + offset)?)
             }
-            CostRule::JointChord => self.nodes.sigma().norm(&wrap_joints(&(b.q - a.q))),
+            CostRule::JointChord => match chord_squared {
+                // Negative rounding clamps to 0, as in `Covariance::norm`.
+                Some(squared) => squared.max(0.0).sqrt(),
+                None => self.nodes.sigma().norm(&wrap_joints(&(b.q - a.q))),
+            },
         })
     }
 
@@ -211,20 +220,25 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         if self.nodes.is_seeded() {
             let a = self.nodes.settled(from).ok()?;
             let b = self.nodes.seeded_from(to, &a).ok()?;
-            return self.traversable(from, &a, &b, &d);
+            return self.traversable(from, &a, &b, &d, None);
         }
         let a = self.nodes.canonical(from).as_ref().ok()?;
         let b = self.nodes.canonical(to).as_ref().ok()?;
-        if self.jumps(from, a, b, &d) {
-            return None;
-        }
-        self.traversable(from, a, b, &d)
+        let chord_squared = self.smooth_chord(from, a, b, &d)?;
+        self.traversable(from, a, b, &d, Some(chord_squared))
     }
 
     /// The cost of the edge `a → b`, or `None` if its motion collides: the collision test, the
     /// most expensive part, last.
-    fn traversable(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
-        let cost = self.between(from, a, b, d)?;
+    fn traversable(
+        &self,
+        from: Se2Cell,
+        a: &Node<N>,
+        b: &Node<N>,
+        d: &[f64; 3],
+        chord_squared: Option<f64>,
+    ) -> Option<f64> {
+        let cost = self.between(from, a, b, d, chord_squared)?;
         (!self.nodes.motion_collides(&a.q, &b.q)).then_some(cost)
     }
 
@@ -234,26 +248,56 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         Pose::new(pose.x + t * d[0], pose.y + t * d[1], pose.phi + t * d[2])
     }
 
-    /// Whether the edge `a → b` (out of `from`, task increment `d`) jumps between IK branches.
-    fn jumps(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> bool {
+    /// The squared Σ-length of the joint chord of the edge `a → b` (out of `from`, task increment
+    /// `d`), or `None` when the edge jumps between IK branches.
+    fn smooth_chord(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
         if N == 3 && a.q[1].signum() != b.q[1].signum() {
             // The two branches of a 3-link arm are its elbows.
-            return true;
+            return None;
         }
         // Compared squared: no square roots on the common path.
         let least = quadratic_form(&a.m_star, d).min(quadratic_form(&b.m_star, d));
         let step = wrap_joints(&(b.q - a.q));
         let chord = self.nodes.sigma().norm_squared(&step);
         if chord <= SMOOTH_FACTOR * SMOOTH_FACTOR * least {
-            return false;
+            return Some(chord);
         }
         if chord > BRANCH_JUMP_FACTOR * BRANCH_JUMP_FACTOR * least {
-            return true;
+            return None;
         }
-        // In between, look at where the joint-space midpoint puts the end effector.
+        // In between, look at where the joint-space midpoint puts the end effector: a bound
+        // first, the pose itself only if the bound does not settle it.
+        let center = self.along(from, d, 0.5);
+        let limit = MIDPOINT_DEVIATION * weighted_length(d, 1.0);
+        if self.midpoint_within(a, &step, &center, limit) {
+            return Some(chord);
+        }
         let middle = self.midpoint_pose(a, b, &step);
-        let deviation = weighted_length(&self.along(from, d, 0.5).difference(&middle), 1.0);
-        deviation > MIDPOINT_DEVIATION * weighted_length(d, 1.0)
+        let deviation = weighted_length(&center.difference(&middle), 1.0);
+        (deviation <= limit).then_some(chord)
+    }
+
+    /// Whether the end effector at the joint-space midpoint `a.q + step / 2` is provably within
+    /// `limit` of `center`, the middle of the edge, without computing where it is.
+    ///
+    /// Along the joint motion `a.q + t·step` the position's second derivative is at most
+    /// `Σ_k L_k w_k²` (link `k` of length `L_k` turns at `w_k = step_0 + … + step_k`), so the
+    /// midpoint lies within an eighth of that of the middle of the end positions (the remainder
+    /// of the second difference); the end positions are the edge's ends to the IK tolerance. The
+    /// heading is linear in `q`, so its midpoint is exact. On the 7-link arm this settles most
+    /// of the edges between the two factors; it never changes a decision, only skips work.
+    fn midpoint_within(&self, a: &Node<N>, step: &Joints<N>, center: &Pose, limit: f64) -> bool {
+        let links = self.nodes.arm().links();
+        let (mut rate, mut curvature) = (0.0, 0.0);
+        for k in 0..N {
+            rate += step[k];
+            curvature += links[k] * rate * rate;
+        }
+        // Both ends off their lattice poses by up to the tolerance, and rounding.
+        let margin = 2.0 * self.nodes.settings().tolerance + 1e-11 * self.nodes.arm().reach();
+        let position = curvature / 8.0 + margin;
+        let heading = wrap_angle(center.phi - (a.q.sum() + 0.5 * rate)).abs() + margin;
+        position * position + heading * heading <= limit * limit
     }
 }
 
@@ -287,7 +331,8 @@ impl<const N: usize> ArmMetric<'_, N> {
                 // The bisector's angle is the start's plus `wrapped / 2`; the midpoint's is the
                 // start's plus `turned / 2`, half a turn away when they differ by an odd
                 // number of turns.
-                let turns = ((turned - wrapped) / TAU).round() as i64;
+                // Rounded by truncation, away from zero: `turns` is within rounding of an integer.
+                let turns = ((turned - wrapped) / TAU + 0.5_f64.copysign(turned)) as i64;
                 let sign = if turns % 2 == 0 { 1.0 } else { -1.0 };
                 let (sum_x, sum_y) = (ax + bx, ay + by);
                 let scale = sign * links[k] / (sum_x * sum_x + sum_y * sum_y).sqrt();
@@ -316,7 +361,7 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
         };
         if self.estimates_free_space()
             && let (Ok(a), Ok(b)) = (self.nodes.canonical(*from), self.nodes.canonical(*to))
-            && let Some(cost) = self.between(*from, a, b, &step.increment)
+            && let Some(cost) = self.between(*from, a, b, &step.increment, None)
         {
             return cost;
         }
@@ -386,6 +431,53 @@ mod tests {
                 error.iter().all(|e| e.abs() < 1e-12),
                 "{N} links, {a:?} -> {b:?}: {fast:?} against {exact:?}"
             );
+        }
+    }
+
+    /// The bound of `midpoint_within` never claims the midpoint nearer than it is, on every
+    /// usable edge of a lattice; and it settles a good share of the edges it is asked about.
+    fn check_bound<const N: usize>(links: [f64; N], std_devs: [f64; N]) -> (usize, usize) {
+        use crate::search::Lattice;
+        let arm = PlanarArm::new(links).unwrap();
+        let sigma = Covariance::from_std_devs(std_devs).unwrap();
+        let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
+        let reference = Joints::from_fn(|j, _| if j == 0 { 0.3 } else { 0.8 });
+        let policy = IkPolicy::Canonical { reference };
+        let nodes = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
+        let metric = ArmMetric::new(&nodes, EdgeCost::default()).unwrap();
+        let lattice = nodes.lattice();
+        let (mut settled, mut edges, mut successors) = (0, 0, Vec::new());
+        for cell in (0..lattice.len()).step_by(3).map(|i| Se2Cell(i as u32)) {
+            let Ok(a) = nodes.node(cell) else { continue };
+            successors.clear();
+            lattice.successors(&cell, &mut successors);
+            for &(to, edge) in &successors {
+                let Ok(b) = nodes.node(to) else { continue };
+                let d = lattice.moves()[usize::from(edge)].increment;
+                let step = wrap_joints(&(b.q - a.q));
+                let center = metric.along(cell, &d, 0.5);
+                let exact =
+                    weighted_length(&center.difference(&arm.pose(&(a.q + step * 0.5))), 1.0);
+                let below = exact * (1.0 - 1e-9) - 1e-12;
+                assert!(
+                    !metric.midpoint_within(&a, &step, &center, below),
+                    "{cell:?} -> {to:?}: bound below the deviation {exact}"
+                );
+                let limit = MIDPOINT_DEVIATION * weighted_length(&d, 1.0);
+                edges += 1;
+                settled += usize::from(metric.midpoint_within(&a, &step, &center, limit));
+            }
+        }
+        (settled, edges)
+    }
+
+    #[test]
+    fn the_midpoint_bound_holds_and_settles_edges() {
+        for (settled, edges) in [
+            check_bound([1.0; 4], [1.0, 0.5, 0.25, 0.125]),
+            check_bound([0.5; 7], [1.0, 0.7, 0.5, 0.35, 0.25, 0.18, 0.125]),
+        ] {
+            assert!(edges > 5000 && settled > edges / 4, "{settled} of {edges}");
         }
     }
 
