@@ -318,10 +318,13 @@ impl<const N: usize> PlanarArm<N> {
                 return Ok((wrap_joints(&q), jacobian));
             }
             let weighted = weighted_transpose(&jacobian, weight);
-            let Some(y) = solve_damped(&(jacobian * weighted), &error, settings.damping) else {
+            let Some(y) = solve_damped(&gram(&jacobian, &weighted), &error, settings.damping)
+            else {
                 break;
             };
-            let mut step = weighted * y;
+            let mut step = Joints::<N>::from_fn(|k, _| {
+                weighted[(k, 0)] * y[0] + weighted[(k, 1)] * y[1] + weighted[(k, 2)] * y[2]
+            });
             let largest = step.amax();
             if largest > settings.max_step {
                 step *= settings.max_step / largest;
@@ -419,6 +422,28 @@ impl<const N: usize> PlanarArm<N> {
         }
         self.check_limits(q)
     }
+}
+
+/// `J W⁻¹Jᵀ` from `J` and `W⁻¹Jᵀ`, the upper triangle summed column by column and mirrored:
+/// symmetric by construction, in half the products of the general matrix product (which also
+/// did not unroll for a generic `N`).
+fn gram<const N: usize>(
+    jacobian: &Jacobian<N>,
+    weighted: &nalgebra::SMatrix<f64, N, 3>,
+) -> Matrix3<f64> {
+    let mut upper = [0.0; 6];
+    for k in 0..N {
+        let (a, b, c) = (jacobian[(0, k)], jacobian[(1, k)], jacobian[(2, k)]);
+        let (wa, wb, wc) = (weighted[(k, 0)], weighted[(k, 1)], weighted[(k, 2)]);
+        upper[0] += a * wa;
+        upper[1] += a * wb;
+        upper[2] += a * wc;
+        upper[3] += b * wb;
+        upper[4] += b * wc;
+        upper[5] += c * wc;
+    }
+    let [m00, m01, m02, m11, m12, m22] = upper;
+    Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
 }
 
 /// `W⁻¹Jᵀ` for the joint metric `W = Σ` (`Jᵀ` without one). For a diagonal `Σ` it scales the

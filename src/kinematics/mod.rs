@@ -43,5 +43,10 @@ pub type Jacobian<const N: usize> = SMatrix<f64, 3, N>;
 #[expect(clippy::inline_always, reason = "a call cost a tenth of a cached edge")]
 #[inline(always)]
 pub fn wrap_joints<const N: usize>(q: &Joints<N>) -> Joints<N> {
-    q.map(wrap_angle)
+    // A loop rather than `map`, which did not inline.
+    let mut wrapped = *q;
+    for angle in wrapped.iter_mut() {
+        *angle = wrap_angle(*angle);
+    }
+    wrapped
 }
