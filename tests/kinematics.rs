@@ -1010,6 +1010,19 @@ fn configure_rejects_singular_and_out_of_limit_configurations() {
 }
 
 #[test]
+fn a_zero_conditioning_threshold_rejects_nothing() {
+    // A 2-link arm's JJᵀ is singular everywhere (3 × 2 Jacobian): with a threshold of 0 the
+    // rounding of its zero eigenvalue must not decide.
+    let arm = PlanarArm::new([1.0, 0.7]).unwrap();
+    let mut settings = IkSettings::default();
+    settings.min_singular_value = 0.0;
+    for i in 0..200 {
+        let q = Joints::from([f64::from(i) * 0.031, f64::from(i) * -0.017 + 0.4]);
+        assert!(arm.configure(&q, &settings).is_ok(), "q = {q:?}");
+    }
+}
+
+#[test]
 fn configure_accepts_well_conditioned_configurations() {
     let settings = IkSettings::default();
     let mut rng = Rng::new(91);

@@ -125,18 +125,15 @@ pub(crate) fn smallest_eigenvalue(m: &Matrix3<f64>) -> f64 {
     mean + 2.0 * p * (angle + 2.0 * std::f64::consts::FRAC_PI_3).cos()
 }
 
-/// Whether the smallest eigenvalue of a symmetric positive semi-definite 3 × 3 matrix `a` is at
-/// least `floor`, given its adjugate and determinant: decided by a cheap certificate where it is
-/// clear, by the eigenvalue itself where not. False for NaN.
-fn smallest_eigenvalue_at_least(
-    a: &Matrix3<f64>,
-    (adjugate, determinant): &(Matrix3<f64>, f64),
-    floor: f64,
-) -> bool {
+/// A cheap certificate that the smallest eigenvalue of a symmetric positive semi-definite
+/// 3 × 3 matrix is at least `floor`, from its adjugate and determinant; false when it cannot
+/// tell (the caller then computes the eigenvalue) and for NaN.
+fn certified_at_least((adjugate, determinant): &(Matrix3<f64>, f64), floor: f64) -> bool {
     // λ_min = det / (λ_mid λ_max) ≥ det / (λ_min λ_mid + λ_min λ_max + λ_mid λ_max), and the
     // denominator is the trace of the adjugate: within a factor 3 of λ_min, and much closer when
     // λ_min is small beside the others, so the exact test is rarely needed.
-    *determinant >= floor * adjugate.trace() || smallest_eigenvalue(a) >= floor
+    let trace = adjugate.trace();
+    trace > 0.0 && *determinant >= floor * trace
 }
 
 /// Solves `a x = b` for a symmetric positive semi-definite 3 × 3 `a`, adding `λ²I` to `a` when its
@@ -145,7 +142,8 @@ fn smallest_eigenvalue_at_least(
 fn solve_damped(a: &Matrix3<f64>, b: &Vector3<f64>, damping: f64) -> Option<Vector3<f64>> {
     let floor = damping * damping;
     let factors = adjugate(a);
-    let (inverse_scaled, determinant) = if smallest_eigenvalue_at_least(a, &factors, floor) {
+    let undamped = certified_at_least(&factors, floor) || smallest_eigenvalue(a) >= floor;
+    let (inverse_scaled, determinant) = if undamped {
         factors
     } else {
         adjugate(&(a + Matrix3::identity() * floor))
@@ -414,11 +412,14 @@ impl<const N: usize> PlanarArm<N> {
         settings: &IkSettings,
     ) -> Result<(), Unusable> {
         let threshold = settings.min_singular_value;
-        if !smallest_eigenvalue_at_least(gram, &adjugate(gram), threshold * threshold) {
-            return Err(Unusable::IllConditioned {
-                sigma_min: singular_value_of(gram),
-                threshold,
-            });
+        if !certified_at_least(&adjugate(gram), threshold * threshold) {
+            let sigma_min = singular_value_of(gram);
+            if sigma_min.is_nan() || sigma_min < threshold {
+                return Err(Unusable::IllConditioned {
+                    sigma_min,
+                    threshold,
+                });
+            }
         }
         self.check_limits(q)
     }

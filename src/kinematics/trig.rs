@@ -8,7 +8,9 @@
 
 use std::f64::consts::FRAC_2_PI;
 
-/// Beyond this the three-part reduction loses accuracy; the C library takes over.
+/// Beyond this the three-part reduction loses accuracy; the C library takes over. Below it, an
+/// argument within about 1e-12 of a multiple of π/2 (not met as a sum of a few joint angles)
+/// may lose a few ulps of the tiny result, never more than about 1e-28 absolutely.
 const FAST_LIMIT: f64 = 1e5;
 
 /// π/2 in three parts: the first two of 33 bits, so that their products with a quotient below

@@ -203,7 +203,13 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             }
             CostRule::JointChord => match chord_squared {
                 // Negative rounding clamps to 0, as in `Covariance::norm`.
-                Some(squared) => squared.max(0.0).sqrt(),
+                Some(squared) => {
+                    if squared < 0.0 {
+                        0.0
+                    } else {
+                        squared.sqrt()
+                    }
+                }
                 None => self.nodes.sigma().norm(&wrap_joints(&(b.q - a.q))),
             },
         })
