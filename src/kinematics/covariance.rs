@@ -2,7 +2,7 @@
 
 use nalgebra::SMatrix;
 
-use super::Joints;
+use super::{Joints, clamped_sqrt};
 
 /// Why a matrix is not a usable joint covariance.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -208,9 +208,7 @@ impl<const N: usize> Covariance<N> {
     /// `sqrt(vᵀ Σ v)`, the Σ-length of a joint motion `v`.
     #[inline]
     pub fn norm(&self, v: &Joints<N>) -> f64 {
-        // Negative rounding clamps to 0; NaN stays NaN.
-        let squared = self.norm_squared(v);
-        if squared < 0.0 { 0.0 } else { squared.sqrt() }
+        clamped_sqrt(self.norm_squared(v))
     }
 }
 

@@ -5,8 +5,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::trig::sin_cos;
 
 use super::{
-    Covariance, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_angle,
-    wrap_joints,
+    Covariance, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable, clamped_sqrt,
+    wrap_angle, wrap_joints,
 };
 
 /// How inverse kinematics iterates and when it gives up, and the conditioning threshold that
@@ -101,9 +101,7 @@ pub fn smallest_singular_value<const N: usize>(jacobian: &Jacobian<N>) -> f64 {
 
 /// `sqrt(λ_min)` of a Gram matrix `JJᵀ`.
 pub(crate) fn singular_value_of(gram: &Matrix3<f64>) -> f64 {
-    // Negative rounding clamps to 0; NaN stays NaN, for the conditioning test to refuse.
-    let smallest = smallest_eigenvalue(gram);
-    if smallest < 0.0 { 0.0 } else { smallest.sqrt() }
+    clamped_sqrt(smallest_eigenvalue(gram))
 }
 
 /// The smallest eigenvalue of a symmetric 3 × 3 matrix, in closed form (the trigonometric

@@ -39,6 +39,13 @@ pub type Joints<const N: usize> = SVector<f64, N>;
 /// A `3 × N` Jacobian: rows `(ẋ, ẏ, φ̇)`, one column per joint.
 pub type Jacobian<const N: usize> = SMatrix<f64, 3, N>;
 
+/// `√x` of a quantity that is a square up to rounding: a negative rounding clamps to 0, NaN stays
+/// NaN (for the caller's checks to refuse).
+#[inline]
+pub(crate) fn clamped_sqrt(x: f64) -> f64 {
+    if x < 0.0 { 0.0 } else { x.sqrt() }
+}
+
 /// Every component of `q` wrapped to (−π, π].
 #[expect(clippy::inline_always, reason = "a call cost a tenth of a cached edge")]
 #[inline(always)]

@@ -6,7 +6,7 @@ use super::{
 };
 use std::f64::consts::TAU;
 
-use crate::kinematics::{Joints, Pose, sin_cos, wrap_angle, wrap_joints};
+use crate::kinematics::{Joints, Pose, clamped_sqrt, sin_cos, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::search::{Metric, MetricStats};
 
@@ -202,14 +202,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
                 0.5 * (at(0.5 - offset)? + at(0.5 + offset)?)
             }
             CostRule::JointChord => match chord_squared {
-                // Negative rounding clamps to 0, as in `Covariance::norm`.
-                Some(squared) => {
-                    if squared < 0.0 {
-                        0.0
-                    } else {
-                        squared.sqrt()
-                    }
-                }
+                Some(squared) => clamped_sqrt(squared),
                 None => self.nodes.sigma().norm(&wrap_joints(&(b.q - a.q))),
             },
         })

@@ -25,7 +25,7 @@ pub use nodes::{ArmNodes, Endpoint, EvaluatedEdge, IkPolicy, Node, QueryError};
 
 use nalgebra::Matrix3;
 
-use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable, adjugate};
+use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable, adjugate, clamped_sqrt};
 
 /// A metric or heuristic that cannot be built as asked.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -197,9 +197,8 @@ fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
 /// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
 #[inline]
 pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    // Negative rounding clamps to 0; NaN stays NaN, so that the search reports it.
-    let squared = quadratic_form(tensor, d);
-    if squared < 0.0 { 0.0 } else { squared.sqrt() }
+    // NaN stays NaN, so that the search reports it.
+    clamped_sqrt(quadratic_form(tensor, d))
 }
 
 /// `dᵀ T d` for a symmetric `T`, written out: this is on the path of every edge cost.
