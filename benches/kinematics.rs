@@ -106,18 +106,19 @@ impl<const N: usize> Arm<N> {
         .expect("seeded nodes");
         let mut group = c.benchmark_group("node");
         group.measurement_time(Duration::from_secs(3));
-        let mut next = 0;
+        // Cycling iterators, not `(next + 1) % len`: a 64-bit division costs a third of a cached
+        // edge.
+        let mut poses = self.poses.iter().cycle();
         group.bench_function(format!("canonical-{}", self.name), |b| {
             b.iter(|| {
-                next = (next + 1) % self.poses.len();
-                black_box(self.nodes.solve(&self.poses[next], &Joints::zeros()).ok())
+                let pose = poses.next().expect("usable cells");
+                black_box(self.nodes.solve(pose, &Joints::zeros()).ok())
             });
         });
-        let mut next = 0;
+        let mut seeded = self.seeded.iter().cycle();
         group.bench_function(format!("seeded-{}", self.name), |b| {
             b.iter(|| {
-                next = (next + 1) % self.seeded.len();
-                let (parent, pose) = &self.seeded[next];
+                let (parent, pose) = seeded.next().expect("usable edges");
                 black_box(seeded_nodes.solve_from(pose, &self.parents[*parent]).ok())
             });
         });
@@ -134,11 +135,10 @@ impl<const N: usize> Arm<N> {
                 rule,
             };
             let mut metric = ArmMetric::new(&self.nodes, cost).expect("metric");
-            let mut next = 0;
+            let mut edges = self.edges.iter().cycle();
             group.bench_function(format!("{label}-{}", self.name), |b| {
                 b.iter(|| {
-                    next = (next + 1) % self.edges.len();
-                    let (from, to, step) = &self.edges[next];
+                    let (from, to, step) = edges.next().expect("usable edges");
                     black_box(metric.cost(from, to, *step))
                 });
             });

@@ -341,14 +341,13 @@ pub(crate) enum Outline<'a> {
 
 /// The links of the arm at `q` as segments from their inner joint to their outer one.
 fn link_segments<const N: usize>(arm: &PlanarArm<N>, q: &Joints<N>) -> [([f64; 2], [f64; 2]); N] {
+    let (_, sines, cosines) = crate::kinematics::link_directions(q);
     let mut segments = [([0.0; 2], [0.0; 2]); N];
-    let (mut x, mut y, mut s) = (0.0, 0.0, 0.0);
-    for (k, (length, angle)) in arm.links().iter().zip(q.iter()).enumerate() {
-        s += angle;
-        let (sin, cos) = crate::kinematics::sin_cos(s);
+    let (mut x, mut y) = (0.0, 0.0);
+    for (k, length) in arm.links().iter().enumerate() {
         let start = [x, y];
-        x += length * cos;
-        y += length * sin;
+        x += length * cosines[k];
+        y += length * sines[k];
         segments[k] = (start, [x, y]);
     }
     segments

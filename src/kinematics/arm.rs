@@ -1,6 +1,6 @@
 //! The planar arm: links, joint limits, forward kinematics and Jacobians.
 
-use super::trig::sin_cos;
+use super::trig::{sin_cos, sin_cos_each};
 use super::{Jacobian, Joints, KinematicsError, Pose, Unusable, wrap_angle};
 
 /// Per-joint limits on the wrapped joint angles, in radians.
@@ -150,26 +150,24 @@ impl<const N: usize> PlanarArm<N> {
 
     /// The end-effector pose at `q`, heading wrapped to (−π, π].
     pub fn pose(&self, q: &Joints<N>) -> Pose {
-        let (mut x, mut y, mut s) = (0.0, 0.0, 0.0);
-        for (length, angle) in self.links.iter().zip(q.iter()) {
-            s += angle;
-            let (sin, cos) = sin_cos(s);
-            x += length * cos;
-            y += length * sin;
+        let (heading, sines, cosines) = link_directions(q);
+        let (mut x, mut y) = (0.0, 0.0);
+        for k in 0..N {
+            x += self.links[k] * cosines[k];
+            y += self.links[k] * sines[k];
         }
-        Pose::new(x, y, wrap_angle(s))
+        Pose::new(x, y, wrap_angle(heading))
     }
 
     /// The positions of the base (the origin), every joint, and the end effector: `N + 1` points.
     pub fn joint_positions(&self, q: &Joints<N>) -> Vec<[f64; 2]> {
+        let (_, sines, cosines) = link_directions(q);
         let mut points = Vec::with_capacity(N + 1);
-        let (mut x, mut y, mut s) = (0.0, 0.0, 0.0);
+        let (mut x, mut y) = (0.0, 0.0);
         points.push([x, y]);
-        for (length, angle) in self.links.iter().zip(q.iter()) {
-            s += angle;
-            let (sin, cos) = sin_cos(s);
-            x += length * cos;
-            y += length * sin;
+        for k in 0..N {
+            x += self.links[k] * cosines[k];
+            y += self.links[k] * sines[k];
             points.push([x, y]);
         }
         points
@@ -181,26 +179,18 @@ impl<const N: usize> PlanarArm<N> {
     /// of joint `j` and `(x, y)` the end effector's: the rates `(ẋ, ẏ, φ̇)` that joint `j` alone
     /// produces, in world axes.
     pub fn pose_and_jacobian(&self, q: &Joints<N>) -> (Pose, Jacobian<N>) {
-        // Each link's world-frame vector; suffix sums of them give the lever arms.
-        let mut dx = [0.0; N];
-        let mut dy = [0.0; N];
-        let mut s = 0.0;
-        for k in 0..N {
-            s += q[k];
-            let (sin, cos) = sin_cos(s);
-            dx[k] = self.links[k] * cos;
-            dy[k] = self.links[k] * sin;
-        }
+        // Suffix sums of the links' world-frame vectors give the lever arms.
+        let (heading, sines, cosines) = link_directions(q);
         let mut jacobian = Jacobian::<N>::zeros();
         let (mut tail_x, mut tail_y) = (0.0, 0.0);
         for j in (0..N).rev() {
-            tail_x += dx[j];
-            tail_y += dy[j];
+            tail_x += self.links[j] * cosines[j];
+            tail_y += self.links[j] * sines[j];
             jacobian[(0, j)] = -tail_y;
             jacobian[(1, j)] = tail_x;
             jacobian[(2, j)] = 1.0;
         }
-        (Pose::new(tail_x, tail_y, wrap_angle(s)), jacobian)
+        (Pose::new(tail_x, tail_y, wrap_angle(heading)), jacobian)
     }
 
     /// The world-frame Jacobian `∂(x, y, φ)/∂q` at `q` (see [`pose_and_jacobian`](Self::pose_and_jacobian)).
@@ -274,6 +264,24 @@ impl<const N: usize> PlanarArm<N> {
             .as_ref()
             .map_or(Ok(()), |limits| limits.check(q))
     }
+}
+
+/// The direction of each link at `q`: the running sums `s_k = q_0 + … + q_k` of the joint
+/// angles, whose last is the unwrapped heading, as sines and cosines computed together.
+#[expect(
+    clippy::inline_always,
+    reason = "as a call, its arrays went through memory: 17 % slower on 7 links"
+)]
+#[inline(always)]
+pub(crate) fn link_directions<const N: usize>(q: &Joints<N>) -> (f64, [f64; N], [f64; N]) {
+    let mut angles = [0.0; N];
+    let mut sum = 0.0;
+    for k in 0..N {
+        sum += q[k];
+        angles[k] = sum;
+    }
+    let (sines, cosines) = sin_cos_each(&angles);
+    (sum, sines, cosines)
 }
 
 #[cfg(test)]

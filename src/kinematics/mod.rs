@@ -22,6 +22,7 @@ mod error;
 mod ik;
 mod trig;
 
+pub(crate) use arm::link_directions;
 pub use arm::{JointLimits, PlanarArm};
 pub use covariance::{Covariance, CovarianceError};
 pub use error::{KinematicsError, Unusable};
