@@ -1,8 +1,8 @@
 //! The lattice metric of an arm: covariant or Euclidean edge costs over cached nodes.
 
 use super::{
-    ArmNodes, CostRule, MetricError, Node, Tensor, certified_bound_constant, quadratic_form,
-    tensor_length, weighted_length,
+    ArmNodes, CostRule, MetricError, Node, Products, Tensor, certified_bound_constant,
+    weighted_length,
 };
 use std::f64::consts::TAU;
 
@@ -54,6 +54,22 @@ const MIDPOINT_DEVIATION: f64 = 0.25;
 /// The heading scale of the certified bound `c·|Δx|_W` of covariant costs (any positive value
 /// gives a valid bound).
 const BOUND_HEADING_SCALE: f64 = 1.0;
+
+/// An edge's task increment `d` and the products its quadratic forms take.
+#[derive(Clone, Copy, Debug)]
+struct Increment {
+    d: [f64; 3],
+    products: Products,
+}
+
+impl Increment {
+    fn new(d: [f64; 3]) -> Self {
+        Self {
+            d,
+            products: Products::of(&d),
+        }
+    }
+}
 
 /// The [`Metric`] of an arm on the SE(2) lattice: an edge costs what [`EdgeCost`] says, and is
 /// not traversable when either end node (or, for rules with interior points, a point inside it)
@@ -171,31 +187,26 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
     /// The cost of the edge `a → b` (out of `from`, task increment `d`), once both ends are known
     /// to be usable; `chord_squared` is the squared Σ-length of its joint chord if known.
+    #[inline]
     fn between(
         &self,
         from: Se2Cell,
         a: &Node<N>,
         b: &Node<N>,
-        d: &[f64; 3],
+        d: &Increment,
         chord_squared: Option<f64>,
     ) -> Option<f64> {
         let (tensor, rule) = match self.cost {
             EdgeCost::Euclidean { heading_scale } => {
-                return Some(weighted_length(d, heading_scale));
+                return Some(weighted_length(&d.d, heading_scale));
             }
             EdgeCost::Covariant { tensor, rule } => (tensor, rule),
         };
-        let at = |t: f64| -> Option<f64> {
-            let seed = a.q + wrap_joints(&(b.q - a.q)) * t;
-            let node = self.nodes.interior(&self.along(from, d, t), &seed).ok()?;
-            self.smooth_chord(from, a, &node, &[t * d[0], t * d[1], t * d[2]])?;
-            Some(tensor_length(node.tensor(tensor), d))
-        };
+        let length = |node: &Node<N>| d.products.length(node.tensor(tensor));
+        let at = |t| self.interior_length(from, a, b, d, tensor, t);
         Some(match rule {
-            CostRule::LeftPoint => tensor_length(a.tensor(tensor), d),
-            CostRule::Trapezoid => {
-                0.5 * (tensor_length(a.tensor(tensor), d) + tensor_length(b.tensor(tensor), d))
-            }
+            CostRule::LeftPoint => length(a),
+            CostRule::Trapezoid => 0.5 * (length(a) + length(b)),
             CostRule::Midpoint => at(0.5)?,
             CostRule::GaussLegendre2 => {
                 let offset = 0.5 / 3.0_f64.sqrt();
@@ -208,7 +219,31 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         })
     }
 
+    /// The length under `tensor` of the edge `a → b` (out of `from`, task increment `d`) at the
+    /// point a fraction `t` along it: inverse kinematics there, seeded between the ends, and its
+    /// joint chord from `a` checked for a branch jump. Kept out of line, as it is rare and
+    /// long beside the cached rules.
+    #[inline(never)]
+    fn interior_length(
+        &self,
+        from: Se2Cell,
+        a: &Node<N>,
+        b: &Node<N>,
+        d: &Increment,
+        tensor: Tensor,
+        t: f64,
+    ) -> Option<f64> {
+        let seed = a.q + wrap_joints(&(b.q - a.q)) * t;
+        let node = self
+            .nodes
+            .interior(&self.along(from, &d.d, t), &seed)
+            .ok()?;
+        self.smooth_chord(from, a, &node, &Increment::new(d.d.map(|x| t * x)))?;
+        Some(d.products.length(node.tensor(tensor)))
+    }
+
     /// The cost of `edge` from `from` to `to`.
+    #[inline]
     fn evaluate(&self, from: Se2Cell, to: Se2Cell, edge: u8) -> Option<f64> {
         let d = self
             .nodes
@@ -216,6 +251,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             .moves()
             .get(usize::from(edge))?
             .increment;
+        let d = Increment::new(d);
         if self.nodes.is_seeded() {
             let a = self.nodes.settled(from).ok()?;
             let b = self.nodes.seeded_from(to, &a).ok()?;
@@ -229,12 +265,13 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
     /// The cost of the edge `a → b`, or `None` if its motion collides: the collision test, the
     /// most expensive part, last.
+    #[inline]
     fn traversable(
         &self,
         from: Se2Cell,
         a: &Node<N>,
         b: &Node<N>,
-        d: &[f64; 3],
+        d: &Increment,
         chord_squared: Option<f64>,
     ) -> Option<f64> {
         let cost = self.between(from, a, b, d, chord_squared)?;
@@ -249,13 +286,14 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
     /// The squared Σ-length of the joint chord of the edge `a → b` (out of `from`, task increment
     /// `d`), or `None` when the edge jumps between IK branches.
-    fn smooth_chord(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &[f64; 3]) -> Option<f64> {
+    #[inline]
+    fn smooth_chord(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &Increment) -> Option<f64> {
         if N == 3 && a.q[1].signum() != b.q[1].signum() {
             // The two branches of a 3-link arm are its elbows.
             return None;
         }
         // Compared squared: no square roots on the common path.
-        let least = quadratic_form(&a.m_star, d).min(quadratic_form(&b.m_star, d));
+        let least = d.products.form(&a.m_star).min(d.products.form(&b.m_star));
         let step = wrap_joints(&(b.q - a.q));
         let chord = self.nodes.sigma().norm_squared(&step);
         if chord <= SMOOTH_FACTOR * SMOOTH_FACTOR * least {
@@ -264,28 +302,43 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         if chord > BRANCH_JUMP_FACTOR * BRANCH_JUMP_FACTOR * least {
             return None;
         }
-        // In between, look at where the joint-space midpoint puts the end effector: a bound
-        // first, the pose itself only if the bound does not settle it.
-        let center = self.along(from, d, 0.5);
-        let limit = MIDPOINT_DEVIATION * weighted_length(d, 1.0);
-        if self.midpoint_within(a, &step, &center, limit) {
-            return Some(chord);
-        }
-        let middle = self.midpoint_pose(a, b, &step);
-        let deviation = weighted_length(&center.difference(&middle), 1.0);
-        (deviation <= limit).then_some(chord)
+        self.midpoint_follows(from, a, b, &step, d).then_some(chord)
     }
 
-    /// Whether the end effector at the joint-space midpoint `a.q + step / 2` is provably within
-    /// `limit` of `center`, the middle of the edge, without computing where it is.
+    /// For an edge whose joint chord `step` is neither clearly smooth nor clearly a jump:
+    /// whether the joint-space midpoint of its end configurations puts the end effector near
+    /// the middle of the edge. A bound first, the pose itself only if the bound does not settle
+    /// it. Kept out of line: it is the less common case, and long.
+    #[inline(never)]
+    fn midpoint_follows(
+        &self,
+        from: Se2Cell,
+        a: &Node<N>,
+        b: &Node<N>,
+        step: &Joints<N>,
+        d: &Increment,
+    ) -> bool {
+        let limit = MIDPOINT_DEVIATION * weighted_length(&d.d, 1.0);
+        if self.midpoint_within(step, d.d[2], limit) {
+            return true;
+        }
+        let center = self.along(from, &d.d, 0.5);
+        let middle = self.midpoint_pose(a, b, step);
+        weighted_length(&center.difference(&middle), 1.0) <= limit
+    }
+
+    /// Whether the end effector at the joint-space midpoint `a.q + step / 2` of an edge `a → b`
+    /// (`step` its wrapped joint chord, `turn` its heading change) is provably within `limit` of
+    /// the middle of the edge, without computing where it is.
     ///
     /// Along the joint motion `a.q + t·step` the position's second derivative is at most
     /// `Σ_k L_k w_k²` (link `k` of length `L_k` turns at `w_k = step_0 + … + step_k`), so the
     /// midpoint lies within an eighth of that of the middle of the end positions (the remainder
     /// of the second difference); the end positions are the edge's ends to the IK tolerance. The
-    /// heading is linear in `q`, so its midpoint is exact. On the 7-link arm this settles most
-    /// of the edges between the two factors; it never changes a decision, only skips work.
-    fn midpoint_within(&self, a: &Node<N>, step: &Joints<N>, center: &Pose, limit: f64) -> bool {
+    /// heading is linear in `q`, so its midpoint is exact, and `a`'s heading is the edge start's
+    /// to the tolerance. On the 7-link arm this settles most of the edges between the two
+    /// factors; it never changes a decision, only skips work.
+    fn midpoint_within(&self, step: &Joints<N>, turn: f64, limit: f64) -> bool {
         let links = self.nodes.arm().links();
         let (mut rate, mut curvature) = (0.0, 0.0);
         for k in 0..N {
@@ -293,9 +346,12 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             curvature += links[k] * rate * rate;
         }
         // Both ends off their lattice poses by up to the tolerance, and rounding.
-        let margin = 2.0 * self.nodes.settings().tolerance + 1e-11 * self.nodes.arm().reach();
+        let tolerance = self.nodes.settings().tolerance;
+        let margin = 2.0 * tolerance + 1e-11 * self.nodes.arm().reach();
         let position = curvature / 8.0 + margin;
-        let heading = wrap_angle(center.phi - (a.q.sum() + 0.5 * rate)).abs() + margin;
+        // The middle's heading is the start's plus `turn / 2`, the midpoint's `a`'s plus
+        // `rate / 2`.
+        let heading = wrap_angle(0.5 * (turn - rate)).abs() + tolerance + margin;
         position * position + heading * heading <= limit * limit
     }
 }
@@ -360,7 +416,7 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
         };
         if self.estimates_free_space()
             && let (Ok(a), Ok(b)) = (self.nodes.canonical(*from), self.nodes.canonical(*to))
-            && let Some(cost) = self.between(*from, a, b, &step.increment, None)
+            && let Some(cost) = self.between(*from, a, b, &Increment::new(step.increment), None)
         {
             return cost;
         }
@@ -459,12 +515,12 @@ mod tests {
                     weighted_length(&center.difference(&arm.pose(&(a.q + step * 0.5))), 1.0);
                 let below = exact * (1.0 - 1e-9) - 1e-12;
                 assert!(
-                    !metric.midpoint_within(&a, &step, &center, below),
+                    !metric.midpoint_within(&step, d[2], below),
                     "{cell:?} -> {to:?}: bound below the deviation {exact}"
                 );
                 let limit = MIDPOINT_DEVIATION * weighted_length(&d, 1.0);
                 edges += 1;
-                settled += usize::from(metric.midpoint_within(&a, &step, &center, limit));
+                settled += usize::from(metric.midpoint_within(&step, d[2], limit));
             }
         }
         (settled, edges)

@@ -197,18 +197,44 @@ fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
 /// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
 #[inline]
 pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    // NaN stays NaN, so that the search reports it.
-    clamped_sqrt(quadratic_form(tensor, d))
+    Products::of(d).length(tensor)
 }
 
-/// `dᵀ T d` for a symmetric `T`, written out: this is on the path of every edge cost.
-#[inline]
-pub(crate) fn quadratic_form(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    let [dx, dy, dphi] = *d;
-    tensor[(0, 0)] * dx * dx
-        + tensor[(1, 1)] * dy * dy
-        + tensor[(2, 2)] * dphi * dphi
-        + 2.0 * (tensor[(0, 1)] * dx * dy + tensor[(0, 2)] * dx * dphi + tensor[(1, 2)] * dy * dphi)
+/// The products `dᵢdⱼ` of a task increment `d` that its quadratic forms `dᵀTd` take: an edge
+/// cost evaluates two to four forms of one increment, so they are computed once.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Products([f64; 6]);
+
+impl Products {
+    /// `[dx², dy², dφ², 2dx·dy, 2dx·dφ, 2dy·dφ]`.
+    #[inline]
+    pub(crate) fn of(d: &[f64; 3]) -> Self {
+        let [dx, dy, dphi] = *d;
+        Self([
+            dx * dx,
+            dy * dy,
+            dphi * dphi,
+            2.0 * dx * dy,
+            2.0 * dx * dphi,
+            2.0 * dy * dphi,
+        ])
+    }
+
+    /// `dᵀ T d` for a symmetric `T`.
+    #[inline]
+    pub(crate) fn form(&self, tensor: &Matrix3<f64>) -> f64 {
+        let [xx, yy, pp, xy, xp, yp] = self.0;
+        tensor[(0, 0)] * xx
+            + tensor[(1, 1)] * yy
+            + tensor[(2, 2)] * pp
+            + (tensor[(0, 1)] * xy + tensor[(0, 2)] * xp + tensor[(1, 2)] * yp)
+    }
+
+    /// `sqrt(dᵀ T d)`; NaN stays NaN, so that the search reports it.
+    #[inline]
+    pub(crate) fn length(&self, tensor: &Matrix3<f64>) -> f64 {
+        clamped_sqrt(self.form(tensor))
+    }
 }
 
 /// The constant `c` of the certified bound `cost ≥ c·|Δx|_W` (`W = diag(1, 1, r)`) for an arm and
