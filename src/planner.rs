@@ -62,6 +62,15 @@ pub enum PlanError {
         /// Why.
         reason: Unusable,
     },
+    /// An edge of the path found is not traversable with the configurations replayed along it
+    /// (a seeded replay that diverged from the search's).
+    #[error("the edge {from:?} -> {to:?} of the path is not traversable as replayed")]
+    ReplayedEdge {
+        /// Its source.
+        from: Se2Cell,
+        /// Its target.
+        to: Se2Cell,
+    },
 }
 
 /// A plan: the lattice path, the configurations along it, its cost and how it was found.
@@ -72,9 +81,12 @@ pub struct ArmPlan<const N: usize> {
     /// Their poses.
     pub poses: Vec<Pose>,
     /// The arm's configuration at each cell: canonical, or under the seeded policy chained by
-    /// Newton–Raphson along the path from the start configuration, as the search computed it.
+    /// Newton–Raphson along the path from the start configuration, as the arm executes it.
     pub joints: Vec<Joints<N>>,
-    /// The cost the search minimised.
+    /// The path's cost under the metric the search minimised. Under the seeded policy it is
+    /// priced on `joints`: a search that re-opens nodes can keep a node's cost and
+    /// configuration from a route to its parent that the parent later left, so its own sum
+    /// can differ from what the path costs as executed.
     pub cost: f64,
     /// The search's statistics (with the metric's work in `stats.metric`).
     pub stats: Stats,
@@ -221,13 +233,20 @@ pub fn plan_with<const N: usize>(
             }
         }
     }?;
-    let joints = executed_joints(nodes, &path.states)?;
+    let executed = executed_nodes(nodes, &path.states)?;
+    let cost = if nodes.is_seeded() {
+        metric
+            .chained_cost(&path.states, &executed)
+            .map_err(|(from, to)| PlanError::ReplayedEdge { from, to })?
+    } else {
+        path.cost
+    };
     let lattice = nodes.lattice();
     Ok(ArmPlan {
         poses: path.states.iter().map(|&cell| lattice.pose(cell)).collect(),
         cells: path.states,
-        joints,
-        cost: path.cost,
+        joints: executed.iter().map(|node| node.q).collect(),
+        cost,
         stats: path.stats,
     })
 }
@@ -253,13 +272,13 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
     }
 }
 
-/// The configurations along `cells` as the policy gives them: canonical per cell, or seeded IK
-/// chained from the start configuration.
-fn executed_joints<const N: usize>(
+/// The nodes along `cells` as the policy gives them: canonical per cell, or seeded IK chained
+/// from the start configuration.
+fn executed_nodes<const N: usize>(
     nodes: &ArmNodes<N>,
     cells: &[Se2Cell],
-) -> Result<Vec<Joints<N>>, PlanError> {
-    let mut joints: Vec<Joints<N>> = Vec::with_capacity(cells.len());
+) -> Result<Vec<Node<N>>, PlanError> {
+    let mut executed: Vec<Node<N>> = Vec::with_capacity(cells.len());
     let mut previous: Option<Node<N>> = None;
     for &cell in cells {
         let pose = nodes.lattice().pose(cell);
@@ -270,10 +289,10 @@ fn executed_joints<const N: usize>(
             (_, false) => nodes.node(cell),
         }
         .map_err(|reason| PlanError::Replay { cell, reason })?;
-        joints.push(node.q);
+        executed.push(node);
         previous = Some(node);
     }
-    Ok(joints)
+    Ok(executed)
 }
 
 /// One plan measured on common scales.

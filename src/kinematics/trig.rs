@@ -50,9 +50,9 @@ pub(crate) fn sin_cos_each<const N: usize>(angles: &[f64; N]) -> ([f64; N], [f64
     }
     for pair in 0..N / 2 {
         let k = 2 * pair;
-        let (sin, cos) = reduced_lanes(&[angles[k], angles[k + 1]]);
-        sines[k..k + 2].copy_from_slice(&sin);
-        cosines[k..k + 2].copy_from_slice(&cos);
+        let ([sin_0, sin_1], [cos_0, cos_1]) = reduced_lanes(&[angles[k], angles[k + 1]]);
+        (sines[k], sines[k + 1]) = (sin_0, sin_1);
+        (cosines[k], cosines[k + 1]) = (cos_0, cos_1);
     }
     if N % 2 == 1 {
         let ([sin], [cos]) = reduced_lanes(&[angles[N - 1]]);

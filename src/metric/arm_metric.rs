@@ -8,7 +8,7 @@ use std::f64::consts::TAU;
 
 use crate::kinematics::{Joints, Pose, clamped_sqrt, sin_cos, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
-use crate::search::{Metric, MetricStats};
+use crate::search::{Lattice, Metric, MetricStats};
 
 /// What an edge of the arm lattice costs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -278,6 +278,35 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         (!self.nodes.motion_collides(&a.q, &b.q)).then_some(cost)
     }
 
+    /// The cost of the lattice path `cells` with the node data `nodes` at its cells (the
+    /// configurations an arm executes along it), edge by edge as [`cost`](Metric::cost) prices
+    /// an edge between two nodes; `Err` with the first edge that is not a lattice move or not
+    /// traversable.
+    pub(crate) fn chained_cost(
+        &self,
+        cells: &[Se2Cell],
+        nodes: &[Node<N>],
+    ) -> Result<f64, (Se2Cell, Se2Cell)> {
+        let lattice = self.nodes.lattice();
+        let mut successors = Vec::new();
+        let mut total = 0.0;
+        for (pair, ends) in cells.windows(2).zip(nodes.windows(2)) {
+            let (from, to) = (pair[0], pair[1]);
+            successors.clear();
+            lattice.successors(&from, &mut successors);
+            let cost = successors
+                .iter()
+                .find(|(next, _)| *next == to)
+                .and_then(|&(_, edge)| {
+                    let d = Increment::new(lattice.moves()[usize::from(edge)].increment);
+                    self.traversable(from, &ends[0], &ends[1], &d, None)
+                })
+                .ok_or((from, to))?;
+            total += cost;
+        }
+        Ok(total)
+    }
+
     /// The pose a fraction `t` along the edge out of `from` with increment `d`.
     fn along(&self, from: Se2Cell, d: &[f64; 3], t: f64) -> Pose {
         let pose = self.nodes.lattice().pose(from);
@@ -492,7 +521,6 @@ mod tests {
     /// The bound of `midpoint_within` never claims the midpoint nearer than it is, on every
     /// usable edge of a lattice; and it settles a good share of the edges it is asked about.
     fn check_bound<const N: usize>(links: [f64; N], std_devs: [f64; N]) -> (usize, usize) {
-        use crate::search::Lattice;
         let arm = PlanarArm::new(links).unwrap();
         let sigma = Covariance::from_std_devs(std_devs).unwrap();
         let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
@@ -541,5 +569,45 @@ mod tests {
         check([1.0, 0.8, 0.6]);
         check([1.0, 0.9, 0.7, 0.5]);
         check([0.5, 0.45, 0.4, 0.35, 0.3, 0.25, 0.2]);
+    }
+
+    #[test]
+    fn a_path_priced_edge_by_edge_costs_what_the_search_reported() {
+        use crate::search::{AStar, GoalState, Zero};
+        let arm = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+        let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+        let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
+        let policy = IkPolicy::Canonical {
+            reference: Joints::from([0.5, 1.0, 0.0]),
+        };
+        let nodes = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
+        let up = std::f64::consts::FRAC_PI_2;
+        let cell = |x, y| nodes.lattice().cell_at(&Pose::new(x, y, up)).unwrap();
+        let (start, goal) = (cell(1.2, 1.0), cell(-1.2, 1.0));
+        for rule in [CostRule::Trapezoid, CostRule::GaussLegendre2] {
+            let cost = EdgeCost::Covariant {
+                tensor: Tensor::InversePullback,
+                rule,
+            };
+            let metric = ArmMetric::new(&nodes, cost).unwrap();
+            let path = AStar::new(nodes.lattice(), metric, Zero)
+                .search(&start, GoalState(goal))
+                .unwrap();
+            let along: Vec<Node<3>> = path
+                .states
+                .iter()
+                .map(|c| nodes.node(*c).unwrap())
+                .collect();
+            let priced = metric.chained_cost(&path.states, &along).unwrap();
+            assert!(
+                (priced - path.cost).abs() <= 1e-12 * path.cost,
+                "{priced} {}",
+                path.cost
+            );
+            // Two cells that are not neighbours are not an edge.
+            let apart = [start, goal];
+            let ends = [along[0], along[along.len() - 1]];
+            assert_eq!(metric.chained_cost(&apart, &ends), Err((start, goal)));
+        }
     }
 }
