@@ -13,8 +13,8 @@ use crate::metric::{
     StraightLine, weighted_length,
 };
 use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Lattice, Limits, LraStar, Metric,
-    Path, SearchError, Stats, Zero,
+    AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Limits, LraStar, Metric, Path,
+    SearchError, Stats, Zero,
 };
 
 /// Which heuristic guides the search.
@@ -340,19 +340,13 @@ impl PathMeasures {
             .min(plan.joints.len());
         measures.edges = len.saturating_sub(1);
         let mut direction: Option<[i8; 2]> = None;
-        let mut successors = Vec::new();
         for (i, pair) in plan.cells[..len].windows(2).enumerate() {
             let d = plan.poses[i].difference(&plan.poses[i + 1]);
             measures.euclidean_length += weighted_length(&d, 1.0);
             measures.executed_sigma_length += nodes
                 .sigma()
                 .norm(&wrap_joints(&(plan.joints[i + 1] - plan.joints[i])));
-            successors.clear();
-            lattice.successors(&pair[0], &mut successors);
-            let step = successors
-                .iter()
-                .find(|(to, _)| *to == pair[1])
-                .map(|s| s.1);
+            let step = lattice.move_between(pair[0], pair[1]);
             covariant_cost = covariant_cost.and_then(|total| {
                 step.and_then(|step| reference.cost(&pair[0], &pair[1], step))
                     .map(|c| total + c)

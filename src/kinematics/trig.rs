@@ -218,6 +218,51 @@ mod tests {
         }
     }
 
+    /// The one-angle version with branches that `reduced_lanes` replaced.
+    fn branchy(x: f64) -> (f64, f64) {
+        let quadrant = (x * FRAC_2_PI + ROUNDER) - ROUNDER;
+        let r = ((x - quadrant * PIO2_1) - quadrant * PIO2_2) - quadrant * PIO2_2T;
+        let (sin, cos) = (kernel_sin(r), kernel_cos(r));
+        #[allow(clippy::cast_possible_truncation)]
+        let n = quadrant as i64;
+        let (sin, cos) = if n & 1 == 0 { (sin, cos) } else { (cos, -sin) };
+        if n & 2 == 0 { (sin, cos) } else { (-sin, -cos) }
+    }
+
+    #[test]
+    fn the_masks_are_the_branches_bit_for_bit() {
+        let bits = |(s, c): (f64, f64)| (s.to_bits(), c.to_bits());
+        let mut state = 0x1F83_D9AB_FB41_BD6B_u64;
+        for i in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+            // Every quadrant, negative ones included, then the whole fast range.
+            let x = unit * [4.0 * PI, 100.0, FAST_LIMIT.next_down()][i % 3];
+            assert_eq!(bits(sin_cos(x)), bits(branchy(x)), "{x}");
+            // Four angles: two pairs; seven: three pairs and the odd one out.
+            let four = [x, -x, 0.5 * x, x + 1.0];
+            let (sines, cosines) = sin_cos_each(&four);
+            let seven = [x, -x, 0.5 * x, x + 1.0, 2.0 * x, x - 3.0, -0.25 * x];
+            let (sines_7, cosines_7) = sin_cos_each(&seven);
+            // (Some of them past the fast range, which sends the whole set to the library.)
+            let one = |x: f64| {
+                bits(if in_fast_range(x) {
+                    branchy(x)
+                } else {
+                    x.sin_cos()
+                })
+            };
+            for k in 0..7 {
+                assert_eq!(bits((sines_7[k], cosines_7[k])), one(seven[k]));
+                if k < 4 {
+                    assert_eq!(bits((sines[k], cosines[k])), one(four[k]));
+                }
+            }
+        }
+    }
+
     #[test]
     fn falls_back_beyond_the_fast_range() {
         for x in [1e5, -3.5e7, 1e300] {

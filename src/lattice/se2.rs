@@ -304,6 +304,16 @@ impl Se2Lattice {
         &self.moves
     }
 
+    /// The move that takes `from` to `to` (its index in [`moves`](Self::moves)), if `to` is one
+    /// of `from`'s successors.
+    pub fn move_between(&self, from: Se2Cell, to: Se2Cell) -> Option<u8> {
+        let mut successors = Vec::with_capacity(self.moves.len());
+        self.successors(&from, &mut successors);
+        successors
+            .into_iter()
+            .find_map(|(next, edge)| (next == to).then_some(edge))
+    }
+
     /// The heading of heading index `k`, wrapped to (−π, π].
     pub fn heading(&self, k: u32) -> f64 {
         wrap_angle(f64::from(k) * TAU / f64::from(self.headings))

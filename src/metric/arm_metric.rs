@@ -8,7 +8,7 @@ use std::f64::consts::TAU;
 
 use crate::kinematics::{Joints, Pose, clamped_sqrt, sin_cos, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
-use crate::search::{Lattice, Metric, MetricStats};
+use crate::search::{Metric, MetricStats};
 
 /// What an edge of the arm lattice costs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -221,8 +221,8 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
     /// The length under `tensor` of the edge `a → b` (out of `from`, task increment `d`) at the
     /// point a fraction `t` along it: inverse kinematics there, seeded between the ends, and its
-    /// joint chord from `a` checked for a branch jump. Kept out of line, as it is rare and
-    /// long beside the cached rules.
+    /// joint chord from `a` checked for a branch jump. Only the rules with interior points
+    /// take it, so it is kept out of line, away from the cached rules' path.
     #[inline(never)]
     fn interior_length(
         &self,
@@ -255,12 +255,22 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         if self.nodes.is_seeded() {
             let a = self.nodes.settled(from).ok()?;
             let b = self.nodes.seeded_from(to, &a).ok()?;
-            return self.traversable(from, &a, &b, &d, None);
+            return self.priced(from, &a, &b, &d);
         }
         let a = self.nodes.canonical(from).as_ref().ok()?;
         let b = self.nodes.canonical(to).as_ref().ok()?;
-        let chord_squared = self.smooth_chord(from, a, b, &d)?;
-        self.traversable(from, a, b, &d, Some(chord_squared))
+        self.priced(from, a, b, &d)
+    }
+
+    /// The cost of the edge `a → b` between two usable nodes (out of `from`, task increment
+    /// `d`): `None` when it jumps between IK branches (canonical policy) or is not traversable.
+    #[inline]
+    fn priced(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &Increment) -> Option<f64> {
+        if self.nodes.is_seeded() {
+            return self.traversable(from, a, b, d, None);
+        }
+        let chord_squared = self.smooth_chord(from, a, b, d)?;
+        self.traversable(from, a, b, d, Some(chord_squared))
     }
 
     /// The cost of the edge `a → b`, or `None` if its motion collides: the collision test, the
@@ -279,27 +289,25 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     }
 
     /// The cost of the lattice path `cells` with the node data `nodes` at its cells (the
-    /// configurations an arm executes along it), edge by edge as [`cost`](Metric::cost) prices
-    /// an edge between two nodes; `Err` with the first edge that is not a lattice move or not
+    /// configurations an arm executes along it; each node solved at its cell's pose), edge by
+    /// edge as [`cost`](Metric::cost) prices an edge between two nodes, summed in path order;
+    /// `Err` with the first edge that is not a lattice move, jumps between IK branches or is not
     /// traversable.
     pub(crate) fn chained_cost(
         &self,
         cells: &[Se2Cell],
         nodes: &[Node<N>],
     ) -> Result<f64, (Se2Cell, Se2Cell)> {
+        debug_assert_eq!(cells.len(), nodes.len(), "a node for each cell");
         let lattice = self.nodes.lattice();
-        let mut successors = Vec::new();
         let mut total = 0.0;
         for (pair, ends) in cells.windows(2).zip(nodes.windows(2)) {
             let (from, to) = (pair[0], pair[1]);
-            successors.clear();
-            lattice.successors(&from, &mut successors);
-            let cost = successors
-                .iter()
-                .find(|(next, _)| *next == to)
-                .and_then(|&(_, edge)| {
+            let cost = lattice
+                .move_between(from, to)
+                .and_then(|edge| {
                     let d = Increment::new(lattice.moves()[usize::from(edge)].increment);
-                    self.traversable(from, &ends[0], &ends[1], &d, None)
+                    self.priced(from, &ends[0], &ends[1], &d)
                 })
                 .ok_or((from, to))?;
             total += cost;
@@ -518,9 +526,11 @@ mod tests {
         }
     }
 
-    /// The bound of `midpoint_within` never claims the midpoint nearer than it is, on every
-    /// usable edge of a lattice; and it settles a good share of the edges it is asked about.
+    /// The bound of `midpoint_within` never claims the midpoint nearer than it is, on the usable
+    /// edges of every third cell of a lattice; and it settles a good share of the edges it is
+    /// asked about.
     fn check_bound<const N: usize>(links: [f64; N], std_devs: [f64; N]) -> (usize, usize) {
+        use crate::search::Lattice;
         let arm = PlanarArm::new(links).unwrap();
         let sigma = Covariance::from_std_devs(std_devs).unwrap();
         let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
@@ -556,6 +566,8 @@ mod tests {
 
     #[test]
     fn the_midpoint_bound_holds_and_settles_edges() {
+        // 3 links: nodes in closed form (their branch test is the elbow's sign).
+        check_bound([1.0, 0.8, 0.6], [1.0, 0.5, 0.25]);
         for (settled, edges) in [
             check_bound([1.0; 4], [1.0, 0.5, 0.25, 0.125]),
             check_bound([0.5; 7], [1.0, 0.7, 0.5, 0.35, 0.25, 0.18, 0.125]),
@@ -609,5 +621,39 @@ mod tests {
             let ends = [along[0], along[along.len() - 1]];
             assert_eq!(metric.chained_cost(&apart, &ends), Err((start, goal)));
         }
+        // Seeded: without re-openings (a zero heuristic), the search's sum is the price of the
+        // configurations chained from the start along its path, bit for bit.
+        let seeded = IkPolicy::Seeded {
+            start: nodes.node(start).unwrap().q,
+        };
+        let nodes = ArmNodes::new(
+            arm,
+            sigma,
+            nodes.lattice().clone(),
+            seeded,
+            IkSettings::default(),
+        )
+        .unwrap();
+        let metric = ArmMetric::new(&nodes, EdgeCost::default()).unwrap();
+        let path = AStar::new(nodes.lattice(), metric, Zero)
+            .search(&start, GoalState(goal))
+            .unwrap();
+        assert_eq!(path.stats.reopened, 0);
+        let mut chained: Vec<Node<3>> = Vec::new();
+        for cell in &path.states {
+            let pose = nodes.lattice().pose(*cell);
+            let node = match chained.last() {
+                Some(parent) => nodes.solve_from(&pose, parent),
+                None => nodes.solve(&pose, nodes.policy().joints()),
+            };
+            chained.push(node.unwrap());
+        }
+        let priced = metric.chained_cost(&path.states, &chained).unwrap();
+        assert_eq!(
+            priced.to_bits(),
+            path.cost.to_bits(),
+            "{priced} {}",
+            path.cost
+        );
     }
 }

@@ -200,8 +200,8 @@ pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
     Products::of(d).length(tensor)
 }
 
-/// The products `dᵢdⱼ` of a task increment `d` that its quadratic forms `dᵀTd` take: an edge
-/// cost evaluates two to four forms of one increment, so they are computed once.
+/// The products `dᵢdⱼ` of a task increment `d` that its quadratic forms `dᵀTd` take: a cached
+/// edge evaluates up to four forms of one increment, so they are computed once.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Products([f64; 6]);
 
