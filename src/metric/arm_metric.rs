@@ -255,7 +255,8 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         if self.nodes.is_seeded() {
             let a = self.nodes.settled(from).ok()?;
             let b = self.nodes.seeded_from(to, &a).ok()?;
-            return self.priced(from, &a, &b, &d);
+            // What `priced` does under this policy, written out so that `priced` is inlined once.
+            return self.traversable(from, &a, &b, &d, None);
         }
         let a = self.nodes.canonical(from).as_ref().ok()?;
         let b = self.nodes.canonical(to).as_ref().ok()?;
