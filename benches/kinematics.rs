@@ -106,8 +106,8 @@ impl<const N: usize> Arm<N> {
         .expect("seeded nodes");
         let mut group = c.benchmark_group("node");
         group.measurement_time(Duration::from_secs(3));
-        // Cycling iterators, not `(next + 1) % len`: a 64-bit division costs a third of a cached
-        // edge.
+        // Cycling iterators, not `(next + 1) % len`: the bench should not time a 64-bit division
+        // (tens of cycles) beside an edge of tens of nanoseconds.
         let mut poses = self.poses.iter().cycle();
         group.bench_function(format!("canonical-{}", self.name), |b| {
             b.iter(|| {

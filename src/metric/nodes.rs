@@ -486,7 +486,7 @@ impl<const N: usize> ArmNodes<N> {
     ///
     /// The [`Unusable`] reason when the pose is not a usable node.
     pub fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Result<Node<N>, Unusable> {
-        self.solve_seeded(pose, seed, None)
+        self.solve_node(pose, seed, None)
     }
 
     /// [`solve`](Self::solve) seeded from a neighbouring node, as the seeded policy solves each
@@ -497,10 +497,12 @@ impl<const N: usize> ArmNodes<N> {
     ///
     /// The [`Unusable`] reason when the pose is not a usable node.
     pub fn solve_from(&self, pose: &Pose, from: &Node<N>) -> Result<Node<N>, Unusable> {
-        self.solve_seeded(pose, &from.q, Some(&from.jacobian))
+        self.solve_node(pose, &from.q, Some(&from.jacobian))
     }
 
-    fn solve_seeded(
+    /// What [`solve`](Self::solve) and [`solve_from`](Self::solve_from) share: the node
+    /// configured and timed, the collision test, the counters.
+    fn solve_node(
         &self,
         pose: &Pose,
         seed: &Joints<N>,
