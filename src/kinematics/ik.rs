@@ -167,6 +167,32 @@ pub(crate) fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
 /// A configuration found by inverse kinematics and the Jacobian there (computed on the way).
 pub(crate) type Solution<const N: usize> = (Joints<N>, Jacobian<N>);
 
+/// The reference posture of canonical IK, with its end effector's heading and its bearing from
+/// the base (`None` at the base), computed once rather than on every solve.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reference<const N: usize> {
+    pub(crate) q: Joints<N>,
+    heading: f64,
+    bearing: Option<f64>,
+}
+
+impl<const N: usize> Reference<N> {
+    /// The posture turned at the base towards `target`'s position, and at the last joint to its
+    /// heading.
+    fn facing(&self, target: &Pose) -> Joints<N> {
+        let mut q = self.q;
+        let turn = match self.bearing {
+            Some(bearing) if target.x != 0.0 || target.y != 0.0 => {
+                target.y.atan2(target.x) - bearing
+            }
+            _ => 0.0,
+        };
+        q[0] += turn;
+        q[N - 1] += wrap_angle(target.phi - self.heading - turn);
+        wrap_joints(&q)
+    }
+}
+
 /// Where Newton–Raphson starts: a configuration, and its Jacobian if known.
 #[derive(Clone, Copy)]
 struct Start<'a, const N: usize> {
@@ -244,43 +270,39 @@ impl<const N: usize> PlanarArm<N> {
         sigma: &Covariance<N>,
         settings: &IkSettings,
     ) -> Result<Joints<N>, Unusable> {
-        self.canonical_solution(pose, reference, sigma, settings)
+        self.canonical_solution(pose, &self.reference(reference), sigma, settings)
             .map(|(q, _)| q)
+    }
+
+    /// `q` as the reference posture of canonical IK, with what each solve needs of it.
+    pub(crate) fn reference(&self, q: &Joints<N>) -> Reference<N> {
+        let pose = self.pose(q);
+        let bearing = (pose.x != 0.0 || pose.y != 0.0).then(|| pose.y.atan2(pose.x));
+        Reference {
+            q: *q,
+            heading: pose.phi,
+            bearing,
+        }
     }
 
     /// [`solve_canonical`](Self::solve_canonical), with the Jacobian at the result.
     pub(crate) fn canonical_solution(
         &self,
         pose: &Pose,
-        reference: &Joints<N>,
+        reference: &Reference<N>,
         sigma: &Covariance<N>,
         settings: &IkSettings,
     ) -> Result<Solution<N>, Unusable> {
         self.reachability(pose)?;
         if N == 3 {
-            let q = self.nearest_elbow(pose, reference, sigma)?;
+            let q = self.nearest_elbow(pose, &reference.q, sigma)?;
             return Ok((q, self.jacobian(&q)));
         }
         let start = Start {
-            q: self.facing(reference, pose),
+            q: reference.facing(pose),
             jacobian: None,
         };
         self.newton(pose, start, Some(sigma), settings)
-    }
-
-    /// `reference` turned at the base towards `target`'s position, and at the last joint to its
-    /// heading.
-    fn facing(&self, reference: &Joints<N>, target: &Pose) -> Joints<N> {
-        let from = self.pose(reference);
-        let mut q = *reference;
-        let turn = if target.x == 0.0 && target.y == 0.0 || from.x == 0.0 && from.y == 0.0 {
-            0.0
-        } else {
-            target.y.atan2(target.x) - from.y.atan2(from.x)
-        };
-        q[0] += turn;
-        q[N - 1] += wrap_angle(target.phi - from.phi - turn);
-        wrap_joints(&q)
     }
 
     /// Newton–Raphson towards `target` from `start`, each step the least change of the pose error

@@ -26,7 +26,7 @@ pub(crate) use arm::link_directions;
 pub use arm::{JointLimits, PlanarArm};
 pub use covariance::{Covariance, CovarianceError};
 pub use error::{KinematicsError, Unusable};
-pub(crate) use ik::adjugate;
+pub(crate) use ik::{Reference, adjugate};
 pub use ik::{IkSettings, smallest_singular_value};
 pub(crate) use trig::sin_cos;
 

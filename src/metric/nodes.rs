@@ -8,8 +8,8 @@ use nalgebra::Matrix3;
 use super::{Grams, Tensor};
 use crate::collision::Workspace;
 use crate::kinematics::{
-    Covariance, IkSettings, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Unusable,
-    smallest_singular_value,
+    Covariance, IkSettings, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Reference,
+    Unusable, smallest_singular_value,
 };
 use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
 use crate::search::MetricStats;
@@ -169,6 +169,8 @@ pub struct ArmNodes<const N: usize> {
     sigma: Covariance<N>,
     lattice: Se2Lattice,
     policy: IkPolicy<N>,
+    /// The policy's configuration as the reference of canonical IK.
+    reference: Reference<N>,
     settings: IkSettings,
     canonical: Vec<OnceCell<Entry<N>>>,
     seeded: RefCell<Seeded<N>>,
@@ -231,6 +233,7 @@ impl<const N: usize> ArmNodes<N> {
             sigma,
             lattice,
             policy,
+            reference: arm.reference(policy.joints()),
             settings,
             canonical,
             seeded: RefCell::new(Seeded {
@@ -377,7 +380,7 @@ impl<const N: usize> ArmNodes<N> {
                 .map_err(unusable(Endpoint::Start, *start))?;
             let pose = self.lattice.pose(goal_cell);
             self.arm
-                .canonical_solution(&pose, self.policy.joints(), &self.sigma, &self.settings)
+                .canonical_solution(&pose, &self.reference, &self.sigma, &self.settings)
                 .and_then(|(q, jacobian)| {
                     let gram = jacobian * jacobian.transpose();
                     self.arm.validate(&q, &gram, &self.settings)
@@ -545,7 +548,7 @@ impl<const N: usize> ArmNodes<N> {
                 .seeded_solution(pose, seed, seed_jacobian, &self.settings)?
         } else {
             self.arm
-                .canonical_solution(pose, self.policy.joints(), &self.sigma, &self.settings)?
+                .canonical_solution(pose, &self.reference, &self.sigma, &self.settings)?
         };
         let (q, jacobian) = solution;
         let grams = Grams::new(&jacobian, &self.sigma);
