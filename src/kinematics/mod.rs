@@ -26,8 +26,8 @@ pub(crate) use arm::link_directions;
 pub use arm::{JointLimits, PlanarArm};
 pub use covariance::{Covariance, CovarianceError};
 pub use error::{KinematicsError, Unusable};
-pub(crate) use ik::{Reference, adjugate};
 pub use ik::{IkSettings, smallest_singular_value};
+pub(crate) use ik::{Reference, adjugate};
 pub(crate) use trig::sin_cos;
 
 pub use crate::lattice::{Pose, wrap_angle};
