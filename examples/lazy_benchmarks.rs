@@ -397,6 +397,7 @@ fn covariant_sweep<const N: usize>(
             inner: metric,
             delay,
         };
+        let before = nodes.stats();
         let path = match alpha {
             None => AStar::new(nodes.lattice(), delayed, heuristic).search(&s, GoalState(g))?,
             Some(alpha) => LraStar::new(nodes.lattice(), delayed, heuristic)
@@ -415,7 +416,7 @@ fn covariant_sweep<const N: usize>(
         runs.push(Sweep {
             evaluations: path.stats.edge_evaluations,
             millis: path.stats.elapsed.as_secs_f64() * 1e3,
-            ik_calls: path.stats.metric.ik_calls,
+            ik_calls: nodes.stats().since(&before).ik_calls,
         });
     }
     Ok(runs)
@@ -615,14 +616,14 @@ fn obstacle_report(
             if (cost - optimum).abs() > 1e-9 * optimum {
                 return Err(format!("{file}: {planner} cost {cost} ≠ Dijkstra's {optimum}").into());
             }
-            let m = &median.stats.metric;
+            let arm = &median.arm_stats;
             progress.suspend(|| {
                 println!(
                     "| {} | {planner} | {} | {} | {:.1} | {:.1} |",
                     problem.name(),
                     median.stats.edge_evaluations,
-                    m.collision_checks,
-                    m.collision_time.as_secs_f64() * 1e3,
+                    arm.collision_checks,
+                    arm.collision_time.as_secs_f64() * 1e3,
                     median.stats.elapsed.as_secs_f64() * 1e3
                 );
             });

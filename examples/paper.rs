@@ -172,7 +172,7 @@ fn report<const N: usize>(
             measures: *measures,
             expansions: plan.stats.expansions,
             edge_evaluations: plan.stats.edge_evaluations,
-            ik_calls: plan.stats.metric.ik_calls,
+            ik_calls: plan.arm_stats.ik_calls,
             millis: plan.stats.elapsed.as_secs_f64() * 1e3,
         });
         traces.push(Trace {

@@ -15,11 +15,9 @@ use std::time::Duration;
 
 use clap::Parser;
 use covplan::metric::CostRule;
-use covplan::planner::HeuristicKind;
+use covplan::planner::{HeuristicKind, parse_lookahead};
 use covplan::render::{Trace, workspace_figure};
-use covplan::scenario::{
-    Choice, MetricKind, PolicyKind, Problem, SearchKind, Solution, Status, parse_lookahead,
-};
+use covplan::scenario::{Choice, MetricKind, PolicyKind, Problem, SearchKind, Solution, Status};
 
 /// Plan an arm's path through a scenario file's lattice, among its obstacles.
 #[derive(Parser, Debug)]
@@ -160,7 +158,7 @@ fn print_summary(solution: &Solution) {
         None => println!("result     not solved: {:?}", solution.status),
     }
     let st = &solution.stats;
-    let m = &st.metric;
+    let arm = &solution.arm_stats;
     println!(
         "search     {:.3} s; {} expansions, {} edge evaluations, {} heap pushes",
         st.elapsed.as_secs_f64(),
@@ -171,11 +169,11 @@ fn print_summary(solution: &Solution) {
     println!(
         "metric     {} nodes solved ({:.3} s), {} configurations checked for collision \
          ({:.3} s), {} edges collide",
-        m.node_computations,
-        m.evaluation_time.as_secs_f64(),
-        m.collision_checks,
-        m.collision_time.as_secs_f64(),
-        m.colliding_edges
+        arm.metric.node_computations,
+        arm.metric.evaluation_time.as_secs_f64(),
+        arm.collision_checks,
+        arm.collision_time.as_secs_f64(),
+        arm.colliding_edges
     );
 }
 

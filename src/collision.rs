@@ -34,6 +34,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub use crate::kinematics::Contact;
 use crate::kinematics::{Joints, PlanarArm, wrap_joints};
 
 /// The default [`Workspace::resolution`], metres.
@@ -108,43 +109,6 @@ pub enum CollisionError {
         /// The value given.
         value: f64,
     },
-}
-
-/// What a configuration collides with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum Contact {
-    /// Link `link` (from 0 at the base) touches obstacle `obstacle` (from 0, in the workspace's
-    /// order).
-    Obstacle {
-        /// The link.
-        link: usize,
-        /// The obstacle.
-        obstacle: usize,
-    },
-    /// Two links that are not neighbours touch.
-    SelfCollision {
-        /// The lower link.
-        first: usize,
-        /// The higher link.
-        second: usize,
-    },
-    /// A joint angle is NaN or infinite: such a configuration is never taken for free.
-    NotFinite,
-}
-
-impl std::fmt::Display for Contact {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Obstacle { link, obstacle } => {
-                write!(f, "link {link} collides with obstacle {obstacle}")
-            }
-            Self::SelfCollision { first, second } => {
-                write!(f, "links {first} and {second} collide with each other")
-            }
-            Self::NotFinite => f.write_str("a joint angle is not finite"),
-        }
-    }
 }
 
 /// An obstacle ready for tests: a disc, or a convex polygon counter-clockwise; with its

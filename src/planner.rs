@@ -9,8 +9,8 @@
 use crate::kinematics::{Joints, Pose, Unusable, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::metric::{
-    ArmMetric, ArmNodes, CertifiedBound, EdgeCost, JointDistance, MetricError, Node, QueryError,
-    StraightLine, weighted_length,
+    ArmMetric, ArmNodes, ArmStats, CertifiedBound, EdgeCost, JointDistance, MetricError, Node,
+    QueryError, StraightLine, weighted_length,
 };
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Limits, LraStar, Metric, Path,
@@ -88,8 +88,10 @@ pub struct ArmPlan<const N: usize> {
     /// configuration from a route to its parent that the parent later left, so its own sum
     /// can differ from what the path costs as executed.
     pub cost: f64,
-    /// The search's statistics (with the metric's work in `stats.metric`).
+    /// The search's statistics (with the metric's generic counters in `stats.metric`).
     pub stats: Stats,
+    /// The arm table's work during the plan: nodes, IK calls, collision checks.
+    pub arm_stats: ArmStats,
 }
 
 /// Which search [`plan_with`] (or a [sweep](crate::sweep)) runs; ordered Dijkstra, A\*, then
@@ -120,7 +122,7 @@ impl Algorithm {
             "astar" => Ok(Self::AStar),
             _ => text
                 .strip_prefix("lra:")
-                .and_then(|alpha| crate::scenario::parse_lookahead(alpha).ok())
+                .and_then(|alpha| parse_lookahead(alpha).ok())
                 .map(Self::Lra)
                 .ok_or_else(|| {
                     format!("planner `{text}`: one of dijkstra, astar, lra:N (N >= 1), lra:inf")
@@ -153,6 +155,24 @@ impl Algorithm {
             Self::Lra(alpha) => Some(alpha),
             _ => None,
         }
+    }
+}
+
+/// Parses a lookahead as a command line or file writes it: an integer ≥ 1, or `inf`.
+///
+/// # Errors
+///
+/// A message saying what is allowed.
+pub fn parse_lookahead(text: &str) -> Result<u32, String> {
+    if text == "inf" {
+        return Ok(INFINITE_LOOKAHEAD);
+    }
+    match text.parse::<u32>() {
+        Ok(alpha) if (1..INFINITE_LOOKAHEAD).contains(&alpha) => Ok(alpha),
+        _ => Err(format!(
+            "lookahead `{text}`: it must be an integer from 1 to {} or \"inf\"",
+            INFINITE_LOOKAHEAD - 1
+        )),
     }
 }
 
@@ -212,27 +232,24 @@ pub fn plan_with<const N: usize>(
 ) -> Result<ArmPlan<N>, PlanError> {
     let (start, goal) = nodes.query(start, goal)?;
     let metric = ArmMetric::new(nodes, settings.cost)?;
-    let path = if settings.algorithm == Algorithm::Dijkstra {
-        Dijkstra::new(nodes.lattice(), metric)
-            .limits(settings.limits)
-            .search(&start, GoalState(goal))
-    } else {
-        match settings.heuristic {
-            HeuristicKind::Zero => search(nodes, metric, Zero, settings, start, goal),
-            HeuristicKind::CertifiedBound => {
-                let heuristic = CertifiedBound::new(&metric, goal);
-                search(nodes, metric, heuristic, settings, start, goal)
-            }
-            HeuristicKind::JointDistance => {
-                let heuristic = JointDistance::new(&metric, goal)?;
-                search(nodes, metric, heuristic, settings, start, goal)
-            }
-            HeuristicKind::StraightLine => {
-                let heuristic = StraightLine::new(&metric, goal);
-                search(nodes, metric, heuristic, settings, start, goal)
-            }
+    let (path, arm_stats) = match (settings.algorithm, settings.heuristic) {
+        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
+            search(nodes, metric, Zero, settings, start, goal)
         }
-    }?;
+        (_, HeuristicKind::CertifiedBound) => {
+            let heuristic = CertifiedBound::new(&metric, goal);
+            search(nodes, metric, heuristic, settings, start, goal)
+        }
+        (_, HeuristicKind::JointDistance) => {
+            let heuristic = JointDistance::new(&metric, goal)?;
+            search(nodes, metric, heuristic, settings, start, goal)
+        }
+        (_, HeuristicKind::StraightLine) => {
+            let heuristic = StraightLine::new(&metric, goal);
+            search(nodes, metric, heuristic, settings, start, goal)
+        }
+    };
+    let path = path?;
     let executed = executed_nodes(nodes, &path.states)?;
     let cost = if nodes.is_seeded() {
         metric
@@ -248,10 +265,12 @@ pub fn plan_with<const N: usize>(
         joints: executed.iter().map(|node| node.q).collect(),
         cost,
         stats: path.stats,
+        arm_stats,
     })
 }
 
-/// A\* or LRA\* with `heuristic`.
+/// The search `settings` name, with `heuristic` (Dijkstra ignores it), and the arm table's work
+/// during it.
 fn search<const N: usize, H: Heuristic<Se2Cell>>(
     nodes: &ArmNodes<N>,
     metric: ArmMetric<'_, N>,
@@ -259,17 +278,22 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
     settings: &PlanSettings,
     start: Se2Cell,
     goal: Se2Cell,
-) -> Result<Path<Se2Cell>, SearchError<Se2Cell>> {
+) -> (Result<Path<Se2Cell>, SearchError<Se2Cell>>, ArmStats) {
     let lattice = nodes.lattice();
-    match settings.algorithm {
+    let before = nodes.stats();
+    let found = match settings.algorithm {
+        Algorithm::Dijkstra => Dijkstra::new(lattice, metric)
+            .limits(settings.limits)
+            .search(&start, GoalState(goal)),
         Algorithm::Lra(lookahead) => LraStar::new(lattice, metric, heuristic)
             .lookahead(lookahead)
             .limits(settings.limits)
             .search(&start, GoalState(goal)),
-        Algorithm::Dijkstra | Algorithm::AStar => AStar::new(lattice, metric, heuristic)
+        Algorithm::AStar => AStar::new(lattice, metric, heuristic)
             .limits(settings.limits)
             .search(&start, GoalState(goal)),
-    }
+    };
+    (found, nodes.stats().since(&before))
 }
 
 /// The nodes along `cells` as the policy gives them: canonical per cell, or seeded IK chained

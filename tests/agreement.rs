@@ -11,6 +11,8 @@
 //! (independent `u_v`), where `d*` is the Floyd–Warshall distance to the goal. The closure
 //! front-ends `dijkstra_fn` and `astar_fn` are checked too.
 
+#![cfg(feature = "petgraph")]
+
 use std::fmt::Debug;
 use std::time::Duration;
 

@@ -1,6 +1,7 @@
 //! The bucket queue (`QueueKind::Buckets`) against the exact queues, and the checks on a
 //! metric's declared `min_cost`.
 
+#![cfg(feature = "petgraph")]
 #![allow(
     clippy::float_cmp,
     reason = "costs compared exactly are sums of exactly representable values, derived by hand"

@@ -4,6 +4,7 @@
 //! Every expected value here is either derived by hand (the comment next to it says how) or
 //! computed by an independent route (the `pathfinding` crate, a brute-force neighbour list).
 
+#![cfg(feature = "petgraph")]
 #![allow(
     clippy::float_cmp,
     reason = "costs compared exactly are sums of exactly representable values, derived by hand"

@@ -6,6 +6,8 @@
 //! Every check thickens the links to a half-width of `thickness / 2 + resolution / 2` (the
 //! margin); the tests set both, so the margin is known exactly.
 
+#![cfg(feature = "arm")]
+
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, SQRT_2, TAU};
 
 use covplan::collision::{CollisionError, Contact, Obstacle, Workspace};

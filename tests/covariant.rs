@@ -7,6 +7,7 @@
 //! Reference values quoted from `notes/kinematics-uncertainty.md` come from the numpy study
 //! (`research/oracles/`), an implementation independent of this one.
 
+#![cfg(feature = "arm")]
 #![allow(
     clippy::float_cmp,
     reason = "a repeated search over cached values must return the same cost, bit for bit"
@@ -587,14 +588,17 @@ fn the_node_table_caches_and_counts() {
     let nodes = showcase_nodes(0.1);
     let (start, goal) = nodes.query(&SHOWCASE.0, &SHOWCASE.1).unwrap();
     let metric = ArmMetric::new(&nodes, covariant(CostRule::Trapezoid)).unwrap();
+    let before = nodes.stats();
     let first = Dijkstra::new(nodes.lattice(), metric)
         .search(&start, GoalState(goal))
         .unwrap();
     let work = first.stats.metric;
+    assert_eq!(nodes.stats().since(&before).metric, work);
     assert_eq!(work.edge_computations, first.stats.edge_evaluations);
     assert!(work.node_computations > 100 && work.node_cache_hits > work.node_computations);
     assert_eq!(
-        work.ik_calls, work.node_computations,
+        nodes.stats().since(&before).ik_calls,
+        work.node_computations,
         "trapezoid solves no interior points"
     );
     let again = Dijkstra::new(nodes.lattice(), metric)
@@ -608,19 +612,22 @@ fn the_node_table_caches_and_counts() {
 
     let midpoint = ArmMetric::new(&nodes, covariant(CostRule::Midpoint)).unwrap();
     let mut cached = EdgeCache::new(midpoint);
+    let before = nodes.stats();
     let path = Dijkstra::new(nodes.lattice(), &mut cached)
         .search(&start, GoalState(goal))
         .unwrap();
     // Interior points are solved on top of the nodes, at most one per edge computed.
     let work = path.stats.metric;
-    assert!(work.ik_calls > work.node_computations);
-    assert!(work.ik_calls <= work.node_computations + work.edge_computations);
+    let ik_calls = nodes.stats().since(&before).ik_calls;
+    assert!(ik_calls > work.node_computations);
+    assert!(ik_calls <= work.node_computations + work.edge_computations);
+    let before = nodes.stats();
     let repeat = Dijkstra::new(nodes.lattice(), &mut cached)
         .search(&start, GoalState(goal))
         .unwrap();
     assert_eq!(repeat.cost, path.cost);
     assert_eq!(repeat.stats.metric.edge_computations, 0);
-    assert_eq!(repeat.stats.metric.ik_calls, 0);
+    assert_eq!(nodes.stats().since(&before).ik_calls, 0);
     assert_eq!(
         repeat.stats.metric.edge_cache_hits,
         repeat.stats.edge_evaluations

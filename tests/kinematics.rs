@@ -11,6 +11,8 @@
 //!
 //! Random inputs come from a seeded generator, so every run checks the same cases.
 
+#![cfg(feature = "arm")]
+
 use std::f64::consts::PI;
 
 use covplan::kinematics::{

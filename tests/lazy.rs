@@ -1,6 +1,8 @@
 //! LRA\* against Dijkstra on true costs, on random graphs whose edges cost their estimate, more
 //! than it, or are blocked; its evaluation counts and determinism; and on the covariant lattice.
 
+#![cfg(feature = "arm")]
+
 use std::cell::RefCell;
 use std::collections::HashSet;
 

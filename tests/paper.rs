@@ -1,6 +1,8 @@
 //! The paper's experiment (`covplan::paper`, run by the `paper` example): the acceptance checks
 //! of the reproduction, and the path measures on hand-built paths.
 
+#![cfg(feature = "arm")]
+
 use std::f64::consts::FRAC_PI_2;
 
 use covplan::kinematics::{IkSettings, Joints, PlanarArm, Pose};
@@ -146,6 +148,7 @@ fn hand_plan(nodes: &ArmNodes<3>, coords: &[[u32; 3]]) -> ArmPlan<3> {
         cells,
         cost: 0.0,
         stats: Stats::default(),
+        arm_stats: covplan::metric::ArmStats::default(),
     }
 }
 

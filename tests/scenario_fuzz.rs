@@ -7,6 +7,8 @@
 //! planner panic either. The README records a long run: set `PROPTEST_CASES` to make this one
 //! longer (`PROPTEST_CASES=100000 cargo test --release --test scenario_fuzz`).
 
+#![cfg(feature = "scenario")]
+
 use covplan::scenario::{Problem, ScenarioError};
 use proptest::prelude::*;
 

@@ -6,6 +6,8 @@
 //! The error tests edit `scenarios/three-link.toml` read at run time, so that each case differs
 //! from a valid file by the one thing it tests.
 
+#![cfg(feature = "scenario")]
+
 use std::path::{Path, PathBuf};
 
 use covplan::collision::{Contact, Workspace};
@@ -626,9 +628,9 @@ fn limits_and_missing_paths_are_solutions_with_statistics() {
     assert_eq!(solution.status, Status::NoPath);
     assert!(!solution.solved && solution.cost.is_none() && solution.path.is_empty());
     assert!(
-        solution.stats.expansions > 0 && solution.stats.metric.colliding_edges > 0,
+        solution.stats.expansions > 0 && solution.arm_stats.colliding_edges > 0,
         "{:?}",
-        solution.stats
+        solution.arm_stats
     );
 }
 

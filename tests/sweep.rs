@@ -5,6 +5,8 @@
 //! plots, specs parse as documented, and a run stopped by its time limit is a record, not a
 //! failure.
 
+#![cfg(feature = "sweep")]
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::time::Duration;

@@ -1,6 +1,8 @@
 //! Monte Carlo execution against its first-order prediction, on the planned paths of the
 //! paper's scenarios; common random numbers, independence from the thread count, bad input.
 
+#![cfg(feature = "arm")]
+
 use covplan::kinematics::{Covariance, Joints, PlanarArm, wrap_joints};
 use covplan::metric::{ArmNodes, EdgeCost, IkPolicy};
 use covplan::paper::Scenario;

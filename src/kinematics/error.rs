@@ -68,12 +68,11 @@ pub enum Unusable {
         /// Upper limit.
         upper: f64,
     },
-    /// The configuration collides with an obstacle or with itself (see
-    /// [`Workspace`](crate::collision::Workspace)).
+    /// The configuration collides with an obstacle or with itself.
     #[error("the arm collides there: {contact}")]
     Collision {
         /// What touches what.
-        contact: crate::collision::Contact,
+        contact: Contact,
     },
 }
 
@@ -140,4 +139,41 @@ pub enum KinematicsError {
         /// Why.
         reason: Unusable,
     },
+}
+
+/// What a configuration collides with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Contact {
+    /// Link `link` (from 0 at the base) touches obstacle `obstacle` (from 0, in the workspace's
+    /// order).
+    Obstacle {
+        /// The link.
+        link: usize,
+        /// The obstacle.
+        obstacle: usize,
+    },
+    /// Two links that are not neighbours touch.
+    SelfCollision {
+        /// The lower link.
+        first: usize,
+        /// The higher link.
+        second: usize,
+    },
+    /// A joint angle is NaN or infinite: such a configuration is never taken for free.
+    NotFinite,
+}
+
+impl std::fmt::Display for Contact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Obstacle { link, obstacle } => {
+                write!(f, "link {link} collides with obstacle {obstacle}")
+            }
+            Self::SelfCollision { first, second } => {
+                write!(f, "links {first} and {second} collide with each other")
+            }
+            Self::NotFinite => f.write_str("a joint angle is not finite"),
+        }
+    }
 }

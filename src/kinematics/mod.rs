@@ -20,17 +20,18 @@ mod arm;
 mod covariance;
 mod error;
 mod ik;
+mod pose;
 mod trig;
 
 pub(crate) use arm::link_directions;
 pub use arm::{JointLimits, PlanarArm};
 pub use covariance::{Covariance, CovarianceError};
-pub use error::{KinematicsError, Unusable};
+pub use error::{Contact, KinematicsError, Unusable};
 pub use ik::{IkSettings, smallest_singular_value};
 pub(crate) use ik::{Reference, adjugate};
 pub(crate) use trig::sin_cos;
 
-pub use crate::lattice::{Pose, wrap_angle};
+pub use pose::{Pose, wrap_angle};
 
 use nalgebra::{SMatrix, SVector};
 

@@ -4,13 +4,17 @@
 //! | lattice | state | edge | metric | heuristic |
 //! | --- | --- | --- | --- | --- |
 //! | [`Grid`] (4/8-connected 2-D, 6/26-connected 3-D, any D) | [`Cell`] | step number | [`GridCost`] | [`GridDistance`] |
-//! | [`Se2Lattice`] (the paper's: positions × headings, 26 successors) | [`Se2Cell`] | move number | `metric::ArmMetric` | `metric::*` |
-//! | [`GraphLattice`] over `&Graph`, `&StableGraph`, ... | `NodeIndex` | edge reference | [`EdgeWeights`] | your own |
+//! | `Se2Lattice` (the paper's: positions × headings, 26 successors; feature `arm`) | `Se2Cell` | move number | `metric::ArmMetric` | `metric::*` |
+//! | `GraphLattice` over `&Graph`, `&StableGraph`, ... (feature `petgraph`) | `NodeIndex` | edge reference | `EdgeWeights` | your own |
 
+#[cfg(feature = "petgraph")]
 mod graph;
 mod grid;
+#[cfg(feature = "arm")]
 mod se2;
 
+#[cfg(feature = "petgraph")]
 pub use graph::{EdgeWeights, GraphLattice};
 pub use grid::{Cell, Grid, GridCost, GridDistance, GridError, Neighbourhood, Step};
-pub use se2::{Pose, Se2Cell, Se2Error, Se2Lattice, Se2Move, wrap_angle};
+#[cfg(feature = "arm")]
+pub use se2::{Se2Cell, Se2Error, Se2Lattice, Se2Move};

@@ -1,60 +1,9 @@
 //! The SE(2) lattice: positions on a square grid times a ring of headings.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
+use crate::kinematics::{Pose, wrap_angle};
 use crate::search::Lattice;
-
-/// A pose in the plane: position `(x, y)` and heading `phi` (radians).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// x position.
-    pub x: f64,
-    /// y position.
-    pub y: f64,
-    /// Heading, radians.
-    pub phi: f64,
-}
-
-impl Pose {
-    /// The pose at `(x, y)` with heading `phi`.
-    pub const fn new(x: f64, y: f64, phi: f64) -> Self {
-        Self { x, y, phi }
-    }
-
-    /// `to − self` as an increment `[Δx, Δy, Δφ]`, with `Δφ` wrapped to (−π, π].
-    pub fn difference(&self, to: &Self) -> [f64; 3] {
-        [to.x - self.x, to.y - self.y, wrap_angle(to.phi - self.phi)]
-    }
-
-    /// Whether all three coordinates are finite.
-    pub fn is_finite(&self) -> bool {
-        self.x.is_finite() && self.y.is_finite() && self.phi.is_finite()
-    }
-}
-
-/// `angle` wrapped to (−π, π].
-#[inline]
-pub fn wrap_angle(angle: f64) -> f64 {
-    if angle > -PI && angle <= PI {
-        return angle;
-    }
-    // One turn out, the usual case, skips the rounding (a library call on baseline x86-64): there
-    // `(angle / TAU).round()` is ±1, so this is the general formula's result bit for bit.
-    let wrapped = if angle > PI && angle < 2.5 * PI {
-        angle - TAU
-    } else if angle <= -PI && angle > -2.5 * PI {
-        angle + TAU
-    } else {
-        angle - TAU * (angle / TAU).round()
-    };
-    if wrapped <= -PI {
-        wrapped + TAU
-    } else if wrapped > PI {
-        wrapped - TAU
-    } else {
-        wrapped
-    }
-}
 
 /// A cell of an [`Se2Lattice`]: its dense index, position index `i` fastest, heading slowest.
 ///
@@ -147,7 +96,8 @@ pub enum Se2Error {
 /// # Example
 ///
 /// ```
-/// use covplan::lattice::{Pose, Se2Lattice};
+/// use covplan::kinematics::Pose;
+/// use covplan::lattice::Se2Lattice;
 /// use covplan::search::Lattice;
 ///
 /// let lattice = Se2Lattice::covering(0.5, 4, [0.0, 0.0], [-1.0, 1.0], [-1.0, 1.0])?;
@@ -459,39 +409,9 @@ impl Lattice for Se2Lattice {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use std::f64::consts::PI;
 
-    #[test]
-    fn wrap_angle_one_turn_out_is_the_general_formula_bit_for_bit() {
-        let general = |angle: f64| {
-            let wrapped = angle - TAU * (angle / TAU).round();
-            if wrapped <= -PI {
-                wrapped + TAU
-            } else if wrapped > PI {
-                wrapped - TAU
-            } else {
-                wrapped
-            }
-        };
-        let mut edges = vec![PI, -PI, 2.5 * PI, -2.5 * PI, 3.0 * PI, -3.0 * PI];
-        edges.extend(
-            edges
-                .clone()
-                .iter()
-                .flat_map(|a| [a.next_up(), a.next_down()]),
-        );
-        let sweep = (0..20_000).map(|i| -9.0 + f64::from(i) * 9e-4);
-        for angle in edges.into_iter().chain(sweep) {
-            if angle > -PI && angle <= PI {
-                continue;
-            }
-            assert_eq!(
-                wrap_angle(angle).to_bits(),
-                general(angle).to_bits(),
-                "{angle}"
-            );
-        }
-    }
+    use super::*;
 
     #[test]
     #[expect(clippy::float_cmp, reason = "values that wrapping must leave exact")]

@@ -474,7 +474,7 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
     }
 
     fn stats(&self) -> MetricStats {
-        self.nodes.stats()
+        self.nodes.stats().metric
     }
 }
 

@@ -21,7 +21,7 @@ mod nodes;
 
 pub use arm_metric::{ArmMetric, EdgeCost};
 pub use heuristics::{CertifiedBound, JointDistance, StraightLine};
-pub use nodes::{ArmNodes, Endpoint, EvaluatedEdge, IkPolicy, Node, QueryError};
+pub use nodes::{ArmNodes, ArmStats, Endpoint, EvaluatedEdge, IkPolicy, Node, QueryError};
 
 use nalgebra::Matrix3;
 

@@ -1,7 +1,7 @@
 //! Per-node arm data: configuration, tensors; computed when a search first asks, then cached.
 
 use std::cell::{Cell, OnceCell, RefCell};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use nalgebra::Matrix3;
 
@@ -174,7 +174,7 @@ pub struct ArmNodes<const N: usize> {
     settings: IkSettings,
     canonical: Vec<OnceCell<Entry<N>>>,
     seeded: RefCell<Seeded<N>>,
-    stats: Cell<MetricStats>,
+    stats: Cell<ArmStats>,
     /// Kept apart from `stats`: counted on every edge, where copying the whole struct in and out
     /// of its cell would cost more than the count.
     node_cache_hits: Cell<u64>,
@@ -198,6 +198,47 @@ pub struct EvaluatedEdge {
     pub to: Se2Cell,
     /// Its cost; `None` when it is not traversable.
     pub cost: Option<f64>,
+}
+
+/// The work done by the metrics over an [`ArmNodes`] table: the counters every metric has, and
+/// the arm's own (inverse kinematics, collision checks).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
+pub struct ArmStats {
+    /// Nodes and edges computed and answered from caches, and the time the nodes took.
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub metric: MetricStats,
+    /// Inverse-kinematics solves, nodes and points inside edges alike.
+    pub ik_calls: u64,
+    /// Configurations tested for collision, at nodes and along edges.
+    pub collision_checks: u64,
+    /// Edges found not traversable because the motion along them collides (nodes that collide
+    /// are not counted here: they are unusable, and so are their edges).
+    pub colliding_edges: u64,
+    /// Time spent in collision tests (not included in `metric.evaluation_time`).
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            rename = "collision_time_seconds",
+            serialize_with = "crate::search::seconds"
+        )
+    )]
+    pub collision_time: Duration,
+}
+
+impl ArmStats {
+    /// The work done since `earlier`, a snapshot of the same table.
+    #[must_use]
+    pub fn since(&self, earlier: &Self) -> Self {
+        Self {
+            metric: self.metric.since(&earlier.metric),
+            ik_calls: self.ik_calls - earlier.ik_calls,
+            collision_checks: self.collision_checks - earlier.collision_checks,
+            colliding_edges: self.colliding_edges - earlier.colliding_edges,
+            collision_time: self.collision_time.saturating_sub(earlier.collision_time),
+        }
+    }
 }
 
 impl<const N: usize> ArmNodes<N> {
@@ -240,7 +281,7 @@ impl<const N: usize> ArmNodes<N> {
                 settled: vec![None; seeded],
                 latest: vec![None; seeded],
             }),
-            stats: Cell::new(MetricStats::default()),
+            stats: Cell::new(ArmStats::default()),
             node_cache_hits: Cell::new(0),
             edge_computations: Cell::new(0),
             foreign: Err(Unusable::NotACell {
@@ -281,7 +322,7 @@ impl<const N: usize> ArmNodes<N> {
     /// Puts the arm among obstacles: a node whose configuration collides is unusable
     /// ([`Unusable::Collision`]), and an edge whose motion collides is not traversable (see
     /// [`collision`](crate::collision) for how motions are checked). The tests are counted in
-    /// [`MetricStats::collision_checks`] and [`MetricStats::collision_time`]. A workspace in
+    /// [`ArmStats::collision_checks`] and [`ArmStats::collision_time`]. A workspace in
     /// which nothing [can collide](Workspace::can_collide) is dropped, so costs nothing.
     #[must_use]
     pub fn with_workspace(mut self, workspace: Workspace) -> Self {
@@ -340,13 +381,13 @@ impl<const N: usize> ArmNodes<N> {
         matches!(self.policy, IkPolicy::Seeded { .. })
     }
 
-    /// The counters: node computations and cache hits, IK calls and the time they took.
-    pub fn stats(&self) -> MetricStats {
-        MetricStats {
-            node_cache_hits: self.node_cache_hits.get(),
-            edge_computations: self.edge_computations.get(),
-            ..self.stats.get()
-        }
+    /// The counters: node computations and cache hits, IK calls and the time they took,
+    /// collision checks.
+    pub fn stats(&self) -> ArmStats {
+        let mut stats = self.stats.get();
+        stats.metric.node_cache_hits = self.node_cache_hits.get();
+        stats.metric.edge_computations = self.edge_computations.get();
+        stats
     }
 
     /// The cells of a query's start and goal poses, after checking that both are lattice points
@@ -476,7 +517,7 @@ impl<const N: usize> ArmNodes<N> {
         let entry = self.configure(pose, seed, None, true);
         self.count(|s| {
             s.ik_calls += 1;
-            s.evaluation_time += started.elapsed();
+            s.metric.evaluation_time += started.elapsed();
         });
         entry
     }
@@ -520,9 +561,9 @@ impl<const N: usize> ArmNodes<N> {
         };
         let checked = u64::from(entry.is_ok() && self.workspace.is_some());
         self.count(|s| {
-            s.node_computations += 1;
+            s.metric.node_computations += 1;
             s.ik_calls += 1;
-            s.evaluation_time += solved - started;
+            s.metric.evaluation_time += solved - started;
             s.collision_checks += checked;
             if checked > 0 {
                 s.collision_time += solved.elapsed();
@@ -568,7 +609,7 @@ impl<const N: usize> ArmNodes<N> {
         })
     }
 
-    fn count(&self, update: impl FnOnce(&mut MetricStats)) {
+    fn count(&self, update: impl FnOnce(&mut ArmStats)) {
         let mut stats = self.stats.get();
         update(&mut stats);
         self.stats.set(stats);

@@ -95,8 +95,8 @@ pub use solve::{EdgeRow, LookaheadReport, SettingsReport, Solution, SolveError, 
 use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Obstacle, Workspace};
 use crate::kinematics::Pose;
 use crate::metric::{CostRule, EdgeCost, Tensor};
-use crate::planner::{Algorithm, HeuristicKind, PlanSettings};
-use crate::search::{INFINITE_LOOKAHEAD, Limits};
+use crate::planner::{Algorithm, HeuristicKind, PlanSettings, parse_lookahead};
+use crate::search::Limits;
 
 /// The most links a scenario's arm may have (arms are sized at compile time; these are the
 /// sizes compiled in).
@@ -251,7 +251,7 @@ impl Choice for PolicyKind {
 pub struct Planning {
     /// The search.
     pub search: SearchKind,
-    /// LRA\*'s lookahead `α ≥ 1` ([`INFINITE_LOOKAHEAD`] for LazySP); ignored by the others.
+    /// LRA\*'s lookahead `α ≥ 1` ([`INFINITE_LOOKAHEAD`](crate::search::INFINITE_LOOKAHEAD) for LazySP); ignored by the others.
     pub lookahead: u32,
     /// The edge cost.
     pub metric: MetricKind,
@@ -309,24 +309,6 @@ impl Planning {
             heuristic: self.heuristic,
             limits: self.limits,
         }
-    }
-}
-
-/// Parses a lookahead as a command line or file writes it: an integer ≥ 1, or `inf`.
-///
-/// # Errors
-///
-/// A message saying what is allowed.
-pub fn parse_lookahead(text: &str) -> Result<u32, String> {
-    if text == "inf" {
-        return Ok(INFINITE_LOOKAHEAD);
-    }
-    match text.parse::<u32>() {
-        Ok(alpha) if (1..INFINITE_LOOKAHEAD).contains(&alpha) => Ok(alpha),
-        _ => Err(format!(
-            "lookahead `{text}`: it must be an integer from 1 to {} or \"inf\"",
-            INFINITE_LOOKAHEAD - 1
-        )),
     }
 }
 

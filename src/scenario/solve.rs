@@ -8,7 +8,7 @@ use crate::kinematics::{
     Unusable,
 };
 use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
-use crate::metric::{ArmNodes, IkPolicy};
+use crate::metric::{ArmNodes, ArmStats, IkPolicy};
 use crate::planner::{PlanError, plan_with};
 use crate::search::{INFINITE_LOOKAHEAD, SearchError, Stats};
 
@@ -203,8 +203,10 @@ pub struct Solution {
     pub goal_cell: [u32; 3],
     /// The path from start to goal; empty when not solved.
     pub path: Vec<Waypoint>,
-    /// Every counter the search keeps (with the metric's, collision checks included).
+    /// Every counter the search keeps.
     pub stats: Stats,
+    /// The arm's work: nodes solved, IK calls, collision checks.
+    pub arm_stats: ArmStats,
     /// The settings used.
     pub settings: SettingsReport,
     /// The edges whose true cost the search evaluated, in the order it evaluated them, when
@@ -335,6 +337,7 @@ impl Problem {
             goal_cell,
             path,
             stats,
+            arm_stats: nodes.stats(),
             settings: self.report(lattice),
             evaluated_edges,
         })

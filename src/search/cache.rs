@@ -9,8 +9,8 @@ use super::{Metric, MetricStats};
 /// A [`Metric`] wrapper that computes each edge's true cost at most once and answers repeats
 /// from a hash map, counting computations and hits in its [`MetricStats`].
 ///
-/// Worth it when an edge costs more than a hash lookup (tens of nanoseconds): costs with points
-/// inside the edge (inverse kinematics at a midpoint), collision checks, or searches that ask for
+/// Worth it when an edge costs more than a hash lookup (tens of nanoseconds): costs that solve
+/// for points inside the edge or check the edge for obstacles, or searches that ask for
 /// the same edge many times (re-openings, repeated queries, lazy search). An edge is keyed by
 /// `(from, to, edge)`, so parallel edges keep their own costs.
 ///

@@ -200,7 +200,7 @@ pub enum SearchError<S> {
     /// Lazy search needs edge costs that do not depend on the route to an edge.
     #[error(
         "LRA* needs a metric whose costs do not depend on the route (edges evaluated once and \
-         cached); this metric's do (e.g. seeded IK): use the canonical IK policy, or A*"
+         cached); this metric's do: use a route-independent metric, or A*"
     )]
     RouteDependentMetric,
     /// The LRA\* lookahead is zero.

@@ -27,7 +27,7 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
 /// # Edges costlier than their estimate
 ///
 /// The reference code knows two outcomes, "free at its estimate" and "blocked". Here an edge may
-/// also cost more than its estimate (the covariant metric's usual case): the subtree below it is
+/// also cost more than its estimate (the usual case for a metric whose estimate is a bound): the subtree below it is
 /// cut from the tree and repaired, the evaluated edge a candidate parent edge at its true cost;
 /// evaluation of the rest of that path stops; and the
 /// search ends only when a goal's path is fully evaluated and its cost is no larger than every

@@ -3,8 +3,8 @@
 //! A search problem is a [`Lattice`] (an implicit graph: the successors of a state), a
 //! [`Metric`] (what an edge costs, possibly expensive to find out), a [`Heuristic`] (an estimate
 //! of the cost to go) and a [`Goal`] (a state, or any predicate); its nodes are [`State`]s.
-//! Nothing here knows about arms: the grids and graphs of [`crate::lattice`], and the planar-arm
-//! lattice to come, are all just lattices.
+//! Nothing here knows what the states stand for: grids, graphs and any implicit graph of your
+//! own are all just lattices.
 //!
 //! | algorithm | file | needs |
 //! | --- | --- | --- |
@@ -130,14 +130,14 @@ impl<L: Lattice + ?Sized> Lattice for &L {
 /// cache what it computed; algorithms count every call in [`Stats::edge_evaluations`].
 ///
 /// [`estimate`](Metric::estimate) must never exceed the true cost (and should be much cheaper);
-/// it is for lazy algorithms (LRA\*, to come), which order their work by it before they pay for
+/// it is for lazy algorithms ([`LraStar`]), which order their work by it before they pay for
 /// [`cost`](Metric::cost). Dijkstra and A\* do not call it. Its default, zero, is always
 /// optimistic.
 ///
 /// # Route-dependent metrics
 ///
-/// A metric whose costs out of a state depend on the route the search took to it (the paper's
-/// seeded inverse kinematics, where a node's arm configuration comes from its parent's) says so
+/// A metric whose costs out of a state depend on the route the search took to it (data of a
+/// state computed from its parent's, as with a solver seeded by the parent's answer) says so
 /// with [`route_dependent`](Metric::route_dependent); the searches then call
 /// [`settle`](Metric::settle) with each state and its parent just before they expand it. Such a
 /// metric is not a fixed graph: optimality guarantees and edge caching do not apply.
@@ -202,33 +202,28 @@ impl<S, E, M: Metric<S, E> + ?Sized> Metric<S, E> for &mut M {
 
 /// Counters of the work a metric did: what it computed, what it answered from its caches.
 ///
-/// Searches report the difference over one search in [`Stats::metric`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+/// Searches report the difference over one search in [`Stats::metric`]. These are the counters
+/// every metric can have; a metric with work of its own to count (an inner solver's calls, say)
+/// keeps those counters itself, beside these.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub struct MetricStats {
     /// Edge costs computed (not answered from an edge cache).
     pub edge_computations: u64,
     /// Edge costs answered from an edge cache ([`EdgeCache`]).
     pub edge_cache_hits: u64,
-    /// Per-state data computed (for an arm: inverse kinematics, Jacobian and metric tensor).
+    /// Per-state data computed (whatever a metric works out once per state and caches).
     pub node_computations: u64,
     /// Per-state data answered from the metric's cache.
     pub node_cache_hits: u64,
-    /// Calls of an inner solver (inverse kinematics), nodes and points inside edges alike.
-    pub ik_calls: u64,
-    /// Time spent in those computations (measured around node and interior-point work, not
-    /// around each cheap cost formula, whose clock reads would cost more than the formula).
-    #[serde(rename = "evaluation_time_seconds", serialize_with = "seconds")]
+    /// Time spent in those computations (a metric may leave out cheap formulas, whose clock
+    /// reads would cost more than the formula).
+    #[cfg_attr(
+        feature = "serde",
+        serde(rename = "evaluation_time_seconds", serialize_with = "seconds")
+    )]
     pub evaluation_time: Duration,
-    /// Configurations tested for collision, at nodes and along edges.
-    pub collision_checks: u64,
-    /// Edges found not traversable because the motion along them collides (nodes that collide
-    /// are not counted here: they are unusable, and so are their edges).
-    pub colliding_edges: u64,
-    /// Time spent in collision tests (included in neither `evaluation_time` nor any other
-    /// counter).
-    #[serde(rename = "collision_time_seconds", serialize_with = "seconds")]
-    pub collision_time: Duration,
 }
 
 impl MetricStats {
@@ -240,11 +235,7 @@ impl MetricStats {
             edge_cache_hits: self.edge_cache_hits - earlier.edge_cache_hits,
             node_computations: self.node_computations - earlier.node_computations,
             node_cache_hits: self.node_cache_hits - earlier.node_cache_hits,
-            ik_calls: self.ik_calls - earlier.ik_calls,
             evaluation_time: self.evaluation_time.saturating_sub(earlier.evaluation_time),
-            collision_checks: self.collision_checks - earlier.collision_checks,
-            colliding_edges: self.colliding_edges - earlier.colliding_edges,
-            collision_time: self.collision_time.saturating_sub(earlier.collision_time),
         }
     }
 }
@@ -413,12 +404,21 @@ impl Limits {
 }
 
 /// Serialises a duration as seconds.
-fn seconds<S: serde::Serializer>(duration: &Duration, serializer: S) -> Result<S::Ok, S::Error> {
+///
+/// # Errors
+///
+/// The serializer's.
+#[cfg(feature = "serde")]
+pub(crate) fn seconds<S: serde::Serializer>(
+    duration: &Duration,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
     serializer.serialize_f64(duration.as_secs_f64())
 }
 
 /// Counters of the work a search did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub struct Stats {
     /// States taken off the queue and expanded (their successors generated).
@@ -439,7 +439,10 @@ pub struct Stats {
     /// Calls to [`Heuristic::estimate`].
     pub heuristic_evaluations: u64,
     /// Wall-clock time of the search.
-    #[serde(rename = "elapsed_seconds", serialize_with = "seconds")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(rename = "elapsed_seconds", serialize_with = "seconds")
+    )]
     pub elapsed: Duration,
     /// The metric's own counters over this search (all zero for metrics that keep none).
     pub metric: MetricStats,
@@ -448,7 +451,8 @@ pub struct Stats {
 }
 
 /// Counters of a lazy search ([`LraStar`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub struct LazyStats {
     /// Frontier vertices taken off their queue: the events that trigger edge evaluations.
@@ -464,7 +468,10 @@ pub struct LazyStats {
     /// its estimate.
     pub updated: u64,
     /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
-    #[serde(rename = "evaluation_time_seconds", serialize_with = "seconds")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(rename = "evaluation_time_seconds", serialize_with = "seconds")
+    )]
     pub evaluation_time: Duration,
 }
 

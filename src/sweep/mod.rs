@@ -273,6 +273,8 @@ struct Outcome {
     stats: Stats,
     evaluating: Duration,
     cache_hits: u64,
+    /// Configurations tested for collision (arm problems; 0 elsewhere).
+    collision_checks: u64,
     error: Option<String>,
 }
 
@@ -309,6 +311,7 @@ impl Outcome {
             optimal: true,
             evaluating,
             cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits,
+            collision_checks: 0,
             stats,
             error,
         }
@@ -385,6 +388,7 @@ impl Job {
         match problem.solve(false) {
             Ok(solution) => {
                 let m = &solution.stats.metric;
+                let arm = &solution.arm_stats;
                 Outcome {
                     status: match solution.status {
                         Status::Solved => "solved",
@@ -399,8 +403,9 @@ impl Job {
                     path_edges: solution
                         .solved
                         .then(|| solution.path.len().saturating_sub(1) as u64),
-                    evaluating: m.evaluation_time + m.collision_time,
+                    evaluating: m.evaluation_time + arm.collision_time,
                     cache_hits: solution.stats.lazy.cache_hits + m.edge_cache_hits,
+                    collision_checks: arm.collision_checks,
                     stats: solution.stats,
                     error: None,
                 }
@@ -459,7 +464,7 @@ impl Job {
             time_searching: total - evaluating,
             expansions: outcome.stats.expansions,
             edge_evaluations: outcome.stats.edge_evaluations,
-            collision_checks: outcome.stats.metric.collision_checks,
+            collision_checks: outcome.collision_checks,
             cache_hits: outcome.cache_hits,
             rewires: outcome.stats.lazy.rewired,
             peak_memory_bytes: PeakAllocator::peak(),
@@ -479,6 +484,7 @@ fn failed(error: String) -> Outcome {
         stats: Stats::default(),
         evaluating: Duration::ZERO,
         cache_hits: 0,
+        collision_checks: 0,
         error: Some(error),
     }
 }
