@@ -13,8 +13,8 @@
 //! - `edge/trapezoid-N`: the covariant cost of an edge under the default rule (trapezoid, `M`),
 //!   both end nodes cached; `edge/chord-N` the same with the joint-chord rule.
 //!
-//! Targets (issue 3): ≤ 2 µs per new node in canonical mode, ≤ 0.5 µs seeded, ≤ 50 ns per cached
-//! edge.
+//! Targets: ≤ 2 µs per new node in canonical mode and ≤ 50 ns per cached edge; seeded nodes
+//! are measured without a target (docs/results/performance.md).
 
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;

@@ -1,5 +1,5 @@
 //! Monte Carlo execution speed: 20 000 trials of a 200-step path of a 4-link arm, per noise
-//! model (the target of issue 6: under 1 s on this machine).
+//! model (the target: under 1 s on the project machine).
 //!
 //! ```text
 //! cargo bench --bench uncertainty

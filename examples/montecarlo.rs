@@ -76,9 +76,9 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         args.trials, args.resamples, args.seed
     );
     println!(
-        "| scenario | model | covariant / Euclidean position trace [95 % CI] | heading variance [95 % CI] | `trace(J_f Σ J_fᵀ)` covariant, Euclidean | simulated / predicted trace, covariant, Euclidean |"
+        "| scenario | model | covariant / Euclidean position trace [95 % CI] | heading variance [95 % CI] | final position trace of `J_f Σ J_fᵀ` (m²), covariant, Euclidean | final heading variance (rad²), covariant, Euclidean | simulated / predicted trace, covariant, Euclidean |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     let progress = ProgressBar::new(5 * MODELS.len() as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} comparisons, {elapsed} (ETA {eta})")?,
     );
@@ -134,13 +134,15 @@ fn report<const N: usize>(
         progress.inc(1);
         progress.suspend(|| {
             println!(
-                "| {} | {} | {} | {} | {:.3}, {:.3} | {:.3}, {:.3} |",
+                "| {} | {} | {} | {} | {:.3}, {:.3} | {:.3}, {:.3} | {:.3}, {:.3} |",
                 scenario.name,
                 model.letter(),
                 interval(&result.position_trace),
                 interval(&result.heading_variance),
-                result.final_traces[0],
-                result.final_traces[1],
+                result.final_spread[0].position_trace,
+                result.final_spread[1].position_trace,
+                result.final_spread[0].heading_variance,
+                result.final_spread[1].heading_variance,
                 result.a.simulated.position_trace() / result.a.predicted.position_trace(),
                 result.b.simulated.position_trace() / result.b.predicted.position_trace()
             );

@@ -5,9 +5,10 @@
 //! the path and the arm along it; `--export-edges FILE` writes every edge whose true cost the
 //! search evaluated as CSV.
 //!
-//! Exit codes: 0 solved; 1 a bad scenario, option value or query (the message says what to
-//! fix); 2 bad command-line usage; 3 no path exists; 4 a limit stopped the search. Statistics
-//! are printed in every case the search ran.
+//! Exit codes: 0 solved; 1 a bad scenario file or query (the message says what to fix); 2 a bad
+//! command line (an unknown option, a bad option value, options that do not go together); 3 no
+//! path exists; 4 a limit stopped the search; 5 the result could not be written. Statistics are
+//! printed in every case the search ran.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,7 +16,7 @@ use std::time::Duration;
 
 use clap::Parser;
 use covplan::metric::CostRule;
-use covplan::planner::{HeuristicKind, parse_lookahead};
+use covplan::planner::{HeuristicKind, parse_lookahead, time_limit};
 use covplan::render::{Trace, workspace_figure};
 use covplan::scenario::{Choice, MetricKind, PolicyKind, Problem, SearchKind, Solution, Status};
 
@@ -46,7 +47,7 @@ struct Args {
     /// Stop after this many expansions.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     max_expansions: Option<u64>,
-    /// Stop after this many seconds.
+    /// Stop after this many seconds (rounded up to at least a nanosecond).
     #[arg(long, value_parser = positive_seconds)]
     time_limit: Option<Duration>,
     /// Print the result as one JSON object.
@@ -61,35 +62,52 @@ struct Args {
 }
 
 fn positive_seconds(text: &str) -> Result<Duration, String> {
-    text.parse::<f64>()
-        .ok()
-        .and_then(|s| Duration::try_from_secs_f64(s).ok())
-        .filter(|d| !d.is_zero())
-        .ok_or_else(|| format!("`{text}`: seconds, finite and > 0"))
+    let seconds = text
+        .parse::<f64>()
+        .map_err(|_| format!("`{text}`: seconds, a number"))?;
+    time_limit(seconds)
+}
+
+/// Why the command failed, each with its exit code.
+enum Failure {
+    /// A bad scenario file or query: 1.
+    Input(String),
+    /// Options that do not go together: 2, as clap exits for a bad command line.
+    Usage(String),
+    /// An output that could not be written: 5.
+    Output(String),
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
     match run(&args) {
-        Ok(status) => match status {
-            Status::Solved => ExitCode::SUCCESS,
-            Status::NoPath => ExitCode::from(3),
-            _ => ExitCode::from(4),
-        },
-        Err(message) => {
+        Ok(Status::Solved) => ExitCode::SUCCESS,
+        Ok(Status::NoPath) => ExitCode::from(3),
+        Ok(_) => ExitCode::from(4),
+        Err(Failure::Input(message)) => {
             eprintln!("error: {message}");
             ExitCode::from(1)
+        }
+        Err(Failure::Usage(message)) => {
+            eprintln!("error: {message}\n\nFor more information, try '--help'.");
+            ExitCode::from(2)
+        }
+        Err(Failure::Output(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(5)
         }
     }
 }
 
-fn run(args: &Args) -> Result<Status, String> {
-    let mut problem = Problem::load(&args.scenario).map_err(|e| e.to_string())?;
+fn run(args: &Args) -> Result<Status, Failure> {
+    let mut problem = Problem::load(&args.scenario).map_err(|e| Failure::Input(e.to_string()))?;
     let planning = &mut problem.planning;
     planning.search = args.algorithm.unwrap_or(planning.search);
     if let Some(lookahead) = args.lookahead {
         if planning.search != SearchKind::Lra {
-            return Err("--lookahead applies only to --algorithm lra".into());
+            return Err(Failure::Usage(
+                "--lookahead applies only to --algorithm lra".into(),
+            ));
         }
         planning.lookahead = lookahead;
     }
@@ -106,16 +124,20 @@ fn run(args: &Args) -> Result<Status, String> {
 
     let solution = problem
         .solve(args.export_edges.is_some())
-        .map_err(|e| format!("{}: {e}", args.scenario.display()))?;
+        .map_err(|e| Failure::Input(format!("{}: {e}", args.scenario.display())))?;
+    if let Some(snapped) = &solution.snapped_goal {
+        eprintln!("note: {snapped}");
+    }
     if args.json {
-        let json = serde_json::to_string_pretty(&solution).map_err(|e| e.to_string())?;
+        let json =
+            serde_json::to_string_pretty(&solution).map_err(|e| Failure::Output(e.to_string()))?;
         println!("{json}");
     } else {
         print_summary(&solution);
     }
     if let Some(file) = &args.export_edges {
         std::fs::write(file, solution.edges_csv())
-            .map_err(|e| format!("cannot write {}: {e}", file.display()))?;
+            .map_err(|e| Failure::Output(format!("cannot write {}: {e}", file.display())))?;
         eprintln!(
             "wrote {} evaluated edges to {}",
             solution.evaluated_edges.len(),
@@ -123,7 +145,7 @@ fn run(args: &Args) -> Result<Status, String> {
         );
     }
     if let Some(file) = &args.svg {
-        draw(&problem, &solution, file).map_err(|e| e.to_string())?;
+        draw(&problem, &solution, file).map_err(|e| Failure::Output(e.to_string()))?;
         eprintln!("drew {}", file.display());
     }
     Ok(solution.status)

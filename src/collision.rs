@@ -133,6 +133,17 @@ pub struct Workspace {
 }
 
 impl Workspace {
+    /// An empty workspace: nothing to collide with, not even the arm itself.
+    pub fn empty() -> Self {
+        Self {
+            obstacles: Vec::new(),
+            shapes: Vec::new(),
+            thickness: 0.0,
+            self_collision: false,
+            resolution: DEFAULT_RESOLUTION,
+        }
+    }
+
     /// A workspace with `obstacles`, links of zero thickness, no self-collision test and the
     /// [`DEFAULT_RESOLUTION`].
     ///

@@ -158,7 +158,7 @@ fn contacts_name_the_obstacle_by_index() {
     assert_eq!(found, Some(on(0, 3)));
     assert_eq!(
         found.unwrap().to_string(),
-        "link 0 collides with obstacle 3"
+        "link 1 collides with obstacle 4 (counting both from 1)"
     );
 }
 
@@ -180,7 +180,7 @@ fn a_folded_arm_collides_with_itself_when_asked() {
     );
     assert_eq!(
         found.unwrap().to_string(),
-        "links 0 and 2 collide with each other"
+        "links 1 and 3 collide with each other (counting from 1 at the base)"
     );
     assert_eq!(
         checking

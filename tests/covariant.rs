@@ -4,8 +4,8 @@
 //! against the true cost to go from a reverse Dijkstra written here, and the seeded policy's
 //! route dependence.
 //!
-//! Reference values quoted from `notes/kinematics-uncertainty.md` come from the numpy study
-//! (`research/oracles/`), an implementation independent of this one.
+//! Reference values come from an independent numpy study of the same arms (docs/background.md, "The
+//! reference study").
 
 #![cfg(feature = "arm")]
 #![allow(
@@ -146,7 +146,7 @@ fn three_link_lattice_optimum_lies_between_the_geodesic_and_ten_percent_above() 
     let geodesic = sigma.norm(&wrap_joints(&(q_goal - q_start)));
     assert!(
         (geodesic - 2.5750).abs() < 5e-5,
-        "notes §2.2: 2.5750, got {geodesic}"
+        "reference study: 2.5750, got {geodesic}"
     );
     for rule in [
         CostRule::JointChord,
@@ -166,7 +166,7 @@ fn three_link_lattice_optimum_lies_between_the_geodesic_and_ten_percent_above() 
         if rule == CostRule::Trapezoid {
             assert!(
                 (path.cost - 2.6516).abs() < 5e-5,
-                "notes §2.2: 2.6516, got {}",
+                "reference study: 2.6516, got {}",
                 path.cost
             );
         }
@@ -438,7 +438,7 @@ fn heuristics_keep_their_promises_against_the_true_cost_to_go() {
             &format!("paper, {label}"),
         );
     }
-    // Labelled inadmissible, and rightly so (notes §5.2: h > h* on about half the nodes).
+    // Labelled inadmissible, and rightly so (reference study: h > h* on about half the nodes).
     assert!(paper_overestimates > 100, "{paper_overestimates}");
 }
 
@@ -656,7 +656,7 @@ fn seeded_configurations_depend_on_the_route() {
     let q_start = four_link_start(&arm, &start);
     let cell = |pose: &Pose| lattice.cell_at(pose).unwrap();
     let at = |dx: f64, dy: f64| cell(&Pose::new(start.x + dx, start.y + dy, FRAC_PI_2));
-    // Two L-shaped routes of ten steps to the same node (notes §2.3: 0.02–0.04 rad apart).
+    // Two L-shaped routes of ten steps to the same node (reference study: 0.02–0.04 rad apart).
     let across_then_up: Vec<Se2Cell> = (1..=5)
         .map(|i| at(-0.2 * f64::from(i), 0.0))
         .chain((1..=5).map(|i| at(-1.0, 0.2 * f64::from(i))))
@@ -787,7 +787,7 @@ fn joint_limits_make_nodes_unusable_and_change_the_plan() {
         }
         path.cost
     };
-    // Without limits the straight line is feasible (notes §6.3: it folds an elbow through π);
+    // Without limits the straight line is feasible (reference study: it folds an elbow through π);
     // with |q2..q4| ≤ 160° the Euclidean path must detour.
     let free = plan(arm);
     let bounded = plan(limited);

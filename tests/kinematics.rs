@@ -1087,7 +1087,8 @@ fn invalid_link_lengths_are_errors_naming_the_link() {
         assert_eq!(length.to_bits(), links[link].to_bits(), "{links:?}");
         let message = error.to_string();
         assert!(
-            message.contains(&format!("link {expected_link}")) && message.contains("positive"),
+            message.contains(&format!("link {} ", expected_link + 1))
+                && message.contains("positive"),
             "{message}"
         );
     }
@@ -1105,7 +1106,7 @@ fn invalid_joint_limits_are_errors_naming_the_joint() {
     );
     let message = error.to_string();
     assert!(
-        message.contains("joint 1") && message.contains("0.5"),
+        message.contains("joint 2 ") && message.contains("0.5") && message.contains("28.648°"),
         "{message}"
     );
     let error = JointLimits::new([-1.0, -1.0], [1.0, f64::NAN]).unwrap_err();
@@ -1209,7 +1210,7 @@ fn unusable_messages_name_the_reason() {
     let outside = limited
         .configure(&Joints::from([0.1, 1.0, 0.1]), &settings)
         .unwrap_err();
-    assert!(outside.to_string().contains("joint 1"), "{outside}");
+    assert!(outside.to_string().contains("joint 2 "), "{outside}");
     let wrapped = KinematicsError::Unusable {
         pose: Pose::new(5.0, 0.0, 0.0),
         reason: unreachable,

@@ -575,7 +575,7 @@ fn lookahead_trades_evaluations_for_upkeep_on_average() {
             evaluations[i] += lazy_search(&graph, 0, 59, alpha).1.len();
         }
     }
-    // Soft: larger lookahead, fewer evaluations (notes §4, "typically"), compared on totals.
+    // Soft: larger lookahead, fewer evaluations (LRA*'s authors say "typically"), compared on totals.
     assert!(evaluations[4] <= evaluations[0], "{evaluations:?}");
 }
 

@@ -149,6 +149,7 @@ fn hand_plan(nodes: &ArmNodes<3>, coords: &[[u32; 3]]) -> ArmPlan<3> {
         cost: 0.0,
         stats: Stats::default(),
         arm_stats: covplan::metric::ArmStats::default(),
+        snapped_goal: None,
     }
 }
 

@@ -4,7 +4,7 @@
 //! deleted, a token inserted, a number replaced by an extreme value), which get much deeper into
 //! the checks than random text does. A mutated file that still parses is also planned, on a small
 //! lattice under an expansion limit, so that the values the checks let through cannot make the
-//! planner panic either. The README records a long run: set `PROPTEST_CASES` to make this one
+//! planner panic either. docs/results/performance.md records a long run: set `PROPTEST_CASES` to make this one
 //! longer (`PROPTEST_CASES=100000 cargo test --release --test scenario_fuzz`).
 
 #![cfg(feature = "scenario")]

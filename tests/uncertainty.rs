@@ -33,7 +33,7 @@ fn covariant_path<const N: usize>(scenario: &Scenario<N>) -> Vec<Joints<N>> {
 }
 
 /// The four models with `κ` set so that the predicted RMS position error is 1 cm (the
-/// small-noise regime of notes §6.2), 200 ticks for the ticked ones.
+/// small-noise regime), 200 ticks for the ticked ones.
 fn models<const N: usize>(
     arm: &PlanarArm<N>,
     sigma: &Covariance<N>,
@@ -60,7 +60,7 @@ fn models<const N: usize>(
 }
 
 /// Simulated / predicted position trace for every model; at n = 5000 the trace's relative
-/// standard error is about 2 %, so 6.5 % matches the 3 % at n = 20 000.
+/// standard error is about 2 %, so 6.5 % here is 3 % at the n = 20 000 of the results page.
 fn check_against_prediction<const N: usize>(scenario: &Scenario<N>) {
     let path = covariant_path(scenario);
     assert!(path.len() > 10);
@@ -242,7 +242,9 @@ fn comparisons_give_ratios_with_intervals() {
         "{:?}",
         null.position_trace
     );
-    assert!((null.final_traces[0] - null.final_traces[1]).abs() < 1e-9);
+    let [a, b] = null.final_spread;
+    assert!((a.position_trace - b.position_trace).abs() < 1e-9);
+    assert!((a.heading_variance - b.heading_variance).abs() < 1e-9);
     // Motion-proportional noise: the detour is worse, clearly; under joint-gain noise with equal
     // ticks the pairs share their random numbers, and the prediction lies in the interval.
     let rate = NoiseModel::RateIndependent { kappa: 1e-6 };

@@ -57,7 +57,10 @@ pub enum Unusable {
         cells: usize,
     },
     /// The configuration breaks a joint limit.
-    #[error("joint {joint} at {angle:.6} rad is outside its limits [{lower:.6}, {upper:.6}]")]
+    #[error(
+        "joint {} (counting from 1 at the base) at {:.3}° is outside its limits [{:.3}°, {:.3}°]",
+        joint + 1, angle.to_degrees(), lower.to_degrees(), upper.to_degrees()
+    )]
     OutsideJointLimits {
         /// The joint, counted from 0 at the base.
         joint: usize,
@@ -80,6 +83,17 @@ pub enum Unusable {
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum KinematicsError {
+    /// An arm of fewer than 3 links cannot hold a pose `(x, y, φ)`: its Jacobian has rank at
+    /// most 2, so `JJᵀ` is singular everywhere and the covariant metric is undefined.
+    #[error(
+        "an arm of {links} links cannot be planned on the SE(2) lattice: with fewer than 3 \
+         joints it cannot choose its heading (x, y and phi are 3 task coordinates), so the \
+         covariant metric is undefined everywhere; plan an arm of at least 3 links"
+    )]
+    TooFewLinksToPlan {
+        /// The number of links.
+        links: usize,
+    },
     /// An arm needs at least two links.
     #[error("an arm needs at least 2 links, got {links}")]
     TooFewLinks {
@@ -87,7 +101,11 @@ pub enum KinematicsError {
         links: usize,
     },
     /// Link lengths must be finite and positive.
-    #[error("link {link} has length {length}: link lengths must be finite and positive")]
+    #[error(
+        "link {} (counting from 1 at the base) has length {length:?}: link lengths must be \
+         finite and positive",
+        link + 1
+    )]
     InvalidLinkLength {
         /// The link, counted from 0 at the base.
         link: usize,
@@ -96,8 +114,9 @@ pub enum KinematicsError {
     },
     /// A joint's limits must be ordered and not NaN.
     #[error(
-        "joint {joint} has limits [{lower}, {upper}]: the lower limit must not exceed the upper, \
-         and neither may be NaN"
+        "joint {} (counting from 1 at the base) has limits [{:.3}°, {:.3}°] ([{lower:?}, \
+         {upper:?}] rad): the lower limit must not exceed the upper, and neither may be NaN",
+        joint + 1, lower.to_degrees(), upper.to_degrees()
     )]
     InvalidJointLimits {
         /// The joint, counted from 0 at the base.
@@ -114,7 +133,7 @@ pub enum KinematicsError {
         pose: Pose,
     },
     /// An inverse-kinematics setting out of range.
-    #[error("IK setting `{setting}` is {value}: it must be {allowed}")]
+    #[error("IK setting `{setting}` is {value:?}: it must be {allowed}")]
     InvalidIkSettings {
         /// The field of [`IkSettings`](super::IkSettings).
         setting: &'static str,
@@ -124,7 +143,11 @@ pub enum KinematicsError {
         allowed: &'static str,
     },
     /// A joint vector (a seed or reference configuration) with a NaN or infinite angle.
-    #[error("joint {joint} of the configuration given is {value}: joint angles must be finite")]
+    #[error(
+        "joint {} (counting from 1 at the base) of the configuration given is {value:?}: joint \
+         angles must be finite",
+        joint + 1
+    )]
     NonFiniteJoints {
         /// The joint, counted from 0 at the base.
         joint: usize,
@@ -132,7 +155,7 @@ pub enum KinematicsError {
         value: f64,
     },
     /// The pose cannot be a node: see the reason.
-    #[error("pose ({:.6}, {:.6}, {:.6} rad) is not usable: {reason}", pose.x, pose.y, pose.phi)]
+    #[error("pose {pose:.6} is not usable: {reason}")]
     Unusable {
         /// The pose.
         pose: Pose,
@@ -167,12 +190,18 @@ pub enum Contact {
 impl std::fmt::Display for Contact {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Obstacle { link, obstacle } => {
-                write!(f, "link {link} collides with obstacle {obstacle}")
-            }
-            Self::SelfCollision { first, second } => {
-                write!(f, "links {first} and {second} collide with each other")
-            }
+            Self::Obstacle { link, obstacle } => write!(
+                f,
+                "link {} collides with obstacle {} (counting both from 1)",
+                link + 1,
+                obstacle + 1
+            ),
+            Self::SelfCollision { first, second } => write!(
+                f,
+                "links {} and {} collide with each other (counting from 1 at the base)",
+                first + 1,
+                second + 1
+            ),
             Self::NotFinite => f.write_str("a joint angle is not finite"),
         }
     }

@@ -2,7 +2,7 @@
 //!
 //! An arm of `N` revolute links in the plane has relative joint angles `q` ([`Joints`]) and an
 //! end-effector [`Pose`] `(x, y, φ)` with `φ = q₁ + … + q_N` wrapped to (−π, π]. The maths (and
-//! its test oracles) follows the notes in `notes/kinematics-uncertainty.md` §1 and §3:
+//! its test oracles) follows `docs/background.md` ("Planar arms and their Jacobians", "Inverse kinematics"):
 //!
 //! | what | where |
 //! | --- | --- |

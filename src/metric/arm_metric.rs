@@ -100,7 +100,7 @@ impl Increment {
 /// through a singularity does. For 3 links, whose two branches are the elbows, an edge whose
 /// elbow angle `q₂` changes sign is rejected outright. The tests are symmetric in `a` and `b`, so the lattice stays
 /// undirected, and the midpoint's pose is computed only on a doubtful edge, from the two
-/// nodes' Jacobians rather than by trigonometry (notes §3.2).
+/// nodes' Jacobians rather than by trigonometry (docs/background.md, "Branch jumps").
 ///
 /// # Example
 ///

@@ -9,7 +9,7 @@ use crate::search::{Admissibility, Heuristic};
 
 /// The certified bound `h(x) = c·|x_goal − x|_W` (heading difference wrapped), with the `c` and
 /// `W = diag(1, 1, r)` of the metric's edge estimates. **Consistent**, hence admissible, for
-/// every tensor and cost rule (notes §5.1): every edge costs at least `c·|Δx|_W`, and the
+/// every tensor and cost rule (docs/background.md, "The certified bound"): every edge costs at least `c·|Δx|_W`, and the
 /// triangle inequality does the rest. Also weak: on the 3-link lattice it saves about 12 % of
 /// Dijkstra's expansions. For the Euclidean metric it is the exact straight-line distance.
 #[derive(Clone, Copy, Debug)]
@@ -47,7 +47,7 @@ impl<const N: usize> Heuristic<Se2Cell> for CertifiedBound<'_, N> {
 /// configurations `g`, with `q(x)` the node's configuration.
 ///
 /// - **3 links**: the goal's own configuration. The task space of one elbow branch is isometric
-///   to flat joint space, so this is the exact geodesic distance (notes §2.2).
+///   to flat joint space, so this is the exact geodesic distance (docs/background.md, "Three links: a flat task space").
 /// - **4 links**: the goal's self-motion curve (every configuration with the goal's pose), sampled
 ///   at 720 angles of link 3 on both elbows, less the largest gap between samples so that the
 ///   sampling cannot overestimate.
@@ -56,7 +56,7 @@ impl<const N: usize> Heuristic<Se2Cell> for CertifiedBound<'_, N> {
 /// with [`CostRule::JointChord`] and a diagonal Σ every path costs at least the joint distance
 /// (triangle inequality), so it is consistent for 3 links and admissible for 4. With the
 /// quadrature rules a path's cost only approximates its joint-space length (a 90° heading edge
-/// under trapezoid can undercut it; notes §5.3 measured `h > h*` on 6 % of nodes, by up to 1.45×),
+/// under trapezoid can undercut it; the reference study measured `h > h*` on 6 % of nodes, by up to 1.45×),
 /// and a non-diagonal Σ makes the componentwise wrap inexact; it is then labelled
 /// [inadmissible](Admissibility::Inadmissible).
 ///
@@ -195,7 +195,7 @@ impl<const N: usize> Heuristic<Se2Cell> for JointDistance<'_, N> {
 ///
 /// **Not admissible** and not consistent: on the 3-link lattice it exceeds the true cost to go
 /// on about half the nodes, by up to 11×, and A\* with it returned paths 5–8 % costlier on
-/// average, 64 % at worst, while expanding 5–8× fewer nodes (notes §5.2). Use it to replicate
+/// average, 64 % at worst, while expanding 5–8× fewer nodes (docs/background.md, "The paper's straight-line heuristic"). Use it to replicate
 /// the paper, or as a deliberately greedy heuristic, and report it as such.
 #[derive(Clone, Copy, Debug)]
 pub struct StraightLine<'n, const N: usize> {

@@ -13,7 +13,7 @@
 //! | [`ArmMetric`] | the [`Metric`](crate::search::Metric) of the lattice: covariant or Euclidean costs |
 //! | [`CertifiedBound`], [`JointDistance`], [`StraightLine`] | heuristics (and `search::Zero`) |
 //!
-//! Where the maths comes from, and the test oracles: `notes/kinematics-uncertainty.md` §1–5.
+//! Where the maths comes from, and the test oracles: `docs/background.md` in the repository, "Planar arms" to "Heuristics".
 
 mod arm_metric;
 mod heuristics;
@@ -44,7 +44,7 @@ pub enum MetricError {
         links: usize,
     },
     /// The goal is not a usable node.
-    #[error("goal pose ({:.6}, {:.6}, {:.6} rad) is not usable: {reason}", pose.x, pose.y, pose.phi)]
+    #[error("goal pose {pose:.6} is not usable: {reason}")]
     UnusableGoal {
         /// The goal's pose.
         pose: Pose,
@@ -106,20 +106,45 @@ impl CostRule {
 }
 
 /// The paper's inverse pullback `M = (J⁺)ᵀ Σ J⁺` at a configuration with Jacobian `J`, computed as
-/// `A (JΣJᵀ) A` with `A = (JJᵀ)⁻¹`; `None` when `JJᵀ` cannot be inverted.
+/// `A (JΣJᵀ) A` with `A = (JJᵀ)⁻¹`; `None` when `JJᵀ` is [numerically
+/// singular](NUMERICALLY_SINGULAR) (always for an arm of fewer than 3 links).
 pub fn inverse_pullback<const N: usize>(
     jacobian: &Jacobian<N>,
     sigma: &Covariance<N>,
 ) -> Option<Matrix3<f64>> {
-    Grams::new(jacobian, sigma).inverse_pullback()
+    let grams = Grams::new(jacobian, sigma);
+    invertible(&grams.plain)
+        .then(|| grams.inverse_pullback())
+        .flatten()
 }
 
-/// `M* = (J Σ⁻¹ Jᵀ)⁻¹`; `None` when it cannot be inverted.
+/// `M* = (J Σ⁻¹ Jᵀ)⁻¹`; `None` when `JΣ⁻¹Jᵀ` is [numerically singular](NUMERICALLY_SINGULAR).
 pub fn submersion<const N: usize>(
     jacobian: &Jacobian<N>,
     sigma: &Covariance<N>,
 ) -> Option<Matrix3<f64>> {
-    Grams::new(jacobian, sigma).submersion()
+    let grams = Grams::new(jacobian, sigma);
+    invertible(&grams.inverse)
+        .then(|| grams.submersion())
+        .flatten()
+}
+
+/// The ratio of smallest to largest eigenvalue below which [`inverse_pullback`] and
+/// [`submersion`] call a Gram matrix singular. At `1e-12` (a Jacobian whose singular values
+/// differ by a factor of a million) the inverse's entries would carry relative errors of about
+/// `1e-4`, and beyond it they soon become rounding noise of size `1e15`.
+///
+/// The planner's nodes apply their own, stricter test ([`IkSettings::min_singular_value`]).
+///
+/// [`IkSettings::min_singular_value`]: crate::kinematics::IkSettings::min_singular_value
+pub const NUMERICALLY_SINGULAR: f64 = 1e-12;
+
+/// Whether a symmetric positive semi-definite `a` is safely invertible: its smallest eigenvalue,
+/// which `det / tr(adj a)` bounds within a factor of 3, is above [`NUMERICALLY_SINGULAR`] times
+/// its largest (at most `tr a`). False for NaN entries.
+fn invertible(a: &Matrix3<f64>) -> bool {
+    let (adjugate, determinant) = adjugate(a);
+    determinant > NUMERICALLY_SINGULAR * adjugate.trace() * a.trace()
 }
 
 /// The push-forward `C = J Σ Jᵀ`: the first-order task-space covariance of a joint error with
@@ -242,7 +267,7 @@ impl Products {
 ///
 /// `c = sqrt(λ_min(Σ)) / sqrt(Σ_j (R_j² + r²))`, `R_j = L_j + … + L_N`
 ///
-/// (notes §5.1: `|Δx|_W ≤ σ_max(WJ)|Δq|`, `σ_max(WJ)² ≤ ‖WJ‖_F² ≤ Σ_j (R_j² + r²)`, and
+/// (docs/background.md, "The certified bound": `|Δx|_W ≤ σ_max(WJ)|Δq|`, `σ_max(WJ)² ≤ ‖WJ‖_F² ≤ Σ_j (R_j² + r²)`, and
 /// `Δqᵀ Σ Δq ≥ λ_min |Δq|²`).
 pub fn certified_bound_constant<const N: usize>(
     arm: &PlanarArm<N>,

@@ -110,10 +110,7 @@ pub enum QueryError {
         error: Se2Error,
     },
     /// The pose is a lattice point but not a usable node.
-    #[error(
-        "the {endpoint} pose ({:.6}, {:.6}, {:.6} rad) cannot be a node: {reason}",
-        pose.x, pose.y, pose.phi
-    )]
+    #[error("the {endpoint} pose {pose:.6} cannot be a node: {reason}")]
     Unusable {
         /// Start or goal.
         endpoint: Endpoint,
@@ -246,6 +243,7 @@ impl<const N: usize> ArmNodes<N> {
     ///
     /// # Errors
     ///
+    /// [`KinematicsError::TooFewLinksToPlan`] for an arm of fewer than 3 links,
     /// [`KinematicsError::NonFiniteJoints`] when the policy's configuration has a NaN or infinite
     /// angle, [`KinematicsError::InvalidIkSettings`] for settings out of range.
     pub fn new(
@@ -255,6 +253,9 @@ impl<const N: usize> ArmNodes<N> {
         policy: IkPolicy<N>,
         settings: IkSettings,
     ) -> Result<Self, KinematicsError> {
+        if N < 3 {
+            return Err(KinematicsError::TooFewLinksToPlan { links: N });
+        }
         settings.validate()?;
         if let Some((joint, &value)) = policy
             .joints()

@@ -15,7 +15,7 @@
 //! name = "narrow passage"          # optional; defaults to the file's path
 //!
 //! [arm]
-//! links = [1.0, 0.8, 0.6]          # 2 to 8 links, each > 0
+//! links = [1.0, 0.8, 0.6]          # 3 to 8 links, each > 0
 //! limits = [[-180, 180], [-150, 150], [-150, 150]]   # optional, per joint
 //! posture = [0, 60, 0]             # optional: the IK seed of the start configuration
 //!
@@ -85,7 +85,6 @@ mod file;
 mod solve;
 
 use std::path::Path;
-use std::time::Duration;
 
 use file::{
     File, LookaheadFile, ObstacleFile, Step, dotted, key_on_line, line_and_column, offset_of,
@@ -95,12 +94,15 @@ pub use solve::{EdgeRow, LookaheadReport, SettingsReport, Solution, SolveError, 
 use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Obstacle, Workspace};
 use crate::kinematics::Pose;
 use crate::metric::{CostRule, EdgeCost, Tensor};
-use crate::planner::{Algorithm, HeuristicKind, PlanSettings, parse_lookahead};
+use crate::planner::{Algorithm, HeuristicKind, PlanSettings, parse_lookahead, time_limit};
 use crate::search::Limits;
 
 /// The most links a scenario's arm may have (arms are sized at compile time; these are the
 /// sizes compiled in).
 pub const MAX_LINKS: usize = 8;
+
+/// The largest scenario file read, bytes (1 MiB: tens of thousands of obstacles).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
 /// The most cells a scenario's lattice may have: the node table takes a few hundred bytes a
 /// cell, allocated up front.
@@ -312,6 +314,16 @@ impl Planning {
     }
 }
 
+/// `x` as a message shows it: as written for ordinary magnitudes, in exponent form when the plain
+/// form would run to hundreds of digits.
+fn shown(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Where in a scenario file something is.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Location {
@@ -370,6 +382,19 @@ pub enum ScenarioError {
         /// What is wrong and what to write instead.
         message: String,
     },
+    /// The file is larger than any scenario needs ([`MAX_FILE_BYTES`]).
+    #[error(
+        "{file}: {bytes} bytes, more than the {limit} a scenario file may have: a scenario is \
+         an arm, a lattice, a query and obstacles, a few kilobytes"
+    )]
+    TooLarge {
+        /// The file.
+        file: String,
+        /// Its size.
+        bytes: u64,
+        /// The largest size read.
+        limit: u64,
+    },
     /// A number outside its allowed range.
     #[error("{at} = {value} is out of range: {allowed}")]
     OutOfRange {
@@ -414,10 +439,20 @@ impl Problem {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        let read = |source| ScenarioError::Read {
             file: file.clone(),
             source,
-        })?;
+        };
+        // Refused before it is read: a huge file would take seconds and gigabytes to parse.
+        let bytes = std::fs::metadata(path).map_err(read)?.len();
+        if bytes > MAX_FILE_BYTES {
+            return Err(ScenarioError::TooLarge {
+                file,
+                bytes,
+                limit: MAX_FILE_BYTES,
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(read)?;
         Self::from_toml(&text, &file)
     }
 
@@ -428,6 +463,13 @@ impl Problem {
     ///
     /// [`ScenarioError`] naming `origin`, the line and the key.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        if text.len() as u64 > MAX_FILE_BYTES {
+            return Err(ScenarioError::TooLarge {
+                file: origin.to_owned(),
+                bytes: text.len() as u64,
+                limit: MAX_FILE_BYTES,
+            });
+        }
         let reader = Reader { text, origin };
         let deserializer =
             toml::Deserializer::parse(text).map_err(|error| reader.syntax(&error))?;
@@ -571,11 +613,14 @@ impl Reader<'_> {
     /// Checks every value of `file` and builds the problem.
     fn check(&self, file: &File) -> Result<Problem, ScenarioError> {
         let n = file.arm.links.len();
-        if !(2..=MAX_LINKS).contains(&n) {
+        if !(3..=MAX_LINKS).contains(&n) {
             return Err(self.out_of_range(
                 &path!["arm", "links"],
                 format!("{n} links"),
-                &format!("an arm has 2 to {MAX_LINKS} links"),
+                &format!(
+                    "an arm has 3 to {MAX_LINKS} links: the lattice plans x, y and the heading, \
+                     which an arm of fewer than 3 links cannot choose"
+                ),
             ));
         }
         for (i, &length) in file.arm.links.iter().enumerate() {
@@ -593,7 +638,7 @@ impl Reader<'_> {
                     {
                         return Err(self.out_of_range(
                             &path!["arm", "limits", i],
-                            format!("[{lower}, {upper}]"),
+                            format!("[{}, {}]", shown(lower), shown(upper)),
                             "limits are [lower, upper] degrees with -180 <= lower <= upper <= 180",
                         ));
                     }
@@ -631,7 +676,7 @@ impl Reader<'_> {
             Some([lo, hi]) if lo.is_finite() && hi.is_finite() && lo < hi => Ok([lo, hi]),
             Some([lo, hi]) => Err(self.out_of_range(
                 &path!["lattice", key],
-                format!("[{lo}, {hi}]"),
+                format!("[{}, {}]", shown(lo), shown(hi)),
                 "bounds are [low, high] with finite low < high",
             )),
         };
@@ -642,7 +687,7 @@ impl Reader<'_> {
         if cells > MAX_CELLS as f64 {
             return Err(self.out_of_range(
                 &path!["lattice", "resolution"],
-                lattice.resolution,
+                shown(lattice.resolution),
                 &format!(
                     "the lattice would have {cells:.3e} cells, at most {MAX_CELLS} are allowed: \
                      raise the resolution, lower the headings or narrow the bounds"
@@ -674,7 +719,7 @@ impl Reader<'_> {
         if value.is_finite() {
             Ok(())
         } else {
-            Err(self.out_of_range(path, value, "it must be finite"))
+            Err(self.out_of_range(path, shown(value), "it must be finite"))
         }
     }
 
@@ -682,7 +727,7 @@ impl Reader<'_> {
         if value.is_finite() && value > 0.0 {
             Ok(())
         } else {
-            Err(self.out_of_range(path, value, "it must be finite and > 0"))
+            Err(self.out_of_range(path, shown(value), "it must be finite and > 0"))
         }
     }
 
@@ -769,7 +814,7 @@ impl Reader<'_> {
         if resolution < finest {
             return Err(self.out_of_range(
                 &path!["collision", "resolution"],
-                resolution,
+                shown(resolution),
                 &format!(
                     "metres, at least {finest:e} ({MIN_COLLISION_RESOLUTION} m, and \
                      {MIN_RELATIVE_RESOLUTION} of the arm's reach)"
@@ -784,12 +829,12 @@ impl Reader<'_> {
             }
             CollisionError::InvalidThickness { value } => self.out_of_range(
                 &path!["collision", "thickness"],
-                value,
+                shown(value),
                 "it must be finite and >= 0",
             ),
             CollisionError::InvalidResolution { value } => self.out_of_range(
                 &path!["collision", "resolution"],
-                value,
+                shown(value),
                 "it must be finite and > 0",
             ),
         };
@@ -856,18 +901,13 @@ impl Reader<'_> {
         };
         let time_limit = match planner.time_limit {
             None => None,
-            Some(seconds) => Some(
-                Duration::try_from_secs_f64(seconds)
-                    .ok()
-                    .filter(|d| !d.is_zero())
-                    .ok_or_else(|| {
-                        self.out_of_range(
-                            &path!["planner", "time_limit"],
-                            seconds,
-                            "seconds, finite and > 0 (leave it out for no limit)",
-                        )
-                    })?,
-            ),
+            Some(seconds) => Some(time_limit(seconds).ok().ok_or_else(|| {
+                self.out_of_range(
+                    &path!["planner", "time_limit"],
+                    shown(seconds),
+                    "seconds, finite and > 0 (leave it out for no limit)",
+                )
+            })?),
         };
         Ok(Planning {
             search,

@@ -8,19 +8,15 @@ use crate::kinematics::{
     Unusable,
 };
 use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
-use crate::metric::{ArmNodes, ArmStats, IkPolicy};
-use crate::planner::{PlanError, plan_with};
+use crate::metric::{ArmNodes, ArmStats, Endpoint, IkPolicy, QueryError};
+use crate::planner::{PlanError, SnappedGoal, plan_with};
 use crate::search::{INFINITE_LOOKAHEAD, SearchError, Stats};
 
-/// Runs `$body` with the const `$n` set to the run-time link count `$links` (2 to
+/// Runs `$body` with the const `$n` set to the run-time link count `$links` (3 to
 /// [`MAX_LINKS`]); `$otherwise` for any other count.
 macro_rules! with_links {
     ($links:expr, $n:ident => $body:expr, $otherwise:expr) => {
         match $links {
-            2 => {
-                const $n: usize = 2;
-                $body
-            }
             3 => {
                 const $n: usize = 3;
                 $body
@@ -49,12 +45,12 @@ macro_rules! with_links {
         }
     };
 }
-const _: () = assert!(MAX_LINKS == 8, "with_links! covers 2 to 8 links");
+const _: () = assert!(MAX_LINKS == 8, "with_links! covers 3 to 8 links");
 
 /// Checks a row-major `n × n` Σ as [`Covariance::new`] does.
 pub(super) fn check_covariance(entries: &[f64], n: usize) -> Result<(), String> {
     with_links!(n, N => Covariance::<N>::from_row_slice(entries).map(|_| ()).map_err(|e| e.to_string()),
-        Err(format!("an arm has 2 to {MAX_LINKS} links")))
+        Err(format!("an arm has 3 to {MAX_LINKS} links")))
 }
 
 /// Why a problem could not be planned (a search that finds no path is not an error: see
@@ -72,14 +68,24 @@ pub enum SolveError {
     #[error("the lattice: {0}")]
     Lattice(#[from] Se2Error),
     /// Inverse kinematics finds no usable start configuration from the posture.
-    #[error(
-        "the start pose ({:.6}, {:.6}, {:.3} deg) has no configuration: {reason}",
-        pose.x, pose.y, pose.phi.to_degrees()
-    )]
+    #[error("the start pose {pose:.4} has no configuration: {reason}")]
     Start {
         /// The start pose.
         pose: Pose,
         /// Why.
+        reason: Unusable,
+    },
+    /// The goal given is not a lattice point, and the lattice point nearest it cannot be a node.
+    #[error(
+        "the goal {given:.4} is planned to the nearest lattice point {planned:.4}, which cannot \
+         be a node: {reason}"
+    )]
+    Goal {
+        /// The goal written in the problem.
+        given: Pose,
+        /// The lattice point planned to.
+        planned: Pose,
+        /// Why it is unusable.
         reason: Unusable,
     },
     /// The start or goal is not usable (out of reach, colliding, ...), or the settings do not
@@ -87,7 +93,7 @@ pub enum SolveError {
     #[error(transparent)]
     Plan(PlanError),
     /// The problem's arm has a number of links this build does not plan.
-    #[error("an arm of {links} links: 2 to {MAX_LINKS} are supported")]
+    #[error("an arm of {links} links: 3 to {MAX_LINKS} are supported")]
     Links {
         /// The links.
         links: usize,
@@ -201,6 +207,8 @@ pub struct Solution {
     pub start_cell: [u32; 3],
     /// The cell planned to: the lattice point nearest the goal given.
     pub goal_cell: [u32; 3],
+    /// Set when the goal given is not a lattice point: it and the point planned to instead.
+    pub snapped_goal: Option<SnappedGoal>,
     /// The path from start to goal; empty when not solved.
     pub path: Vec<Waypoint>,
     /// Every counter the search keeps.
@@ -283,6 +291,15 @@ impl Problem {
         let goal = lattice.pose(lattice.nearest(&self.goal)?);
         let start_cell = lattice.coords(lattice.nearest(&self.start)?);
         let goal_cell = lattice.coords(lattice.cell_at(&goal)?);
+        if start_cell == goal_cell && self.start != self.goal {
+            return Err(SolveError::Plan(PlanError::LatticeTooCoarse {
+                resolution: lattice.resolution(),
+                headings: lattice.headings(),
+                start: self.start,
+                goal: self.goal,
+            }));
+        }
+        let snapped_goal = SnappedGoal::of(&self.goal, &goal);
         let policy = match self.planning.policy {
             PolicyKind::Canonical => IkPolicy::Canonical {
                 reference: start_joints,
@@ -297,6 +314,20 @@ impl Problem {
             nodes = nodes.recording_edges();
         }
         let found = plan_with(&nodes, &self.planning.plan_settings(), &self.start, &goal);
+        let found = match found {
+            Err(PlanError::Query(QueryError::Unusable {
+                endpoint: Endpoint::Goal,
+                pose,
+                reason,
+            })) if snapped_goal.is_some() => {
+                return Err(SolveError::Goal {
+                    given: self.goal,
+                    planned: pose,
+                    reason,
+                });
+            }
+            found => found,
+        };
         let lattice = nodes.lattice();
         let evaluated_edges = nodes
             .evaluated_edges()
@@ -335,6 +366,7 @@ impl Problem {
             cost,
             start_cell,
             goal_cell,
+            snapped_goal,
             path,
             stats,
             arm_stats: nodes.stats(),

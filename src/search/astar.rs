@@ -2,8 +2,8 @@
 
 use super::queue::{Frontier, key_of};
 use super::run::{
-    BestFirst, Budget, Settings, dispatch, estimate, evaluate, record_metric, settings_builder,
-    settle,
+    BestFirst, Budget, Settings, dispatch, estimate, evaluate, extended, record_metric,
+    settings_builder, settle,
 };
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
@@ -318,7 +318,7 @@ where
                 else {
                     continue;
                 };
-                let g = node.g + cost;
+                let g = extended(node.g, cost, (&state, next), &mut stats, &budget)?;
                 if g >= next_node.g {
                     continue;
                 }

@@ -2,7 +2,8 @@
 
 use super::queue::{CostFrom, Frontier, RadixKey};
 use super::run::{
-    BestFirst, Budget, Settings, dispatch, evaluate, record_metric, settings_builder, settle,
+    BestFirst, Budget, Settings, dispatch, evaluate, extended, record_metric, settings_builder,
+    settle,
 };
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
@@ -237,7 +238,7 @@ where
                 else {
                     continue;
                 };
-                let g = g_here + cost;
+                let g = extended(g_here, cost, (&state, next), &mut stats, &budget)?;
                 if g < next_g {
                     *store.record(next_slot) = g;
                     queue.push(next_slot, CostFrom::new(g, slot));

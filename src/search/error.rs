@@ -76,6 +76,20 @@ pub enum SearchError<S> {
         /// The work done.
         stats: Stats,
     },
+    /// The cost of a path, a sum of finite edge costs, exceeds the largest `f64`: the metric's
+    /// costs are too large to add up (scale them down).
+    #[error(
+        "the cost of the path to {to:?} through {from:?} overflows to infinity: edge costs \
+         this large cannot be summed in f64; scale the metric's costs down"
+    )]
+    CostOverflow {
+        /// The last state of the path whose cost is finite.
+        from: S,
+        /// The state whose path cost overflows.
+        to: S,
+        /// The work done.
+        stats: Stats,
+    },
     /// The metric returned a cost below the [`min_cost`](super::Metric::min_cost) it declares.
     #[error(
         "edge cost {cost} for {from:?} -> {to:?} is below the metric's declared `min_cost` \
@@ -225,6 +239,7 @@ impl<S> SearchError<S> {
             | Self::ExpansionLimit { stats, .. }
             | Self::TimeLimit { stats, .. }
             | Self::InvalidCost { stats, .. }
+            | Self::CostOverflow { stats, .. }
             | Self::CostBelowMinimum { stats, .. }
             | Self::InvalidEstimate { stats, .. }
             | Self::InvalidHeuristic { stats, .. } => Some(stats),
@@ -239,6 +254,7 @@ impl<S> SearchError<S> {
             | Self::ExpansionLimit { stats, .. }
             | Self::TimeLimit { stats, .. }
             | Self::InvalidCost { stats, .. }
+            | Self::CostOverflow { stats, .. }
             | Self::CostBelowMinimum { stats, .. }
             | Self::InvalidEstimate { stats, .. }
             | Self::InvalidHeuristic { stats, .. } => Some(stats),

@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use super::queue::{Frontier, key_of};
 use super::run::{
-    BestFirst, Budget, Settings, dispatch, estimate, evaluate, limits_builder, record_metric,
+    BestFirst, Budget, Settings, dispatch, estimate, evaluate, extended, limits_builder,
+    record_metric,
 };
 use super::store::{NO_PARENT, Slot, Store};
 use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
@@ -279,6 +280,8 @@ struct Lazy<E> {
     /// Each edge's [`Link`], by the same index.
     links: Vec<Link>,
     repair: RepairHeap,
+    /// An edge `(from, to)` the repair could not offer because the cost through it overflows.
+    overflow: Option<(Slot, Slot)>,
     stats: Stats,
     /// Every slot given a record, for the invariant checks (debug builds).
     touched: Vec<Slot>,
@@ -332,6 +335,7 @@ where
             edges: Vec::new(),
             links: Vec::new(),
             repair: RepairHeap::new(),
+            overflow: None,
             stats: Stats::default(),
             touched: Vec::new(),
         };
@@ -385,6 +389,14 @@ where
                 });
             }
             self.evaluate_path(&mut store, &mut lazy, &budget, x)?;
+            if let Some((from, to)) = lazy.overflow {
+                budget.stop(&mut lazy.stats);
+                return Err(SearchError::CostOverflow {
+                    from: store.state(self.lattice, from)?,
+                    to: store.state(self.lattice, to)?,
+                    stats: lazy.stats,
+                });
+            }
             if cfg!(debug_assertions) {
                 self.check_tree(&mut store, &lazy, start);
             }
@@ -490,7 +502,13 @@ where
                     continue;
                 };
                 lazy.stats.lazy.cache_hits += u64::from(evaluated);
-                let g = store.record(u).g + weight;
+                let g = extended(
+                    store.record(u).g,
+                    weight,
+                    (&state, next),
+                    &mut lazy.stats,
+                    budget,
+                )?;
                 let target = *store.record(v);
                 if target.in_tree && target.g <= g {
                     continue;
@@ -716,7 +734,7 @@ where
     fn offer<St: Store<L, Vertex>>(
         store: &mut St,
         heap: &mut RepairHeap,
-        lazy: &Lazy<L::Edge>,
+        lazy: &mut Lazy<L::Edge>,
         (from, to): (Slot, Slot),
         id: u32,
     ) {
@@ -732,6 +750,10 @@ where
             return;
         };
         let g = parent.g + weight;
+        if g == f64::INFINITY {
+            lazy.overflow = Some((from, to));
+            return;
+        }
         let better = g
             .total_cmp(&target.g)
             .then_with(|| from.cmp(&lazy.links[target.parent_edge as usize].from))

@@ -197,6 +197,28 @@ impl Budget {
     }
 }
 
+/// `g + cost`, the cost of a path extended by an edge, or [`SearchError::CostOverflow`] when
+/// the sum of two finite costs is not finite.
+#[inline]
+pub(crate) fn extended<S: Clone>(
+    g: f64,
+    cost: f64,
+    (from, to): (&S, &S),
+    stats: &mut Stats,
+    budget: &Budget,
+) -> Result<f64, SearchError<S>> {
+    let sum = g + cost;
+    if sum < f64::INFINITY {
+        return Ok(sum);
+    }
+    budget.stop(stats);
+    Err(SearchError::CostOverflow {
+        from: from.clone(),
+        to: to.clone(),
+        stats: *stats,
+    })
+}
+
 /// The true cost of the edge `from → to`, counted in `stats`: `Ok(None)` for an edge that cannot
 /// be traversed, [`SearchError::InvalidCost`] for NaN or a negative cost,
 /// [`SearchError::CostBelowMinimum`] for one below the metric's declared minimum.

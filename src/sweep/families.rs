@@ -203,7 +203,7 @@ fn hits(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
 pub type Box2 = ([f64; 2], [f64; 2]);
 
 /// Where the boxes of a UnitSquare field go. Dellin & Srinivasa give only "10 random boxes with
-/// sides in [0.1, 0.3]", and the evaluation counts depend on the reading (see the README).
+/// sides in [0.1, 0.3]", and the evaluation counts depend on the reading (see docs/results/lazy.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum BoxPlacement {

@@ -38,9 +38,19 @@ pub struct PathComparison {
     pub position_trace: Ratio,
     /// Ratio of the heading variances.
     pub heading_variance: Ratio,
-    /// `trace(J_f Σ J_fᵀ)` at each path's final configuration: what the final configuration
-    /// alone contributes, to read the ratios with when the two paths end differently.
-    pub final_traces: [f64; 2],
+    /// What each path's final configuration alone contributes, to read the ratios with when
+    /// the two paths end differently: the first-order pose covariance `J_f Σ J_fᵀ` there.
+    pub final_spread: [FinalSpread; 2],
+}
+
+/// The first-order pose covariance `C = J Σ Jᵀ` of a configuration, in its two blocks of
+/// different units: `C` adds m² to rad² in its trace, so they are kept apart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FinalSpread {
+    /// `C₀₀ + C₁₁`, the trace of the position block, m².
+    pub position_trace: f64,
+    /// `C₂₂`, the heading variance, rad².
+    pub heading_variance: f64,
 }
 
 /// Simulates `path_a` and `path_b` with `trials` trials each under `model` and compares them.
@@ -100,9 +110,13 @@ pub fn compare_paths<const N: usize>(
             high: at(0.975),
         }
     };
-    let final_trace = |path: &[Joints<N>]| {
+    let final_spread = |path: &[Joints<N>]| {
         let jacobian = arm.jacobian(&path[path.len() - 1]);
-        (jacobian * sigma.matrix() * jacobian.transpose()).trace()
+        let c = jacobian * sigma.matrix() * jacobian.transpose();
+        FinalSpread {
+            position_trace: c[(0, 0)] + c[(1, 1)],
+            heading_variance: c[(2, 2)],
+        }
     };
     Ok(PathComparison {
         model,
@@ -114,7 +128,7 @@ pub fn compare_paths<const N: usize>(
             headings,
             first.simulated.heading_variance() / second.simulated.heading_variance(),
         ),
-        final_traces: [final_trace(path_a), final_trace(path_b)],
+        final_spread: [final_spread(path_a), final_spread(path_b)],
         a: first,
         b: second,
     })

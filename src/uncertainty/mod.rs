@@ -4,7 +4,7 @@
 //! Execution is open loop: the arm applies the commanded joint steps `δq_k` plus noise `η_k`,
 //! and nothing corrects them, so the final joint error is `e = Σ_k η_k` and the final pose error
 //! is `fk(q_f + e) − fk(q_f)` (heading wrapped), to first order `J_f Cov(e) J_fᵀ`. The path
-//! matters only through the joint motions it needs (notes §6.1). Four noise models
+//! matters only through the joint motions it needs (docs/background.md, "Noise models"). Four noise models
 //! ([`NoiseModel`]):
 //!
 //! | model | per-step noise | `Cov(e)` |
@@ -22,7 +22,7 @@
 mod compare;
 mod simulate;
 
-pub use compare::{PathComparison, Ratio, compare_paths};
+pub use compare::{FinalSpread, PathComparison, Ratio, compare_paths};
 pub use simulate::{PoseStatistics, Simulation, UncertaintyError, predicted_covariance, simulate};
 
 use crate::kinematics::Joints;
@@ -60,7 +60,7 @@ pub enum NoiseModel {
 }
 
 impl NoiseModel {
-    /// The model's letter in the notes: R, G, P or A.
+    /// The model's letter, as the results pages name it: R, G, P or A.
     pub const fn letter(&self) -> char {
         match self {
             Self::RateIndependent { .. } => 'R',

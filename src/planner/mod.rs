@@ -1,13 +1,21 @@
 //! Planning an arm between two poses in one call, and measuring the path found.
 //!
-//! [`plan`] runs A\* (or Dijkstra) on an [`ArmNodes`] table with a chosen edge cost and
+//! [`ArmPlanner`] plans with sensible defaults in a dozen lines; [`plan`] and [`plan_with`]
+//! plan on an [`ArmNodes`] table built by hand. [`plan`] runs A\* (or Dijkstra) on an [`ArmNodes`] table with a chosen edge cost and
 //! heuristic and returns an [`ArmPlan`]: the lattice path, the arm configuration at each of its
 //! nodes (the joint path the arm executes), the cost and the statistics. [`PathMeasures`] then
 //! measures any plan the same way, so that plans found under different metrics and IK policies
 //! can be compared on one scale.
 
-use crate::kinematics::{Joints, Pose, Unusable, wrap_joints};
-use crate::lattice::Se2Cell;
+mod builder;
+
+use std::fmt;
+use std::time::Duration;
+
+pub use builder::{ArmPlanner, SnappedGoal};
+
+use crate::kinematics::{CovarianceError, Joints, KinematicsError, Pose, Unusable, wrap_joints};
+use crate::lattice::{Se2Cell, Se2Error};
 use crate::metric::{
     ArmMetric, ArmNodes, ArmStats, CertifiedBound, EdgeCost, JointDistance, MetricError, Node,
     QueryError, StraightLine, weighted_length,
@@ -44,6 +52,39 @@ impl HeuristicKind {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {
+    /// The arm, its limits or its IK settings.
+    #[error("the arm: {0}")]
+    Kinematics(#[from] KinematicsError),
+    /// The joint covariance.
+    #[error("sigma: {0}")]
+    Covariance(#[from] CovarianceError),
+    /// The lattice cannot be built, or a pose lies outside it.
+    #[error("the lattice: {0}")]
+    Lattice(#[from] Se2Error),
+    /// Inverse kinematics finds no usable start configuration from the reference posture.
+    #[error("the start pose {pose:.4} has no configuration: {reason}")]
+    Start {
+        /// The start pose.
+        pose: Pose,
+        /// Why.
+        reason: Unusable,
+    },
+    /// The lattice is so coarse that the start and goal, which differ, fall on one cell.
+    #[error(
+        "the lattice (resolution {resolution:?} m, {headings} headings) is too coarse to tell \
+         the start {start:.4} from the goal {goal:.4}: both fall on one cell; lower the \
+         resolution or raise the headings"
+    )]
+    LatticeTooCoarse {
+        /// The lattice's resolution, metres.
+        resolution: f64,
+        /// Its number of headings.
+        headings: u32,
+        /// The start given.
+        start: Pose,
+        /// The goal given.
+        goal: Pose,
+    },
     /// The start or goal cannot be planned from or to.
     #[error(transparent)]
     Query(#[from] QueryError),
@@ -90,8 +131,43 @@ pub struct ArmPlan<const N: usize> {
     pub cost: f64,
     /// The search's statistics (with the metric's generic counters in `stats.metric`).
     pub stats: Stats,
-    /// The arm table's work during the plan: nodes, IK calls, collision checks.
+    /// The arm table's work during the search: nodes, IK calls, collision checks.
     pub arm_stats: ArmStats,
+    /// Set when the goal asked for is not a lattice point and the plan ends at the nearest one
+    /// (by [`ArmPlanner`]; [`plan_with`] takes lattice points only).
+    pub snapped_goal: Option<SnappedGoal>,
+}
+
+/// The plan as a person reads it: cost, notice of a snapped goal, the path's poses (headings in
+/// degrees) and configurations (degrees), and the work done.
+impl<const N: usize> fmt::Display for ArmPlan<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "cost {:.6} over {} edges",
+            self.cost,
+            self.cells.len().saturating_sub(1)
+        )?;
+        if let Some(snapped) = &self.snapped_goal {
+            writeln!(f, "note: {snapped}")?;
+        }
+        for (pose, q) in self.poses.iter().zip(&self.joints) {
+            let degrees: Vec<String> = q.iter().map(|a| format!("{:.2}", a.to_degrees())).collect();
+            writeln!(f, "  {pose:.4}  q = [{}]°", degrees.join(", "))?;
+        }
+        let (s, arm) = (&self.stats, &self.arm_stats);
+        write!(
+            f,
+            "{} expansions, {} edge evaluations, {} nodes solved, {} IK calls, {} collision \
+             checks in {:.3} ms",
+            s.expansions,
+            s.edge_evaluations,
+            arm.metric.node_computations,
+            arm.ik_calls,
+            arm.collision_checks,
+            s.elapsed.as_secs_f64() * 1e3
+        )
+    }
 }
 
 /// Which search [`plan_with`] (or a [sweep](crate::sweep)) runs; ordered Dijkstra, A\*, then
@@ -173,6 +249,22 @@ pub fn parse_lookahead(text: &str) -> Result<u32, String> {
             "lookahead `{text}`: it must be an integer from 1 to {} or \"inf\"",
             INFINITE_LOOKAHEAD - 1
         )),
+    }
+}
+
+/// A time limit of `seconds`: finite and positive, rounded up to at least a nanosecond (the
+/// clock's unit) so that a tiny limit stops a search at once rather than being refused.
+///
+/// # Errors
+///
+/// A message saying what is allowed, for zero, a negative number, NaN or infinity.
+pub fn time_limit(seconds: f64) -> Result<Duration, String> {
+    if seconds > 0.0 && seconds.is_finite() {
+        Duration::try_from_secs_f64(seconds)
+            .map(|limit| limit.max(Duration::from_nanos(1)))
+            .map_err(|_| format!("time limit {seconds:?} s: too long for the clock"))
+    } else {
+        Err(format!("time limit {seconds:?}: seconds, finite and > 0"))
     }
 }
 
@@ -266,6 +358,7 @@ pub fn plan_with<const N: usize>(
         cost,
         stats: path.stats,
         arm_stats,
+        snapped_goal: None,
     })
 }
 

@@ -1,0 +1,276 @@
+//! [`ArmPlanner`]: plan an arm between two poses with sensible defaults, in one chain of calls.
+
+use std::fmt;
+
+use super::{Algorithm, ArmPlan, HeuristicKind, PlanError, PlanSettings, plan_with};
+use crate::collision::Workspace;
+use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose};
+use crate::lattice::Se2Lattice;
+use crate::metric::{ArmNodes, EdgeCost, IkPolicy};
+use crate::search::Limits;
+
+/// Plans a planar arm from a start pose to a goal pose under joint noise Σ: the arm, the lattice,
+/// the obstacles and the search, each with a default that can be changed by one call.
+///
+/// | setting | default | change with |
+/// | --- | --- | --- |
+/// | lattice resolution | the arm's reach / 40 | [`resolution`](Self::resolution) |
+/// | headings | 4 (90° apart, the paper's) | [`headings`](Self::headings) |
+/// | bounds | the square `[-reach, reach]²` | [`bounds`](Self::bounds) |
+/// | reference posture of canonical IK | every joint but the base bent by `π / N` | [`posture`](Self::posture) |
+/// | joint limits, obstacles | none | [`limits`](Self::limits), [`obstacles`](Self::obstacles) |
+/// | search | A\*, covariant metric `M`, trapezoid rule, certified-bound heuristic | [`settings`](Self::settings) |
+/// | IK | canonical (route-independent) | [`seeded`](Self::seeded) |
+///
+/// The lattice is anchored at the start, so the start is a lattice point (its heading must be a
+/// multiple of `360° / headings`). A goal that is not a lattice point is planned to the nearest
+/// one, and the plan says so in [`ArmPlan::snapped_goal`]; a lattice too coarse to tell the
+/// start from the goal is refused.
+///
+/// # Example
+///
+/// ```
+/// use std::f64::consts::FRAC_PI_2;
+///
+/// use covplan::kinematics::Pose;
+/// use covplan::planner::{ArmPlanner, PlanError};
+///
+/// fn main() -> Result<(), PlanError> {
+///     let plan = ArmPlanner::new([1.0, 0.8, 0.6], [0.04, 0.01, 0.0025])?
+///         .resolution(0.1)
+///         .plan(Pose::new(1.2, 1.0, FRAC_PI_2), Pose::new(-1.2, 1.0, FRAC_PI_2))?;
+///     assert_eq!(plan.poses.len(), plan.joints.len());
+///     assert!(plan.cost > 0.0 && plan.snapped_goal.is_none());
+///     Ok(())
+/// }
+/// ```
+#[derive(Clone, Debug)]
+pub struct ArmPlanner<const N: usize> {
+    arm: PlanarArm<N>,
+    sigma: Covariance<N>,
+    resolution: f64,
+    headings: u32,
+    bounds: Option<([f64; 2], [f64; 2])>,
+    posture: Joints<N>,
+    workspace: Workspace,
+    settings: PlanSettings,
+    seeded: bool,
+    ik: IkSettings,
+}
+
+impl<const N: usize> ArmPlanner<N> {
+    /// The planner of an arm with `links` (metres, from the base) and independent joint noise of
+    /// `variances` (rad², from the base), with every other setting at its default.
+    ///
+    /// # Errors
+    ///
+    /// [`PlanError::Kinematics`] for a link length that is not finite and positive, or an arm of
+    /// fewer than 3 links (which cannot choose its heading); [`PlanError::Covariance`] for a
+    /// variance that is not finite and positive.
+    pub fn new(links: [f64; N], variances: [f64; N]) -> Result<Self, PlanError> {
+        Self::with_covariance(PlanarArm::new(links)?, Covariance::diagonal(variances)?)
+    }
+
+    /// The planner of `arm` under the joint covariance `sigma` (correlated noise, joint limits
+    /// already set on the arm).
+    ///
+    /// # Errors
+    ///
+    /// [`PlanError::Kinematics`] for an arm of fewer than 3 links.
+    pub fn with_covariance(arm: PlanarArm<N>, sigma: Covariance<N>) -> Result<Self, PlanError> {
+        if N < 3 {
+            return Err(crate::kinematics::KinematicsError::TooFewLinksToPlan { links: N }.into());
+        }
+        let reach: f64 = arm.links().iter().sum();
+        let bend = std::f64::consts::PI / N as f64;
+        Ok(Self {
+            arm,
+            sigma,
+            resolution: reach / 40.0,
+            headings: 4,
+            bounds: None,
+            posture: Joints::from_fn(|i, _| if i == 0 { 0.0 } else { bend }),
+            workspace: Workspace::empty(),
+            settings: PlanSettings::default(),
+            seeded: false,
+            ik: IkSettings::default(),
+        })
+    }
+
+    /// Metres between neighbouring lattice positions.
+    #[must_use]
+    pub fn resolution(mut self, metres: f64) -> Self {
+        self.resolution = metres;
+        self
+    }
+
+    /// The number of lattice headings, `360° / headings` apart.
+    #[must_use]
+    pub fn headings(mut self, headings: u32) -> Self {
+        self.headings = headings;
+        self
+    }
+
+    /// The box `x × y` (metres) the lattice covers.
+    #[must_use]
+    pub fn bounds(mut self, x: [f64; 2], y: [f64; 2]) -> Self {
+        self.bounds = Some((x, y));
+        self
+    }
+
+    /// The reference posture (radians) that canonical IK keeps nodes closest to, and the start
+    /// configuration's seed.
+    #[must_use]
+    pub fn posture(mut self, q: [f64; N]) -> Self {
+        self.posture = Joints::from(q);
+        self
+    }
+
+    /// Joint limits, radians from the base.
+    #[must_use]
+    pub fn limits(mut self, limits: JointLimits<N>) -> Self {
+        self.arm = self.arm.with_limits(limits);
+        self
+    }
+
+    /// Obstacles, and how links are checked against them.
+    #[must_use]
+    pub fn obstacles(mut self, workspace: Workspace) -> Self {
+        self.workspace = workspace;
+        self
+    }
+
+    /// The search: algorithm, edge cost, heuristic, limits.
+    #[must_use]
+    pub fn settings(mut self, settings: PlanSettings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// The paper's seeded IK: each node's configuration from its parent's by Newton–Raphson
+    /// (route-dependent costs: A\* and Dijkstra only).
+    #[must_use]
+    pub fn seeded(mut self) -> Self {
+        self.seeded = true;
+        self
+    }
+
+    /// The inverse-kinematics tolerances and conditioning threshold.
+    #[must_use]
+    pub fn ik_settings(mut self, settings: IkSettings) -> Self {
+        self.ik = settings;
+        self
+    }
+
+    /// Plans from `start` to `goal`.
+    ///
+    /// # Errors
+    ///
+    /// [`PlanError`]: a lattice that cannot be built or is too coarse for the query, a start
+    /// without a usable configuration, an unusable goal, settings that do not fit together, or a
+    /// search that ends without a path (its statistics are in the error).
+    pub fn plan(&self, start: Pose, goal: Pose) -> Result<ArmPlan<N>, PlanError> {
+        let reach: f64 = self.arm.links().iter().sum();
+        let (x, y) = self.bounds.unwrap_or(([-reach, reach], [-reach, reach]));
+        let lattice =
+            Se2Lattice::covering(self.resolution, self.headings, [start.x, start.y], x, y)?;
+        let planned_goal = lattice.pose(lattice.nearest(&goal)?);
+        let start_cell = lattice.nearest(&start)?;
+        if start_cell == lattice.cell_at(&planned_goal)? && start != goal {
+            return Err(PlanError::LatticeTooCoarse {
+                resolution: self.resolution,
+                headings: self.headings,
+                start,
+                goal,
+            });
+        }
+        let start_q = self
+            .arm
+            .solve_canonical(&start, &self.posture, &self.sigma, &self.ik)
+            .map_err(|reason| PlanError::Start {
+                pose: start,
+                reason,
+            })?;
+        let policy = if self.seeded {
+            IkPolicy::Seeded { start: start_q }
+        } else {
+            IkPolicy::Canonical { reference: start_q }
+        };
+        let nodes = ArmNodes::new(self.arm, self.sigma, lattice, policy, self.ik)?
+            .with_workspace(self.workspace.clone());
+        let mut plan = plan_with(&nodes, &self.settings, &start, &planned_goal)?;
+        plan.snapped_goal = SnappedGoal::of(&goal, &planned_goal);
+        Ok(plan)
+    }
+}
+
+/// A goal that is not a lattice point, and the lattice point planned to instead.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SnappedGoal {
+    /// The goal given: `[x, y, phi_degrees]`.
+    pub given: [f64; 3],
+    /// The lattice point planned to: `[x, y, phi_degrees]`.
+    pub planned: [f64; 3],
+    /// The distance between their positions, metres.
+    pub distance: f64,
+    /// The heading turned from the given to the planned one, degrees.
+    pub turn_degrees: f64,
+}
+
+impl SnappedGoal {
+    /// `None` when `planned` is `given` up to rounding (1e-9 m, 1e-9 rad).
+    pub fn of(given: &Pose, planned: &Pose) -> Option<Self> {
+        let [dx, dy, dphi] = given.difference(planned);
+        let distance = dx.hypot(dy);
+        (distance > 1e-9 || dphi.abs() > 1e-9).then(|| Self {
+            given: [given.x, given.y, given.phi.to_degrees()],
+            planned: [planned.x, planned.y, planned.phi.to_degrees()],
+            distance,
+            turn_degrees: dphi.to_degrees(),
+        })
+    }
+}
+
+impl fmt::Display for SnappedGoal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [gx, gy, gphi] = self.given;
+        let [px, py, pphi] = self.planned;
+        write!(
+            f,
+            "the goal ({gx}, {gy}, {gphi}°) is not a lattice point: planned to the nearest, \
+             ({px:.4}, {py:.4}, {pphi:.2}°), {:.4} m and {:.2}° away",
+            self.distance, self.turn_degrees
+        )
+    }
+}
+
+impl PlanSettings {
+    /// These settings with `algorithm`.
+    #[must_use]
+    pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
+        self.algorithm = algorithm;
+        self
+    }
+
+    /// These settings with edge costs `cost`.
+    #[must_use]
+    pub fn with_cost(mut self, cost: EdgeCost) -> Self {
+        self.cost = cost;
+        self
+    }
+
+    /// These settings with `heuristic`.
+    #[must_use]
+    pub fn with_heuristic(mut self, heuristic: HeuristicKind) -> Self {
+        self.heuristic = heuristic;
+        self
+    }
+
+    /// These settings with search `limits`.
+    #[must_use]
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
+    }
+}
