@@ -20,8 +20,9 @@ use covplan::kinematics::IkSettings;
 use covplan::lattice::Se2Cell;
 use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy};
 use covplan::paper::Scenario;
+use covplan::planner::Algorithm;
 use covplan::render::{Series, line_chart};
-use covplan::scenario::{Problem, SearchKind};
+use covplan::scenario::Problem;
 use covplan::search::{
     AStar, GoalState, Heuristic, INFINITE_LOOKAHEAD, LraStar, Metric, MetricStats, Path as Found,
     SearchError, Stats, Zero,
@@ -593,14 +594,12 @@ fn obstacle_report(
     ] {
         let mut problem = Problem::load(file)?;
         let mut reference = None;
-        let runs = std::iter::once((SearchKind::Dijkstra, 1))
-            .chain(std::iter::once((SearchKind::AStar, 1)))
-            .chain(LOOKAHEADS.map(|alpha| (SearchKind::Lra, alpha)));
-        for ((search, alpha), planner) in
-            runs.zip(["Dijkstra".to_string()].into_iter().chain(planners()))
+        let runs = [Algorithm::Dijkstra, Algorithm::AStar]
+            .into_iter()
+            .chain(LOOKAHEADS.map(Algorithm::Lra));
+        for (algorithm, planner) in runs.zip(["Dijkstra".to_string()].into_iter().chain(planners()))
         {
-            problem.planning.search = search;
-            problem.planning.lookahead = alpha;
+            problem.planning.algorithm = algorithm;
             let mut solutions = (0..repeats)
                 .map(|_| {
                     progress.inc(1);

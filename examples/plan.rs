@@ -12,44 +12,51 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 use clap::Parser;
-use covplan::metric::CostRule;
-use covplan::planner::{HeuristicKind, parse_lookahead, time_limit};
+use covplan::planner::{Choice, Lookahead, SettingsError, SettingsFile};
 use covplan::render::{Trace, workspace_figure};
-use covplan::scenario::{Choice, MetricKind, PolicyKind, Problem, SearchKind, Solution, Status};
+use covplan::scenario::{Problem, Solution, Status};
 
 /// Plan an arm's path through a scenario file's lattice, among its obstacles.
+///
+/// The planner options override the file's `[planner]` table; the defaults shown are the
+/// table's own.
 #[derive(Parser, Debug)]
 #[command(version)]
 struct Args {
     /// The scenario file (TOML); see `scenarios/` and the `covplan::scenario` docs.
     scenario: PathBuf,
-    /// The search: dijkstra | astar | lra.
-    #[arg(long, value_parser = SearchKind::parse)]
-    algorithm: Option<SearchKind>,
-    /// LRA*'s lookahead: an integer >= 1, or inf (LazySP).
-    #[arg(long, value_parser = parse_lookahead)]
-    lookahead: Option<u32>,
-    /// The edge cost: covariant | mstar | euclidean.
-    #[arg(long, value_parser = MetricKind::parse)]
-    metric: Option<MetricKind>,
-    /// How covariant costs are integrated: left | trapezoid | midpoint | gl2 | chord.
-    #[arg(long, value_parser = CostRule::parse)]
-    rule: Option<CostRule>,
-    /// The IK policy: canonical | seeded.
-    #[arg(long, value_parser = PolicyKind::parse)]
-    ik: Option<PolicyKind>,
-    /// The heuristic: certified | joint-distance | straight-line | none.
-    #[arg(long, value_parser = HeuristicKind::parse)]
-    heuristic: Option<HeuristicKind>,
-    /// Stop after this many expansions.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    max_expansions: Option<u64>,
-    /// Stop after this many seconds (rounded up to at least a nanosecond).
-    #[arg(long, value_parser = positive_seconds)]
-    time_limit: Option<Duration>,
+    /// The search: dijkstra | astar | lra | lra:N | lra:inf [default: astar]
+    #[arg(long)]
+    algorithm: Option<String>,
+    /// LRA*'s lookahead: an integer >= 1, or inf (LazySP) [default: 1]
+    #[arg(long)]
+    lookahead: Option<String>,
+    /// A*'s weight, >= 1 (weighted A*) [default: 1]
+    #[arg(long)]
+    weight: Option<f64>,
+    /// The edge cost: covariant | mstar | euclidean [default: covariant]
+    #[arg(long)]
+    metric: Option<String>,
+    /// How covariant costs are integrated: left | trapezoid | midpoint | gl2 | chord [default: trapezoid]
+    #[arg(long)]
+    rule: Option<String>,
+    /// The Euclidean metric's metres per radian, > 0 [default: 1]
+    #[arg(long)]
+    heading_scale: Option<f64>,
+    /// The IK policy: canonical | seeded [default: canonical]
+    #[arg(long)]
+    ik: Option<String>,
+    /// The heuristic: certified | joint-distance | straight-line | none [default: certified]
+    #[arg(long)]
+    heuristic: Option<String>,
+    /// Stop after this many expansions, >= 1 [default: no limit]
+    #[arg(long)]
+    max_expansions: Option<i64>,
+    /// Stop after this many seconds, > 0, rounded up to a nanosecond [default: no limit]
+    #[arg(long)]
+    time_limit: Option<f64>,
     /// Print the result as one JSON object.
     #[arg(long)]
     json: bool,
@@ -61,11 +68,38 @@ struct Args {
     export_edges: Option<PathBuf>,
 }
 
-fn positive_seconds(text: &str) -> Result<Duration, String> {
-    let seconds = text
-        .parse::<f64>()
-        .map_err(|_| format!("`{text}`: seconds, a number"))?;
-    time_limit(seconds)
+impl Args {
+    /// The planner options, as a `[planner]` table would write them.
+    fn overrides(&self) -> SettingsFile {
+        SettingsFile {
+            algorithm: self.algorithm.clone(),
+            lookahead: self
+                .lookahead
+                .as_ref()
+                .map(|text| match text.parse::<i64>() {
+                    Ok(count) => Lookahead::Count(count),
+                    Err(_) => Lookahead::Word(text.clone()),
+                }),
+            weight: self.weight,
+            metric: self.metric.clone(),
+            rule: self.rule.clone(),
+            heading_scale: self.heading_scale,
+            ik: self.ik.clone(),
+            heuristic: self.heuristic.clone(),
+            max_expansions: self.max_expansions,
+            time_limit: self.time_limit,
+        }
+    }
+}
+
+/// A settings error in the words of the command line: the option, not the file's key.
+fn option_error(error: &SettingsError) -> String {
+    let option = format!("--{}", error.key().replace('_', "-"));
+    match error {
+        SettingsError::Invalid { message, .. } => format!("{option}: {message}"),
+        SettingsError::OutOfRange { value, allowed, .. } => format!("{option} {value}: {allowed}"),
+        _ => error.to_string(),
+    }
 }
 
 /// Why the command failed, each with its exit code.
@@ -101,27 +135,10 @@ fn main() -> ExitCode {
 
 fn run(args: &Args) -> Result<Status, Failure> {
     let mut problem = Problem::load(&args.scenario).map_err(|e| Failure::Input(e.to_string()))?;
-    let planning = &mut problem.planning;
-    planning.search = args.algorithm.unwrap_or(planning.search);
-    if let Some(lookahead) = args.lookahead {
-        if planning.search != SearchKind::Lra {
-            return Err(Failure::Usage(
-                "--lookahead applies only to --algorithm lra".into(),
-            ));
-        }
-        planning.lookahead = lookahead;
-    }
-    planning.metric = args.metric.unwrap_or(planning.metric);
-    planning.rule = args.rule.unwrap_or(planning.rule);
-    planning.policy = args.ik.unwrap_or(planning.policy);
-    planning.heuristic = args.heuristic.unwrap_or(planning.heuristic);
-    if args.max_expansions.is_some() {
-        planning.limits.max_expansions = args.max_expansions;
-    }
-    if args.time_limit.is_some() {
-        planning.limits.time_limit = args.time_limit;
-    }
-
+    problem
+        .planning
+        .apply(&args.overrides())
+        .map_err(|e| Failure::Usage(option_error(&e)))?;
     let solution = problem
         .solve(args.export_edges.is_some())
         .map_err(|e| Failure::Input(format!("{}: {e}", args.scenario.display())))?;
@@ -133,7 +150,7 @@ fn run(args: &Args) -> Result<Status, Failure> {
             serde_json::to_string_pretty(&solution).map_err(|e| Failure::Output(e.to_string()))?;
         println!("{json}");
     } else {
-        print_summary(&solution);
+        println!("{solution}");
     }
     if let Some(file) = &args.export_edges {
         std::fs::write(file, solution.edges_csv())
@@ -149,54 +166,6 @@ fn run(args: &Args) -> Result<Status, Failure> {
         eprintln!("drew {}", file.display());
     }
     Ok(solution.status)
-}
-
-fn print_summary(solution: &Solution) {
-    let s = &solution.settings;
-    let lookahead = match s.lookahead {
-        Some(alpha) => format!(" α={}", serde_json::to_string(&alpha).unwrap_or_default()),
-        None => String::new(),
-    };
-    println!("scenario   {}", solution.scenario);
-    println!(
-        "planner    {}{lookahead}, metric {} ({} rule), IK {}, heuristic {}",
-        s.algorithm, s.metric, s.rule, s.ik, s.heuristic
-    );
-    println!(
-        "lattice    {} × {} × {} at h = {}; {} obstacles, links {} thick, checked every {} m",
-        s.lattice_size[0],
-        s.lattice_size[1],
-        s.lattice_size[2],
-        s.lattice_resolution,
-        s.obstacles,
-        s.thickness,
-        s.collision_resolution
-    );
-    match solution.cost {
-        Some(cost) => println!(
-            "result     solved: cost {cost:.6}, {} edges",
-            solution.path.len().saturating_sub(1)
-        ),
-        None => println!("result     not solved: {:?}", solution.status),
-    }
-    let st = &solution.stats;
-    let arm = &solution.arm_stats;
-    println!(
-        "search     {:.3} s; {} expansions, {} edge evaluations, {} heap pushes",
-        st.elapsed.as_secs_f64(),
-        st.expansions,
-        st.edge_evaluations,
-        st.heap_pushes
-    );
-    println!(
-        "metric     {} nodes solved ({:.3} s), {} configurations checked for collision \
-         ({:.3} s), {} edges collide",
-        arm.metric.node_computations,
-        arm.metric.evaluation_time.as_secs_f64(),
-        arm.collision_checks,
-        arm.collision_time.as_secs_f64(),
-        arm.colliding_edges
-    );
 }
 
 /// The workspace with the path and the arm at a dozen points along it.
@@ -218,7 +187,8 @@ fn draw(
         label: match solution.cost {
             Some(cost) => format!(
                 "{} ({}), cost {cost:.4}",
-                solution.settings.algorithm, solution.settings.metric
+                solution.settings.planner.algorithm,
+                solution.settings.planner.metric.name()
             ),
             None => format!("{:?}", solution.status),
         },

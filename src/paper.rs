@@ -13,8 +13,11 @@ use crate::kinematics::{
     Unusable, wrap_joints,
 };
 use crate::lattice::{Se2Error, Se2Lattice};
-use crate::metric::{ArmMetric, ArmNodes, CostRule, EdgeCost, IkPolicy, MetricError, Tensor};
-use crate::planner::{ArmPlan, HeuristicKind, PathMeasures, PlanError, plan};
+use crate::metric::{ArmMetric, ArmNodes, CostRule, EdgeCost, IkPolicy, MetricError};
+use crate::planner::{
+    ArmPlan, HeuristicKind, MetricKind, PathMeasures, PlanError, PlannerSettings, PolicyKind,
+    plan_with,
+};
 
 /// One of the planners the paper compares (and its replica).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -43,31 +46,35 @@ impl Planner {
         }
     }
 
-    /// The edge cost this planner minimises.
-    pub fn edge_cost(self) -> EdgeCost {
-        match self {
-            Self::Covariant => EdgeCost::default(),
-            Self::Replica => EdgeCost::Covariant {
-                tensor: Tensor::InversePullback,
-                rule: CostRule::LeftPoint,
-            },
-            Self::Euclidean => EdgeCost::Euclidean { heading_scale: 1.0 },
-        }
-    }
-
-    /// Its heuristic.
-    pub fn heuristic(self) -> HeuristicKind {
-        match self {
-            Self::Replica => HeuristicKind::StraightLine,
-            Self::Covariant | Self::Euclidean => HeuristicKind::CertifiedBound,
-        }
-    }
-
-    /// Its IK policy, given the start configuration.
-    pub fn policy<const N: usize>(self, start: Joints<N>) -> IkPolicy<N> {
-        match self {
-            Self::Replica => IkPolicy::Seeded { start },
-            Self::Covariant | Self::Euclidean => IkPolicy::Canonical { reference: start },
+    /// Its settings: A\* with the metric, rule, IK policy and heuristic the planner names.
+    pub fn settings(self) -> PlannerSettings {
+        let (metric, rule, ik, heuristic) = match self {
+            Self::Covariant => (
+                MetricKind::Covariant,
+                CostRule::Trapezoid,
+                PolicyKind::Canonical,
+                HeuristicKind::CertifiedBound,
+            ),
+            Self::Replica => (
+                MetricKind::Covariant,
+                CostRule::LeftPoint,
+                PolicyKind::Seeded,
+                HeuristicKind::StraightLine,
+            ),
+            Self::Euclidean => (
+                MetricKind::Euclidean,
+                CostRule::Trapezoid,
+                PolicyKind::Canonical,
+                HeuristicKind::CertifiedBound,
+            ),
+        };
+        PlannerSettings {
+            metric,
+            rule,
+            heading_scale: 1.0,
+            ik,
+            heuristic,
+            ..PlannerSettings::default()
         }
     }
 }
@@ -282,17 +289,13 @@ pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, 
     let mut reference = ArmMetric::new(&measuring, EdgeCost::default())?;
     let mut results = Vec::new();
     for planner in Planner::ALL {
-        let nodes = table(planner.policy(start_joints))?;
-        let found = plan(
-            &nodes,
-            planner.edge_cost(),
-            planner.heuristic(),
-            &scenario.start,
-            &goal,
-        )
-        .map_err(|error| PaperError::Plan {
-            planner: planner.label(),
-            error,
+        let settings = planner.settings();
+        let nodes = table(settings.ik.policy(start_joints))?;
+        let found = plan_with(&nodes, &settings, &scenario.start, &goal).map_err(|error| {
+            PaperError::Plan {
+                planner: planner.label(),
+                error,
+            }
         })?;
         let measures = PathMeasures::of(&found, &mut reference);
         results.push((planner, found, measures));

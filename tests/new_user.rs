@@ -3,6 +3,10 @@
 //! the user wrote, and errors where there were silent wrong answers.
 
 #![cfg(feature = "scenario")]
+#![allow(
+    clippy::float_cmp,
+    reason = "values read from a file come back exactly as written"
+)]
 
 use std::f64::consts::FRAC_PI_2;
 use std::time::Duration;
@@ -194,7 +198,10 @@ fn an_unusable_snapped_goal_is_reported_as_written_and_as_planned() {
         .solve(false)
         .unwrap_err();
     let message = error.to_string();
-    assert!(matches!(error, SolveError::Goal { .. }), "{message}");
+    assert!(
+        matches!(error, SolveError::Plan(PlanError::Goal { .. })),
+        "{message}"
+    );
     assert!(
         message.contains("(-1.2300, 1.0000, 90.0000°)")
             && message.contains("(-1.2000, 1.0000, 90.0000°)"),

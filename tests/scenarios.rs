@@ -15,11 +15,10 @@ use covplan::kinematics::{Joints, PlanarArm, Unusable, wrap_angle, wrap_joints};
 use covplan::lattice::Se2Lattice;
 use covplan::metric::{CostRule, Endpoint, QueryError};
 use covplan::paper::{Planner, Scenario, compare};
-use covplan::planner::{HeuristicKind, PlanError};
-use covplan::scenario::{
-    Choice, Location, MetricKind, Planning, PolicyKind, Problem, ScenarioError, SearchKind,
-    Solution, SolveError, Status,
+use covplan::planner::{
+    Algorithm, Choice, HeuristicKind, MetricKind, PlanError, PlannerSettings, PolicyKind,
 };
+use covplan::scenario::{Location, Problem, ScenarioError, Solution, SolveError, Status};
 use covplan::search::INFINITE_LOOKAHEAD;
 
 /// The scenario files, enumerated at run time so that a new file is covered.
@@ -108,7 +107,7 @@ fn every_scenario_file_plans_to_a_lattice_path() {
     assert!(files.len() >= 5, "{files:?}");
     for path in files {
         let mut problem = Problem::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        problem.planning = Planning::default();
+        problem.planning = PlannerSettings::default();
         let solution = solve(&problem);
         check_path(&problem, &solution);
 
@@ -280,29 +279,28 @@ fn a_blocked_route_forces_a_detour_all_searches_agree_on() {
     assert!(hit, "the box does not block the free route");
 
     let mut costs = Vec::new();
-    for (search, lookahead) in [
-        (SearchKind::Dijkstra, 1),
-        (SearchKind::AStar, 1),
-        (SearchKind::Lra, 1),
-        (SearchKind::Lra, 4),
-        (SearchKind::Lra, INFINITE_LOOKAHEAD),
+    for algorithm in [
+        Algorithm::Dijkstra,
+        Algorithm::AStar,
+        Algorithm::Lra(1),
+        Algorithm::Lra(4),
+        Algorithm::Lra(INFINITE_LOOKAHEAD),
     ] {
-        problem.planning.search = search;
-        problem.planning.lookahead = lookahead;
+        problem.planning.algorithm = algorithm;
         let solution = solve(&problem);
         check_path(&problem, &solution);
-        costs.push((search, lookahead, solution.cost.unwrap()));
+        costs.push((algorithm, solution.cost.unwrap()));
     }
-    let (detour, free_cost) = (costs[0].2, free_path.cost.unwrap());
+    let (detour, free_cost) = (costs[0].1, free_path.cost.unwrap());
     assert!(
         detour > free_cost + 1e-6,
         "{detour} vs {free_cost} unblocked"
     );
-    for &(search, lookahead, cost) in &costs {
+    for &(algorithm, cost) in &costs {
         // One graph, one optimum: only the order of the additions can differ.
         assert!(
             (cost - detour).abs() <= 1e-9,
-            "{search:?} (lookahead {lookahead}): {cost} vs Dijkstra's {detour}"
+            "{algorithm}: {cost} vs Dijkstra's {detour}"
         );
     }
 }
@@ -592,10 +590,10 @@ fn unusable_start_and_goal_are_errors_that_name_them() {
     assert!(
         matches!(
             error,
-            SolveError::Start {
+            SolveError::Plan(PlanError::Start {
                 reason: Unusable::Unreachable { .. },
                 ..
-            }
+            })
         ),
         "{error:?}"
     );
@@ -653,7 +651,6 @@ fn round_trip<T: Choice + std::fmt::Debug>() {
 
 #[test]
 fn choice_names_round_trip() {
-    round_trip::<SearchKind>();
     round_trip::<MetricKind>();
     round_trip::<CostRule>();
     round_trip::<PolicyKind>();

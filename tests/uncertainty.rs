@@ -4,9 +4,9 @@
 #![cfg(feature = "arm")]
 
 use covplan::kinematics::{Covariance, Joints, PlanarArm, wrap_joints};
-use covplan::metric::{ArmNodes, EdgeCost, IkPolicy};
+use covplan::metric::{ArmNodes, IkPolicy};
 use covplan::paper::Scenario;
-use covplan::planner::{HeuristicKind, plan};
+use covplan::planner::{PlannerSettings, plan_with};
 use covplan::uncertainty::{NoiseModel, UncertaintyError, predicted_covariance, simulate};
 
 /// The joint path Covariant A* plans for `scenario`.
@@ -21,15 +21,9 @@ fn covariant_path<const N: usize>(scenario: &Scenario<N>) -> Vec<Joints<N>> {
         covplan::kinematics::IkSettings::default(),
     )
     .unwrap();
-    plan(
-        &nodes,
-        EdgeCost::default(),
-        HeuristicKind::CertifiedBound,
-        &scenario.start,
-        &goal,
-    )
-    .unwrap()
-    .joints
+    plan_with(&nodes, &PlannerSettings::default(), &scenario.start, &goal)
+        .unwrap()
+        .joints
 }
 
 /// The four models with `κ` set so that the predicted RMS position error is 1 cm (the
@@ -287,14 +281,7 @@ fn a_plan_must_be_a_chain_of_lattice_edges() {
         covplan::kinematics::IkSettings::default(),
     )
     .unwrap();
-    let mut found = plan(
-        &nodes,
-        EdgeCost::default(),
-        HeuristicKind::CertifiedBound,
-        &scenario.start,
-        &goal,
-    )
-    .unwrap();
+    let mut found = plan_with(&nodes, &PlannerSettings::default(), &scenario.start, &goal).unwrap();
     assert_eq!(joint_path(&found, &lattice).unwrap(), found.joints);
     found.cells.remove(3);
     found.joints.remove(3);

@@ -2,12 +2,11 @@
 
 use std::fmt;
 
-use super::{Algorithm, ArmPlan, HeuristicKind, PlanError, PlanSettings, plan_with};
+use super::{ArmPlan, PlanError, PlannerSettings, plan_with};
 use crate::collision::Workspace;
 use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose};
 use crate::lattice::Se2Lattice;
-use crate::metric::{ArmNodes, EdgeCost, IkPolicy};
-use crate::search::Limits;
+use crate::metric::{ArmNodes, Endpoint, QueryError};
 
 /// Plans a planar arm from a start pose to a goal pose under joint noise Σ: the arm, the lattice,
 /// the obstacles and the search, each with a default that can be changed by one call.
@@ -19,8 +18,7 @@ use crate::search::Limits;
 /// | bounds | the square `[-reach, reach]²` | [`bounds`](Self::bounds) |
 /// | reference posture of canonical IK | every joint but the base bent by `π / N` | [`posture`](Self::posture) |
 /// | joint limits, obstacles | none | [`limits`](Self::limits), [`obstacles`](Self::obstacles) |
-/// | search | A\*, covariant metric `M`, trapezoid rule, certified-bound heuristic | [`settings`](Self::settings) |
-/// | IK | canonical (route-independent) | [`seeded`](Self::seeded) |
+/// | search | A\*, covariant metric `M`, trapezoid rule, canonical IK, certified-bound heuristic | [`settings`](Self::settings) |
 ///
 /// The lattice is anchored at the start, so the start is a lattice point (its heading must be a
 /// multiple of `360° / headings`). A goal that is not a lattice point is planned to the nearest
@@ -53,9 +51,9 @@ pub struct ArmPlanner<const N: usize> {
     bounds: Option<([f64; 2], [f64; 2])>,
     posture: Joints<N>,
     workspace: Workspace,
-    settings: PlanSettings,
-    seeded: bool,
+    settings: PlannerSettings,
     ik: IkSettings,
+    record_edges: bool,
 }
 
 impl<const N: usize> ArmPlanner<N> {
@@ -91,9 +89,9 @@ impl<const N: usize> ArmPlanner<N> {
             bounds: None,
             posture: Joints::from_fn(|i, _| if i == 0 { 0.0 } else { bend }),
             workspace: Workspace::empty(),
-            settings: PlanSettings::default(),
-            seeded: false,
+            settings: PlannerSettings::default(),
             ik: IkSettings::default(),
+            record_edges: false,
         })
     }
 
@@ -140,18 +138,10 @@ impl<const N: usize> ArmPlanner<N> {
         self
     }
 
-    /// The search: algorithm, edge cost, heuristic, limits.
+    /// The search: algorithm, edge cost, IK policy, heuristic, limits.
     #[must_use]
-    pub fn settings(mut self, settings: PlanSettings) -> Self {
+    pub fn settings(mut self, settings: PlannerSettings) -> Self {
         self.settings = settings;
-        self
-    }
-
-    /// The paper's seeded IK: each node's configuration from its parent's by Newton–Raphson
-    /// (route-dependent costs: A\* and Dijkstra only).
-    #[must_use]
-    pub fn seeded(mut self) -> Self {
-        self.seeded = true;
         self
     }
 
@@ -159,6 +149,14 @@ impl<const N: usize> ArmPlanner<N> {
     #[must_use]
     pub fn ik_settings(mut self, settings: IkSettings) -> Self {
         self.ik = settings;
+        self
+    }
+
+    /// Keeps every edge cost the search computes, in [`PreparedQuery::nodes`] (see
+    /// [`ArmNodes::recording_edges`]).
+    #[must_use]
+    pub fn recording_edges(mut self, record: bool) -> Self {
+        self.record_edges = record;
         self
     }
 
@@ -170,13 +168,30 @@ impl<const N: usize> ArmPlanner<N> {
     /// without a usable configuration, an unusable goal, settings that do not fit together, or a
     /// search that ends without a path (its statistics are in the error).
     pub fn plan(&self, start: Pose, goal: Pose) -> Result<ArmPlan<N>, PlanError> {
+        self.prepare(start, goal)?.plan(&self.settings)
+    }
+
+    /// Everything [`plan`](Self::plan) builds before it searches: the lattice anchored at
+    /// `start`, the start configuration, the node table and the goal planned to, to search with
+    /// [`PreparedQuery::plan`] (or any search of your own on [`PreparedQuery::nodes`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`plan`](Self::plan), except the search's.
+    pub fn prepare(&self, start: Pose, goal: Pose) -> Result<PreparedQuery<N>, PlanError> {
+        let start_q = self
+            .arm
+            .solve_canonical(&start, &self.posture, &self.sigma, &self.ik)
+            .map_err(|reason| PlanError::Start {
+                pose: start,
+                reason,
+            })?;
         let reach: f64 = self.arm.links().iter().sum();
         let (x, y) = self.bounds.unwrap_or(([-reach, reach], [-reach, reach]));
         let lattice =
             Se2Lattice::covering(self.resolution, self.headings, [start.x, start.y], x, y)?;
         let planned_goal = lattice.pose(lattice.nearest(&goal)?);
-        let start_cell = lattice.nearest(&start)?;
-        if start_cell == lattice.cell_at(&planned_goal)? && start != goal {
+        if lattice.nearest(&start)? == lattice.cell_at(&planned_goal)? && start != goal {
             return Err(PlanError::LatticeTooCoarse {
                 resolution: self.resolution,
                 headings: self.headings,
@@ -191,16 +206,64 @@ impl<const N: usize> ArmPlanner<N> {
                 pose: start,
                 reason,
             })?;
-        let policy = if self.seeded {
-            IkPolicy::Seeded { start: start_q }
-        } else {
-            IkPolicy::Canonical { reference: start_q }
-        };
-        let nodes = ArmNodes::new(self.arm, self.sigma, lattice, policy, self.ik)?
+        let policy = self.settings.ik.policy(start_q);
+        let mut nodes = ArmNodes::new(self.arm, self.sigma, lattice, policy, self.ik)?
             .with_workspace(self.workspace.clone());
-        let mut plan = plan_with(&nodes, &self.settings, &start, &planned_goal)?;
-        plan.snapped_goal = SnappedGoal::of(&goal, &planned_goal);
-        Ok(plan)
+        if self.record_edges {
+            nodes = nodes.recording_edges();
+        }
+        Ok(PreparedQuery {
+            nodes,
+            start,
+            goal,
+            planned_goal,
+        })
+    }
+}
+
+/// A query ready to search: its node table, and the goal as given and as planned to.
+#[derive(Debug)]
+pub struct PreparedQuery<const N: usize> {
+    /// The node table on the lattice anchored at the start.
+    pub nodes: ArmNodes<N>,
+    /// The start pose, a lattice point.
+    pub start: Pose,
+    /// The goal as given.
+    pub goal: Pose,
+    /// The lattice point nearest the goal, which the search plans to.
+    pub planned_goal: Pose,
+}
+
+impl<const N: usize> PreparedQuery<N> {
+    /// The goal given and the one planned to, when they differ.
+    pub fn snapped_goal(&self) -> Option<SnappedGoal> {
+        SnappedGoal::of(&self.goal, &self.planned_goal)
+    }
+
+    /// Plans the query as `settings` say (its IK policy is the table's).
+    ///
+    /// # Errors
+    ///
+    /// As [`plan_with`]; a snapped goal that is unusable is [`PlanError::Goal`], with the goal
+    /// as given and as planned to.
+    pub fn plan(&self, settings: &PlannerSettings) -> Result<ArmPlan<N>, PlanError> {
+        let snapped_goal = self.snapped_goal();
+        match plan_with(&self.nodes, settings, &self.start, &self.planned_goal) {
+            Ok(mut plan) => {
+                plan.snapped_goal = snapped_goal;
+                Ok(plan)
+            }
+            Err(PlanError::Query(QueryError::Unusable {
+                endpoint: Endpoint::Goal,
+                pose,
+                reason,
+            })) if snapped_goal.is_some() => Err(PlanError::Goal {
+                given: self.goal,
+                planned: pose,
+                reason,
+            }),
+            Err(error) => Err(error),
+        }
     }
 }
 
@@ -242,35 +305,5 @@ impl fmt::Display for SnappedGoal {
              ({px:.4}, {py:.4}, {pphi:.2}°), {:.4} m and {:.2}° away",
             self.distance, self.turn_degrees
         )
-    }
-}
-
-impl PlanSettings {
-    /// These settings with `algorithm`.
-    #[must_use]
-    pub fn with_algorithm(mut self, algorithm: Algorithm) -> Self {
-        self.algorithm = algorithm;
-        self
-    }
-
-    /// These settings with edge costs `cost`.
-    #[must_use]
-    pub fn with_cost(mut self, cost: EdgeCost) -> Self {
-        self.cost = cost;
-        self
-    }
-
-    /// These settings with `heuristic`.
-    #[must_use]
-    pub fn with_heuristic(mut self, heuristic: HeuristicKind) -> Self {
-        self.heuristic = heuristic;
-        self
-    }
-
-    /// These settings with search `limits`.
-    #[must_use]
-    pub fn with_limits(mut self, limits: Limits) -> Self {
-        self.limits = limits;
-        self
     }
 }

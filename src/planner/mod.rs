@@ -1,52 +1,32 @@
 //! Planning an arm between two poses in one call, and measuring the path found.
 //!
-//! [`ArmPlanner`] plans with sensible defaults in a dozen lines; [`plan`] and [`plan_with`]
-//! plan on an [`ArmNodes`] table built by hand. [`plan`] runs A\* (or Dijkstra) on an [`ArmNodes`] table with a chosen edge cost and
-//! heuristic and returns an [`ArmPlan`]: the lattice path, the arm configuration at each of its
-//! nodes (the joint path the arm executes), the cost and the statistics. [`PathMeasures`] then
+//! [`ArmPlanner`] plans with sensible defaults in a dozen lines; [`plan_with`] plans on an
+//! [`ArmNodes`] table built by hand, as [`PlannerSettings`] say. Both return an [`ArmPlan`]: the
+//! lattice path, the arm configuration at each of its nodes (the joint path the arm executes),
+//! the cost and the statistics. [`PathMeasures`] then
 //! measures any plan the same way, so that plans found under different metrics and IK policies
 //! can be compared on one scale.
 
 mod builder;
+mod settings;
 
 use std::fmt;
-use std::time::Duration;
 
-pub use builder::{ArmPlanner, SnappedGoal};
+pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
+pub use settings::{
+    Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
+    SettingsError, SettingsFile, parse_lookahead, shown, time_limit,
+};
 
 use crate::kinematics::{CovarianceError, Joints, KinematicsError, Pose, Unusable, wrap_joints};
 use crate::lattice::{Se2Cell, Se2Error};
 use crate::metric::{
-    ArmMetric, ArmNodes, ArmStats, CertifiedBound, EdgeCost, JointDistance, MetricError, Node,
-    QueryError, StraightLine, weighted_length,
+    ArmMetric, ArmNodes, ArmStats, CertifiedBound, JointDistance, MetricError, Node, QueryError,
+    StraightLine, weighted_length,
 };
 use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, INFINITE_LOOKAHEAD, Limits, LraStar, Metric, Path,
-    SearchError, Stats, Zero,
+    AStar, Dijkstra, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
 };
-
-/// Which heuristic guides the search.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum HeuristicKind {
-    /// None: the search is Dijkstra's algorithm.
-    Zero,
-    /// [`CertifiedBound`]: consistent for every metric.
-    #[default]
-    CertifiedBound,
-    /// [`JointDistance`]: 3 or 4 links; admissible only with joint-chord costs.
-    JointDistance,
-    /// [`StraightLine`], the paper's: inadmissible.
-    StraightLine,
-}
-
-impl HeuristicKind {
-    /// Whether A\* guided by it is optimal with every covariant cost (the joint-distance
-    /// heuristic only with joint-chord costs, and the straight line never).
-    pub const fn is_admissible(self) -> bool {
-        matches!(self, Self::Zero | Self::CertifiedBound)
-    }
-}
 
 /// Why [`plan`] found no plan.
 #[derive(Debug, thiserror::Error)]
@@ -67,6 +47,19 @@ pub enum PlanError {
         /// The start pose.
         pose: Pose,
         /// Why.
+        reason: Unusable,
+    },
+    /// The goal given is not a lattice point, and the lattice point nearest it cannot be a node.
+    #[error(
+        "the goal {given:.4} is planned to the nearest lattice point {planned:.4}, which cannot \
+         be a node: {reason}"
+    )]
+    Goal {
+        /// The goal as given.
+        given: Pose,
+        /// The lattice point planned to.
+        planned: Pose,
+        /// Why it is unusable.
         reason: Unusable,
     },
     /// The lattice is so coarse that the start and goal, which differ, fall on one cell.
@@ -170,145 +163,8 @@ impl<const N: usize> fmt::Display for ArmPlan<N> {
     }
 }
 
-/// Which search [`plan_with`] (or a [sweep](crate::sweep)) runs; ordered Dijkstra, A\*, then
-/// LRA\* by lookahead.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[non_exhaustive]
-pub enum Algorithm {
-    /// [`Dijkstra`]: no heuristic.
-    Dijkstra,
-    /// [`AStar`] with the chosen heuristic.
-    #[default]
-    AStar,
-    /// [`LraStar`] with the chosen heuristic and this lookahead `α ≥ 1`
-    /// ([`INFINITE_LOOKAHEAD`] for LazySP). Needs the canonical IK policy: it refuses
-    /// route-dependent costs.
-    Lra(u32),
-}
-
-impl Algorithm {
-    /// Parses `dijkstra`, `astar`, `lra:N` or `lra:inf`.
-    ///
-    /// # Errors
-    ///
-    /// A message saying what is allowed.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        match text {
-            "dijkstra" => Ok(Self::Dijkstra),
-            "astar" => Ok(Self::AStar),
-            _ => text
-                .strip_prefix("lra:")
-                .and_then(|alpha| parse_lookahead(alpha).ok())
-                .map(Self::Lra)
-                .ok_or_else(|| {
-                    format!("planner `{text}`: one of dijkstra, astar, lra:N (N >= 1), lra:inf")
-                }),
-        }
-    }
-
-    /// Parses a comma-separated list.
-    ///
-    /// # Errors
-    ///
-    /// As [`parse`](Self::parse), for the first bad entry.
-    pub fn parse_list(text: &str) -> Result<Vec<Self>, String> {
-        text.split(',').map(|p| Self::parse(p.trim())).collect()
-    }
-
-    /// The name [`parse`](Self::parse) reads back.
-    pub fn name(self) -> String {
-        match self {
-            Self::Dijkstra => "dijkstra".into(),
-            Self::AStar => "astar".into(),
-            Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
-            Self::Lra(alpha) => format!("lra:{alpha}"),
-        }
-    }
-
-    /// The lookahead, for LRA\*.
-    pub fn lookahead(self) -> Option<u32> {
-        match self {
-            Self::Lra(alpha) => Some(alpha),
-            _ => None,
-        }
-    }
-}
-
-/// Parses a lookahead as a command line or file writes it: an integer ≥ 1, or `inf`.
-///
-/// # Errors
-///
-/// A message saying what is allowed.
-pub fn parse_lookahead(text: &str) -> Result<u32, String> {
-    if text == "inf" {
-        return Ok(INFINITE_LOOKAHEAD);
-    }
-    match text.parse::<u32>() {
-        Ok(alpha) if (1..INFINITE_LOOKAHEAD).contains(&alpha) => Ok(alpha),
-        _ => Err(format!(
-            "lookahead `{text}`: it must be an integer from 1 to {} or \"inf\"",
-            INFINITE_LOOKAHEAD - 1
-        )),
-    }
-}
-
-/// A time limit of `seconds`: finite and positive, rounded up to at least a nanosecond (the
-/// clock's unit) so that a tiny limit stops a search at once rather than being refused.
-///
-/// # Errors
-///
-/// A message saying what is allowed, for zero, a negative number, NaN or infinity.
-pub fn time_limit(seconds: f64) -> Result<Duration, String> {
-    if seconds > 0.0 && seconds.is_finite() {
-        Duration::try_from_secs_f64(seconds)
-            .map(|limit| limit.max(Duration::from_nanos(1)))
-            .map_err(|_| format!("time limit {seconds:?} s: too long for the clock"))
-    } else {
-        Err(format!("time limit {seconds:?}: seconds, finite and > 0"))
-    }
-}
-
-/// Everything [`plan_with`] needs besides the nodes and the query.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PlanSettings {
-    /// The search.
-    pub algorithm: Algorithm,
-    /// What edges cost.
-    pub cost: EdgeCost,
-    /// The heuristic of A\* and LRA\* (Dijkstra uses none).
-    pub heuristic: HeuristicKind,
-    /// When the search gives up.
-    pub limits: Limits,
-}
-
-/// Plans from `start` to `goal` on `nodes` with edge costs `cost`, guided by `heuristic` (A\*,
-/// or Dijkstra for [`HeuristicKind::Zero`]): [`plan_with`] without limits.
-///
-/// # Errors
-///
-/// As [`plan_with`].
-pub fn plan<const N: usize>(
-    nodes: &ArmNodes<N>,
-    cost: EdgeCost,
-    heuristic: HeuristicKind,
-    start: &Pose,
-    goal: &Pose,
-) -> Result<ArmPlan<N>, PlanError> {
-    let algorithm = if heuristic == HeuristicKind::Zero {
-        Algorithm::Dijkstra
-    } else {
-        Algorithm::AStar
-    };
-    let settings = PlanSettings {
-        algorithm,
-        cost,
-        heuristic,
-        limits: Limits::default(),
-    };
-    plan_with(nodes, &settings, start, goal)
-}
-
-/// Plans from `start` to `goal` on `nodes` as `settings` say.
+/// Plans from `start` to `goal` on `nodes` as `settings` say (the IK policy is the table's:
+/// `settings.ik` says how [`ArmPlanner`] and scenario files build one).
 ///
 /// # Errors
 ///
@@ -318,12 +174,12 @@ pub fn plan<const N: usize>(
 /// statistics are in the error).
 pub fn plan_with<const N: usize>(
     nodes: &ArmNodes<N>,
-    settings: &PlanSettings,
+    settings: &PlannerSettings,
     start: &Pose,
     goal: &Pose,
 ) -> Result<ArmPlan<N>, PlanError> {
     let (start, goal) = nodes.query(start, goal)?;
-    let metric = ArmMetric::new(nodes, settings.cost)?;
+    let metric = ArmMetric::new(nodes, settings.cost())?;
     let (path, arm_stats) = match (settings.algorithm, settings.heuristic) {
         (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
             search(nodes, metric, Zero, settings, start, goal)
@@ -368,7 +224,7 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
     nodes: &ArmNodes<N>,
     metric: ArmMetric<'_, N>,
     heuristic: H,
-    settings: &PlanSettings,
+    settings: &PlannerSettings,
     start: Se2Cell,
     goal: Se2Cell,
 ) -> (Result<Path<Se2Cell>, SearchError<Se2Cell>>, ArmStats) {
@@ -383,6 +239,7 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
             .limits(settings.limits)
             .search(&start, GoalState(goal)),
         Algorithm::AStar => AStar::new(lattice, metric, heuristic)
+            .weight(settings.weight)
             .limits(settings.limits)
             .search(&start, GoalState(goal)),
     };

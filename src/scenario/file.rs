@@ -21,7 +21,7 @@ pub(super) struct File {
     #[serde(default)]
     pub(super) collision: CollisionFile,
     #[serde(default)]
-    pub(super) planner: PlannerFile,
+    pub(super) planner: crate::planner::SettingsFile,
 }
 
 #[derive(Debug, Deserialize)]
@@ -80,51 +80,6 @@ pub(super) struct CollisionFile {
     pub(super) thickness: Option<f64>,
     pub(super) resolution: Option<f64>,
     pub(super) self_collision: Option<bool>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct PlannerFile {
-    pub(super) algorithm: Option<String>,
-    pub(super) lookahead: Option<LookaheadFile>,
-    pub(super) metric: Option<String>,
-    pub(super) rule: Option<String>,
-    pub(super) ik: Option<String>,
-    pub(super) heuristic: Option<String>,
-    pub(super) heading_scale: Option<f64>,
-    pub(super) max_expansions: Option<i64>,
-    pub(super) time_limit: Option<f64>,
-}
-
-/// A lookahead: a count, or a word (`"inf"`).
-#[derive(Debug)]
-pub(super) enum LookaheadFile {
-    Count(i64),
-    Word(String),
-}
-
-impl<'de> Deserialize<'de> for LookaheadFile {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Visitor;
-        impl serde::de::Visitor<'_> for Visitor {
-            type Value = LookaheadFile;
-            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("an integer >= 1 or \"inf\"")
-            }
-            fn visit_i64<E>(self, value: i64) -> Result<LookaheadFile, E> {
-                Ok(LookaheadFile::Count(value))
-            }
-            fn visit_u64<E: serde::de::Error>(self, value: u64) -> Result<LookaheadFile, E> {
-                i64::try_from(value)
-                    .map(LookaheadFile::Count)
-                    .map_err(|_| E::custom("lookahead too large"))
-            }
-            fn visit_str<E>(self, value: &str) -> Result<LookaheadFile, E> {
-                Ok(LookaheadFile::Word(value.to_owned()))
-            }
-        }
-        deserializer.deserialize_any(Visitor)
-    }
 }
 
 /// One step of a key path: a table key or an array index.

@@ -54,6 +54,7 @@
 //! [planner]                        # optional; these are the defaults
 //! algorithm = "astar"              # dijkstra | astar | lra
 //! lookahead = 1                    # lra only: an integer >= 1, or "inf"
+//! weight = 1.0                     # astar only: >= 1, weighted A*
 //! metric = "covariant"             # covariant (M) | mstar (M*) | euclidean
 //! rule = "trapezoid"               # left | trapezoid | midpoint | gl2 | chord
 //! ik = "canonical"                 # canonical | seeded
@@ -86,16 +87,12 @@ mod solve;
 
 use std::path::Path;
 
-use file::{
-    File, LookaheadFile, ObstacleFile, Step, dotted, key_on_line, line_and_column, offset_of,
-};
-pub use solve::{EdgeRow, LookaheadReport, SettingsReport, Solution, SolveError, Status, Waypoint};
+use file::{File, ObstacleFile, Step, dotted, key_on_line, line_and_column, offset_of};
+pub use solve::{EdgeRow, SettingsReport, Solution, SolveError, Status, Waypoint};
 
 use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Obstacle, Workspace};
 use crate::kinematics::Pose;
-use crate::metric::{CostRule, EdgeCost, Tensor};
-use crate::planner::{Algorithm, HeuristicKind, PlanSettings, parse_lookahead, time_limit};
-use crate::search::Limits;
+use crate::planner::{PlannerSettings, SettingsError, shown};
 
 /// The most links a scenario's arm may have (arms are sized at compile time; these are the
 /// sizes compiled in).
@@ -131,197 +128,6 @@ pub fn files_in(folder: &Path) -> std::io::Result<Vec<std::path::PathBuf>> {
     }
     files.sort();
     Ok(files)
-}
-
-/// A value a setting can take, with the name files and command lines use for it.
-pub trait Choice: Copy + PartialEq + Sized + 'static {
-    /// Every value and its name.
-    const CHOICES: &'static [(&'static str, Self)];
-
-    /// The value called `name`.
-    ///
-    /// # Errors
-    ///
-    /// A message that lists the names allowed.
-    fn parse(name: &str) -> Result<Self, String> {
-        Self::CHOICES
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|&(_, value)| value)
-            .ok_or_else(|| format!("`{name}` is not one of {}", Self::names()))
-    }
-
-    /// The name of the value.
-    fn name(self) -> &'static str {
-        Self::CHOICES
-            .iter()
-            .find(|(_, value)| *value == self)
-            .map_or("?", |(name, _)| name)
-    }
-
-    /// The names allowed, `a | b | c`.
-    fn names() -> String {
-        Self::CHOICES
-            .iter()
-            .map(|(name, _)| *name)
-            .collect::<Vec<_>>()
-            .join(" | ")
-    }
-}
-
-/// Which search plans a scenario.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum SearchKind {
-    /// Dijkstra's algorithm.
-    Dijkstra,
-    /// A\*.
-    #[default]
-    AStar,
-    /// Lazy Receding-Horizon A\* with [`Planning::lookahead`].
-    Lra,
-}
-
-impl Choice for SearchKind {
-    const CHOICES: &'static [(&'static str, Self)] = &[
-        ("dijkstra", Self::Dijkstra),
-        ("astar", Self::AStar),
-        ("lra", Self::Lra),
-    ];
-}
-
-/// Which edge cost a scenario minimises.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum MetricKind {
-    /// The covariant length under the paper's `M`.
-    #[default]
-    Covariant,
-    /// The covariant length under `M*`.
-    MStar,
-    /// Task-space length with [`Planning::heading_scale`].
-    Euclidean,
-}
-
-impl Choice for MetricKind {
-    const CHOICES: &'static [(&'static str, Self)] = &[
-        ("covariant", Self::Covariant),
-        ("mstar", Self::MStar),
-        ("euclidean", Self::Euclidean),
-    ];
-}
-
-impl Choice for CostRule {
-    const CHOICES: &'static [(&'static str, Self)] = &[
-        ("left", Self::LeftPoint),
-        ("trapezoid", Self::Trapezoid),
-        ("midpoint", Self::Midpoint),
-        ("gl2", Self::GaussLegendre2),
-        ("chord", Self::JointChord),
-    ];
-}
-
-impl Choice for HeuristicKind {
-    const CHOICES: &'static [(&'static str, Self)] = &[
-        ("certified", Self::CertifiedBound),
-        ("joint-distance", Self::JointDistance),
-        ("straight-line", Self::StraightLine),
-        ("none", Self::Zero),
-    ];
-}
-
-/// How nodes get their configurations.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum PolicyKind {
-    /// [`IkPolicy::Canonical`](crate::metric::IkPolicy::Canonical) from the start
-    /// configuration.
-    #[default]
-    Canonical,
-    /// [`IkPolicy::Seeded`](crate::metric::IkPolicy::Seeded) from the start configuration.
-    Seeded,
-}
-
-impl Choice for PolicyKind {
-    const CHOICES: &'static [(&'static str, Self)] =
-        &[("canonical", Self::Canonical), ("seeded", Self::Seeded)];
-}
-
-/// The planner settings of a scenario: the file's `[planner]` table, which a command line may
-/// override field by field.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Planning {
-    /// The search.
-    pub search: SearchKind,
-    /// LRA\*'s lookahead `α ≥ 1` ([`INFINITE_LOOKAHEAD`](crate::search::INFINITE_LOOKAHEAD) for LazySP); ignored by the others.
-    pub lookahead: u32,
-    /// The edge cost.
-    pub metric: MetricKind,
-    /// How covariant costs are integrated along an edge.
-    pub rule: CostRule,
-    /// The Euclidean metric's heading scale, metres per radian.
-    pub heading_scale: f64,
-    /// The IK policy.
-    pub policy: PolicyKind,
-    /// The heuristic of A\* and LRA\*.
-    pub heuristic: HeuristicKind,
-    /// When the search gives up.
-    pub limits: Limits,
-}
-
-impl Default for Planning {
-    fn default() -> Self {
-        Self {
-            search: SearchKind::default(),
-            lookahead: 1,
-            metric: MetricKind::default(),
-            rule: CostRule::default(),
-            heading_scale: 1.0,
-            policy: PolicyKind::default(),
-            heuristic: HeuristicKind::default(),
-            limits: Limits::default(),
-        }
-    }
-}
-
-impl Planning {
-    /// The settings of [`plan_with`](crate::planner::plan_with).
-    pub fn plan_settings(&self) -> PlanSettings {
-        let algorithm = match self.search {
-            SearchKind::Dijkstra => Algorithm::Dijkstra,
-            SearchKind::AStar => Algorithm::AStar,
-            SearchKind::Lra => Algorithm::Lra(self.lookahead),
-        };
-        let cost = match self.metric {
-            MetricKind::Covariant => EdgeCost::Covariant {
-                tensor: Tensor::InversePullback,
-                rule: self.rule,
-            },
-            MetricKind::MStar => EdgeCost::Covariant {
-                tensor: Tensor::Submersion,
-                rule: self.rule,
-            },
-            MetricKind::Euclidean => EdgeCost::Euclidean {
-                heading_scale: self.heading_scale,
-            },
-        };
-        PlanSettings {
-            algorithm,
-            cost,
-            heuristic: self.heuristic,
-            limits: self.limits,
-        }
-    }
-}
-
-/// `x` as a message shows it: as written for ordinary magnitudes, in exponent form when the plain
-/// form would run to hundreds of digits.
-fn shown(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
-        x.to_string()
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// Where in a scenario file something is.
@@ -427,7 +233,7 @@ pub struct Problem {
     goal: Pose,
     workspace: Workspace,
     /// The planner settings; override them freely before [`solve`](Self::solve).
-    pub planning: Planning,
+    pub planning: PlannerSettings,
 }
 
 impl Problem {
@@ -845,96 +651,20 @@ impl Reader<'_> {
             .map_err(obstacle_error)
     }
 
-    fn planning(&self, file: &File, n: usize) -> Result<Planning, ScenarioError> {
-        let planner = &file.planner;
-        let defaults = Planning::default();
-        let search = self.choice_or("algorithm", planner.algorithm.as_ref(), defaults.search)?;
-        let metric = self.choice_or("metric", planner.metric.as_ref(), defaults.metric)?;
-        let rule = self.choice_or("rule", planner.rule.as_ref(), defaults.rule)?;
-        let policy = self.choice_or("ik", planner.ik.as_ref(), defaults.policy)?;
-        let heuristic =
-            self.choice_or("heuristic", planner.heuristic.as_ref(), defaults.heuristic)?;
-        let lookahead = match &planner.lookahead {
-            None => defaults.lookahead,
-            Some(_) if search != SearchKind::Lra => {
-                return Err(self.invalid(
-                    &path!["planner", "lookahead"],
-                    "a lookahead applies only to algorithm = \"lra\"",
-                ));
-            }
-            Some(LookaheadFile::Count(alpha)) => u32::try_from(*alpha)
-                .ok()
-                .and_then(|a| parse_lookahead(&a.to_string()).ok())
-                .ok_or_else(|| {
-                    self.out_of_range(
-                        &path!["planner", "lookahead"],
-                        alpha,
-                        "an integer >= 1, or \"inf\"",
-                    )
-                })?,
-            Some(LookaheadFile::Word(word)) => parse_lookahead(word)
-                .map_err(|message| self.invalid(&path!["planner", "lookahead"], message))?,
-        };
-        if heuristic == HeuristicKind::JointDistance && !(3..=4).contains(&n) {
-            return Err(self.invalid(
-                &path!["planner", "heuristic"],
-                format!("the joint-distance heuristic needs an arm of 3 or 4 links, not {n}"),
-            ));
-        }
-        let heading_scale = match planner.heading_scale {
-            None => defaults.heading_scale,
-            Some(r) => {
-                self.positive(&path!["planner", "heading_scale"], r)?;
-                r
-            }
-        };
-        let max_expansions = match planner.max_expansions {
-            None => None,
-            Some(max) if max >= 1 => Some(max as u64),
-            Some(max) => {
-                return Err(self.out_of_range(
-                    &path!["planner", "max_expansions"],
-                    max,
-                    "an integer >= 1 (leave it out for no limit)",
-                ));
-            }
-        };
-        let time_limit = match planner.time_limit {
-            None => None,
-            Some(seconds) => Some(time_limit(seconds).ok().ok_or_else(|| {
-                self.out_of_range(
-                    &path!["planner", "time_limit"],
-                    shown(seconds),
-                    "seconds, finite and > 0 (leave it out for no limit)",
-                )
-            })?),
-        };
-        Ok(Planning {
-            search,
-            lookahead,
-            metric,
-            rule,
-            heading_scale,
-            policy,
-            heuristic,
-            limits: Limits {
-                max_expansions,
-                time_limit,
-            },
-        })
-    }
-
-    fn choice_or<T: Choice>(
-        &self,
-        key: &str,
-        given: Option<&String>,
-        default: T,
-    ) -> Result<T, ScenarioError> {
-        match given {
-            None => Ok(default),
-            Some(name) => {
-                T::parse(name).map_err(|message| self.invalid(&path!["planner", key], message))
-            }
-        }
+    fn planning(&self, file: &File, n: usize) -> Result<PlannerSettings, ScenarioError> {
+        let mut settings = PlannerSettings::default();
+        settings
+            .apply(&file.planner)
+            .and_then(|()| settings.check_links(n))
+            .map_err(|error| {
+                let at = path!["planner", error.key()];
+                match error {
+                    SettingsError::OutOfRange { value, allowed, .. } => {
+                        self.out_of_range(&at, value, allowed)
+                    }
+                    SettingsError::Invalid { message, .. } => self.invalid(&at, message),
+                }
+            })?;
+        Ok(settings)
     }
 }

@@ -2,15 +2,14 @@
 
 use serde::Serialize;
 
-use super::{Choice, MAX_LINKS, MetricKind, PolicyKind, Problem, SearchKind};
+use super::{MAX_LINKS, Problem};
 use crate::kinematics::{
-    Covariance, CovarianceError, IkSettings, JointLimits, Joints, KinematicsError, PlanarArm, Pose,
-    Unusable,
+    Covariance, CovarianceError, JointLimits, Joints, KinematicsError, PlanarArm,
 };
 use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
-use crate::metric::{ArmNodes, ArmStats, Endpoint, IkPolicy, QueryError};
-use crate::planner::{PlanError, SnappedGoal, plan_with};
-use crate::search::{INFINITE_LOOKAHEAD, SearchError, Stats};
+use crate::metric::{ArmNodes, ArmStats};
+use crate::planner::{ArmPlanner, PlanError, PlannerSettings, SnappedGoal};
+use crate::search::{SearchError, Stats};
 
 /// Runs `$body` with the const `$n` set to the run-time link count `$links` (3 to
 /// [`MAX_LINKS`]); `$otherwise` for any other count.
@@ -67,31 +66,10 @@ pub enum SolveError {
     /// The lattice could not be built, or the goal lies outside it.
     #[error("the lattice: {0}")]
     Lattice(#[from] Se2Error),
-    /// Inverse kinematics finds no usable start configuration from the posture.
-    #[error("the start pose {pose:.4} has no configuration: {reason}")]
-    Start {
-        /// The start pose.
-        pose: Pose,
-        /// Why.
-        reason: Unusable,
-    },
-    /// The goal given is not a lattice point, and the lattice point nearest it cannot be a node.
-    #[error(
-        "the goal {given:.4} is planned to the nearest lattice point {planned:.4}, which cannot \
-         be a node: {reason}"
-    )]
-    Goal {
-        /// The goal written in the problem.
-        given: Pose,
-        /// The lattice point planned to.
-        planned: Pose,
-        /// Why it is unusable.
-        reason: Unusable,
-    },
     /// The start or goal is not usable (out of reach, colliding, ...), or the settings do not
     /// fit together (LRA\* with the seeded policy, ...).
     #[error(transparent)]
-    Plan(PlanError),
+    Plan(#[from] PlanError),
     /// The problem's arm has a number of links this build does not plan.
     #[error("an arm of {links} links: 3 to {MAX_LINKS} are supported")]
     Links {
@@ -144,37 +122,13 @@ pub struct EdgeRow {
     pub cost: Option<f64>,
 }
 
-/// A lookahead as JSON writes it: a number, or `"inf"`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum LookaheadReport {
-    /// `α`.
-    Finite(u32),
-    /// LazySP.
-    Infinite(&'static str),
-}
-
-/// The settings a solution was planned with.
+/// The settings a solution was planned with: the planner's, as a `[planner]` table writes them,
+/// and the lattice's and workspace's.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SettingsReport {
-    /// `dijkstra`, `astar` or `lra`.
-    pub algorithm: &'static str,
-    /// LRA\*'s lookahead; `None` for the others.
-    pub lookahead: Option<LookaheadReport>,
-    /// The edge cost.
-    pub metric: &'static str,
-    /// The rule of covariant costs.
-    pub rule: &'static str,
-    /// The Euclidean heading scale, metres per radian.
-    pub heading_scale: f64,
-    /// The IK policy.
-    pub ik: &'static str,
-    /// The heuristic; `none` for Dijkstra.
-    pub heuristic: &'static str,
-    /// The expansion limit, if any.
-    pub max_expansions: Option<u64>,
-    /// The time limit in seconds, if any.
-    pub time_limit_seconds: Option<f64>,
+    /// The planner settings.
+    #[serde(flatten)]
+    pub planner: PlannerSettings,
     /// The lattice step.
     pub lattice_resolution: f64,
     /// Its headings.
@@ -221,6 +175,58 @@ pub struct Solution {
     /// asked for; an edge evaluated twice (route-dependent costs) appears twice.
     #[serde(skip)]
     pub evaluated_edges: Vec<EdgeRow>,
+}
+
+/// What the `plan` command prints: the scenario, the settings, the lattice, the result and the
+/// work done.
+impl std::fmt::Display for Solution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.settings;
+        writeln!(f, "scenario   {}", self.scenario)?;
+        writeln!(f, "planner    {}", s.planner)?;
+        writeln!(
+            f,
+            "lattice    {} × {} × {} at h = {}; {} obstacles, links {} thick, checked every {} m",
+            s.lattice_size[0],
+            s.lattice_size[1],
+            s.lattice_size[2],
+            s.lattice_resolution,
+            s.obstacles,
+            s.thickness,
+            s.collision_resolution
+        )?;
+        if let Some(snapped) = &self.snapped_goal {
+            writeln!(f, "note       {snapped}")?;
+        }
+        match self.cost {
+            Some(cost) => writeln!(
+                f,
+                "result     solved: cost {cost:.6}, {} edges",
+                self.path.len().saturating_sub(1)
+            )?,
+            None => writeln!(f, "result     not solved: {:?}", self.status)?,
+        }
+        let (st, arm) = (&self.stats, &self.arm_stats);
+        writeln!(
+            f,
+            "search     {:.3} s; {} expansions, {} edge evaluations, {} heap pushes",
+            st.elapsed.as_secs_f64(),
+            st.expansions,
+            st.edge_evaluations,
+            st.heap_pushes
+        )?;
+        write!(
+            f,
+            "metric     {} nodes solved ({:.3} s), {} IK calls, {} configurations checked for \
+             collision ({:.3} s), {} edges collide",
+            arm.metric.node_computations,
+            arm.metric.evaluation_time.as_secs_f64(),
+            arm.ik_calls,
+            arm.collision_checks,
+            arm.collision_time.as_secs_f64(),
+            arm.colliding_edges
+        )
+    }
 }
 
 impl Solution {
@@ -273,61 +279,17 @@ impl Problem {
             arm = arm.with_limits(JointLimits::new(lower, upper)?);
         }
         let sigma = Covariance::<N>::from_row_slice(&self.sigma)?;
-        let settings = IkSettings::default();
-        let posture = Joints::<N>::from_iterator(self.posture.iter().copied());
-        let start_joints = arm
-            .solve_canonical(&self.start, &posture, &sigma, &settings)
-            .map_err(|reason| SolveError::Start {
-                pose: self.start,
-                reason,
-            })?;
-        let lattice = Se2Lattice::covering(
-            self.resolution,
-            self.headings,
-            [self.start.x, self.start.y],
-            self.x,
-            self.y,
-        )?;
-        let goal = lattice.pose(lattice.nearest(&self.goal)?);
-        let start_cell = lattice.coords(lattice.nearest(&self.start)?);
-        let goal_cell = lattice.coords(lattice.cell_at(&goal)?);
-        if start_cell == goal_cell && self.start != self.goal {
-            return Err(SolveError::Plan(PlanError::LatticeTooCoarse {
-                resolution: lattice.resolution(),
-                headings: lattice.headings(),
-                start: self.start,
-                goal: self.goal,
-            }));
-        }
-        let snapped_goal = SnappedGoal::of(&self.goal, &goal);
-        let policy = match self.planning.policy {
-            PolicyKind::Canonical => IkPolicy::Canonical {
-                reference: start_joints,
-            },
-            PolicyKind::Seeded => IkPolicy::Seeded {
-                start: start_joints,
-            },
-        };
-        let mut nodes = ArmNodes::new(arm, sigma, lattice, policy, settings)?
-            .with_workspace(self.workspace.clone());
-        if record_edges {
-            nodes = nodes.recording_edges();
-        }
-        let found = plan_with(&nodes, &self.planning.plan_settings(), &self.start, &goal);
-        let found = match found {
-            Err(PlanError::Query(QueryError::Unusable {
-                endpoint: Endpoint::Goal,
-                pose,
-                reason,
-            })) if snapped_goal.is_some() => {
-                return Err(SolveError::Goal {
-                    given: self.goal,
-                    planned: pose,
-                    reason,
-                });
-            }
-            found => found,
-        };
+        let query = ArmPlanner::with_covariance(arm, sigma)?
+            .resolution(self.resolution)
+            .headings(self.headings)
+            .bounds(self.x, self.y)
+            .posture(std::array::from_fn(|i| self.posture[i]))
+            .obstacles(self.workspace.clone())
+            .settings(self.planning)
+            .recording_edges(record_edges)
+            .prepare(self.start, self.goal)?;
+        let found = query.plan(&self.planning);
+        let nodes = &query.nodes;
         let lattice = nodes.lattice();
         let evaluated_edges = nodes
             .evaluated_edges()
@@ -344,7 +306,7 @@ impl Problem {
                     .cells
                     .iter()
                     .zip(&plan.joints)
-                    .map(|(&cell, q)| waypoint(&nodes, cell, q))
+                    .map(|(&cell, q)| waypoint(nodes, cell, q))
                     .collect();
                 (Status::Solved, Some(plan.cost), path, plan.stats)
             }
@@ -364,9 +326,9 @@ impl Problem {
             solved: status == Status::Solved,
             status,
             cost,
-            start_cell,
-            goal_cell,
-            snapped_goal,
+            start_cell: lattice.coords(lattice.cell_at(&query.start)?),
+            goal_cell: lattice.coords(lattice.cell_at(&query.planned_goal)?),
+            snapped_goal: query.snapped_goal(),
             path,
             stats,
             arm_stats: nodes.stats(),
@@ -376,30 +338,9 @@ impl Problem {
     }
 
     fn report(&self, lattice: &Se2Lattice) -> SettingsReport {
-        let planning = &self.planning;
-        let lra = planning.search == SearchKind::Lra;
         let [nx, ny, _] = lattice.size();
         SettingsReport {
-            algorithm: planning.search.name(),
-            lookahead: lra.then_some(match planning.lookahead {
-                INFINITE_LOOKAHEAD => LookaheadReport::Infinite("inf"),
-                alpha => LookaheadReport::Finite(alpha),
-            }),
-            metric: planning.metric.name(),
-            rule: if planning.metric == MetricKind::Euclidean {
-                "none"
-            } else {
-                planning.rule.name()
-            },
-            heading_scale: planning.heading_scale,
-            ik: planning.policy.name(),
-            heuristic: if planning.search == SearchKind::Dijkstra {
-                "none"
-            } else {
-                planning.heuristic.name()
-            },
-            max_expansions: planning.limits.max_expansions,
-            time_limit_seconds: planning.limits.time_limit.map(|t| t.as_secs_f64()),
+            planner: self.planning,
             lattice_resolution: lattice.resolution(),
             headings: lattice.headings(),
             lattice_size: [nx, ny, lattice.headings()],

@@ -40,7 +40,7 @@ pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood};
 use crate::planner::Algorithm;
-use crate::scenario::{PolicyKind, Problem, SearchKind, Status};
+use crate::scenario::{Problem, Status};
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
     SearchError, Stats, Zero,
@@ -377,14 +377,7 @@ impl Job {
         if limits.time_limit.is_some() {
             planning.limits.time_limit = limits.time_limit;
         }
-        match self.planner {
-            Algorithm::Dijkstra => planning.search = SearchKind::Dijkstra,
-            Algorithm::AStar => planning.search = SearchKind::AStar,
-            Algorithm::Lra(alpha) => {
-                planning.search = SearchKind::Lra;
-                planning.lookahead = alpha;
-            }
-        }
+        planning.algorithm = self.planner;
         match problem.solve(false) {
             Ok(solution) => {
                 let m = &solution.stats.metric;
@@ -397,9 +390,7 @@ impl Job {
                         _ => "expansion_limit",
                     },
                     cost: solution.cost,
-                    optimal: problem.planning.policy == PolicyKind::Canonical
-                        && (self.planner == Algorithm::Dijkstra
-                            || problem.planning.heuristic.is_admissible()),
+                    optimal: problem.planning.is_optimal(),
                     path_edges: solution
                         .solved
                         .then(|| solution.path.len().saturating_sub(1) as u64),

@@ -1,0 +1,650 @@
+//! The one vocabulary of planner settings: [`PlannerSettings`], read from scenario files
+//! (`[planner]`), overridden by the `plan` command line, set per job by sweeps and per planner
+//! by the paper's experiment.
+//!
+//! Every setting that names a choice (an algorithm, a metric, a rule, an IK policy, a heuristic)
+//! is an enum with a [`Choice`] table of names; files, command lines, JSON and reports all read
+//! and write those names, so a new heuristic is one enum variant, one table entry and its
+//! implementation.
+
+use std::fmt;
+use std::time::Duration;
+
+use crate::kinematics::Joints;
+use crate::metric::{CostRule, EdgeCost, IkPolicy, Tensor};
+use crate::search::{INFINITE_LOOKAHEAD, Limits};
+
+/// A value a setting can take, with the name files and command lines use for it.
+pub trait Choice: Copy + PartialEq + Sized + 'static {
+    /// Every value and its name.
+    const CHOICES: &'static [(&'static str, Self)];
+
+    /// The value called `name`.
+    ///
+    /// # Errors
+    ///
+    /// A message that lists the names allowed.
+    fn parse(name: &str) -> Result<Self, String> {
+        Self::CHOICES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, value)| value)
+            .ok_or_else(|| format!("`{name}` is not one of {}", Self::names()))
+    }
+
+    /// The name of the value.
+    fn name(self) -> &'static str {
+        Self::CHOICES
+            .iter()
+            .find(|(_, value)| *value == self)
+            .map_or("?", |(name, _)| name)
+    }
+
+    /// The names allowed, `a | b | c`.
+    fn names() -> String {
+        Self::CHOICES
+            .iter()
+            .map(|(name, _)| *name)
+            .collect::<Vec<_>>()
+            .join(" | ")
+    }
+}
+
+/// Which search runs; ordered Dijkstra, A\*, then LRA\* by lookahead.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum Algorithm {
+    /// [`Dijkstra`](crate::search::Dijkstra): no heuristic.
+    Dijkstra,
+    /// [`AStar`](crate::search::AStar) with the chosen heuristic (weighted by
+    /// [`PlannerSettings::weight`]).
+    #[default]
+    AStar,
+    /// [`LraStar`](crate::search::LraStar) with the chosen heuristic and this lookahead `α ≥ 1`
+    /// ([`INFINITE_LOOKAHEAD`] for LazySP). Needs the canonical IK policy: it refuses
+    /// route-dependent costs.
+    Lra(u32),
+}
+
+impl Algorithm {
+    /// Parses `dijkstra`, `astar`, `lra` (α = 1), `lra:N` or `lra:inf`.
+    ///
+    /// # Errors
+    ///
+    /// A message saying what is allowed.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "dijkstra" => Ok(Self::Dijkstra),
+            "astar" => Ok(Self::AStar),
+            "lra" => Ok(Self::Lra(1)),
+            _ => text
+                .strip_prefix("lra:")
+                .and_then(|alpha| parse_lookahead(alpha).ok())
+                .map(Self::Lra)
+                .ok_or_else(|| {
+                    format!(
+                        "`{text}` is not one of dijkstra | astar | lra | lra:N (N >= 1) | lra:inf"
+                    )
+                }),
+        }
+    }
+
+    /// Parses a comma-separated list.
+    ///
+    /// # Errors
+    ///
+    /// As [`parse`](Self::parse), for the first bad entry.
+    pub fn parse_list(text: &str) -> Result<Vec<Self>, String> {
+        text.split(',').map(|p| Self::parse(p.trim())).collect()
+    }
+
+    /// The name [`parse`](Self::parse) reads back.
+    pub fn name(self) -> String {
+        match self {
+            Self::Dijkstra => "dijkstra".into(),
+            Self::AStar => "astar".into(),
+            Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
+            Self::Lra(alpha) => format!("lra:{alpha}"),
+        }
+    }
+
+    /// The name without the lookahead: `dijkstra`, `astar` or `lra`.
+    pub const fn family(self) -> &'static str {
+        match self {
+            Self::Dijkstra => "dijkstra",
+            Self::AStar => "astar",
+            Self::Lra(_) => "lra",
+        }
+    }
+
+    /// The lookahead, for LRA\*.
+    pub fn lookahead(self) -> Option<u32> {
+        match self {
+            Self::Lra(alpha) => Some(alpha),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+/// Parses a lookahead as a command line or file writes it: an integer ≥ 1, or `inf`.
+///
+/// # Errors
+///
+/// A message saying what is allowed.
+pub fn parse_lookahead(text: &str) -> Result<u32, String> {
+    if text == "inf" {
+        return Ok(INFINITE_LOOKAHEAD);
+    }
+    match text.parse::<u32>() {
+        Ok(alpha) if (1..INFINITE_LOOKAHEAD).contains(&alpha) => Ok(alpha),
+        _ => Err(format!(
+            "lookahead `{text}`: it must be an integer from 1 to {} or \"inf\"",
+            INFINITE_LOOKAHEAD - 1
+        )),
+    }
+}
+
+/// A time limit of `seconds`: finite and positive, rounded up to at least a nanosecond (the
+/// clock's unit) so that a tiny limit stops a search at once rather than being refused.
+///
+/// # Errors
+///
+/// A message saying what is allowed, for zero, a negative number, NaN or infinity.
+pub fn time_limit(seconds: f64) -> Result<Duration, String> {
+    if seconds > 0.0 && seconds.is_finite() {
+        Duration::try_from_secs_f64(seconds)
+            .map(|limit| limit.max(Duration::from_nanos(1)))
+            .map_err(|_| format!("time limit {seconds:?} s: too long for the clock"))
+    } else {
+        Err(format!("time limit {seconds:?}: seconds, finite and > 0"))
+    }
+}
+
+/// Which heuristic guides the search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum HeuristicKind {
+    /// None: A\* with it is Dijkstra's algorithm.
+    Zero,
+    /// [`CertifiedBound`](crate::metric::CertifiedBound): consistent for every metric.
+    #[default]
+    CertifiedBound,
+    /// [`JointDistance`](crate::metric::JointDistance): 3 or 4 links; admissible only with
+    /// joint-chord costs.
+    JointDistance,
+    /// [`StraightLine`](crate::metric::StraightLine), the paper's: inadmissible.
+    StraightLine,
+}
+
+impl HeuristicKind {
+    /// Whether A\* guided by it is optimal with every covariant cost (the joint-distance
+    /// heuristic only with joint-chord costs, and the straight line never).
+    pub const fn is_admissible(self) -> bool {
+        matches!(self, Self::Zero | Self::CertifiedBound)
+    }
+}
+
+impl Choice for HeuristicKind {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("certified", Self::CertifiedBound),
+        ("joint-distance", Self::JointDistance),
+        ("straight-line", Self::StraightLine),
+        ("none", Self::Zero),
+    ];
+}
+
+/// Which edge cost is minimised.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum MetricKind {
+    /// The covariant length under the paper's `M`.
+    #[default]
+    Covariant,
+    /// The covariant length under `M*`.
+    MStar,
+    /// Task-space length with [`PlannerSettings::heading_scale`].
+    Euclidean,
+}
+
+impl Choice for MetricKind {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("covariant", Self::Covariant),
+        ("mstar", Self::MStar),
+        ("euclidean", Self::Euclidean),
+    ];
+}
+
+impl Choice for CostRule {
+    const CHOICES: &'static [(&'static str, Self)] = &[
+        ("left", Self::LeftPoint),
+        ("trapezoid", Self::Trapezoid),
+        ("midpoint", Self::Midpoint),
+        ("gl2", Self::GaussLegendre2),
+        ("chord", Self::JointChord),
+    ];
+}
+
+/// How nodes get their configurations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum PolicyKind {
+    /// [`IkPolicy::Canonical`] with the start configuration as reference.
+    #[default]
+    Canonical,
+    /// [`IkPolicy::Seeded`] from the start configuration.
+    Seeded,
+}
+
+impl PolicyKind {
+    /// The policy, given the start configuration.
+    pub fn policy<const N: usize>(self, start: Joints<N>) -> IkPolicy<N> {
+        match self {
+            Self::Canonical => IkPolicy::Canonical { reference: start },
+            Self::Seeded => IkPolicy::Seeded { start },
+        }
+    }
+}
+
+impl Choice for PolicyKind {
+    const CHOICES: &'static [(&'static str, Self)] =
+        &[("canonical", Self::Canonical), ("seeded", Self::Seeded)];
+}
+
+/// Everything a planner is told besides the arm, the lattice and the query.
+///
+/// Serialised (feature `serde`) as a scenario file's `[planner]` table writes it: choices by
+/// name, the lookahead as an integer or `"inf"`, limits in expansions and seconds.
+///
+/// # Example
+///
+/// ```
+/// use covplan::planner::{Algorithm, PlannerSettings, SettingsFile};
+///
+/// let mut settings = PlannerSettings::default();
+/// let overrides = SettingsFile {
+///     algorithm: Some("lra".into()),
+///     lookahead: Some(4.into()),
+///     ..SettingsFile::default()
+/// };
+/// settings.apply(&overrides).expect("valid overrides");
+/// assert_eq!(settings.algorithm, Algorithm::Lra(4));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "SettingsFile", into = "SettingsFile")
+)]
+pub struct PlannerSettings {
+    /// The search (with its lookahead for LRA\*).
+    pub algorithm: Algorithm,
+    /// A\*'s weight `ε ≥ 1` (1 = plain A\*): a path within `ε` of the optimum, found with fewer
+    /// expansions.
+    pub weight: f64,
+    /// The edge cost.
+    pub metric: MetricKind,
+    /// How covariant costs are integrated along an edge.
+    pub rule: CostRule,
+    /// The Euclidean metric's heading scale, metres per radian.
+    pub heading_scale: f64,
+    /// The IK policy.
+    pub ik: PolicyKind,
+    /// The heuristic of A\* and LRA\* (Dijkstra uses none).
+    pub heuristic: HeuristicKind,
+    /// When the search gives up.
+    pub limits: Limits,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            algorithm: Algorithm::default(),
+            weight: 1.0,
+            metric: MetricKind::default(),
+            rule: CostRule::default(),
+            heading_scale: 1.0,
+            ik: PolicyKind::default(),
+            heuristic: HeuristicKind::default(),
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// A setting that cannot be taken, naming its key in a `[planner]` table.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SettingsError {
+    /// A name or value that is not allowed, or settings that do not go together.
+    #[error("`{key}`: {message}")]
+    Invalid {
+        /// The key.
+        key: &'static str,
+        /// What is wrong and what to write instead.
+        message: String,
+    },
+    /// A number outside its range.
+    #[error("`{key}` = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// The key.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// The range allowed.
+        allowed: &'static str,
+    },
+}
+
+impl SettingsError {
+    /// The key the error is about.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Self::Invalid { key, .. } | Self::OutOfRange { key, .. } => key,
+        }
+    }
+}
+
+/// `x` as a message shows it: as written for ordinary magnitudes, in exponent form when the
+/// plain form would run to hundreds of digits.
+pub fn shown(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+impl PlannerSettings {
+    /// What edges cost under these settings.
+    pub fn cost(&self) -> EdgeCost {
+        match self.metric {
+            MetricKind::Covariant => EdgeCost::Covariant {
+                tensor: Tensor::InversePullback,
+                rule: self.rule,
+            },
+            MetricKind::MStar => EdgeCost::Covariant {
+                tensor: Tensor::Submersion,
+                rule: self.rule,
+            },
+            MetricKind::Euclidean => EdgeCost::Euclidean {
+                heading_scale: self.heading_scale,
+            },
+        }
+    }
+
+    /// Whether the plan is optimal on the lattice: a route-independent metric and an admissible
+    /// heuristic (or none), unweighted.
+    pub fn is_optimal(&self) -> bool {
+        self.ik == PolicyKind::Canonical
+            && self.weight <= 1.0
+            && (self.algorithm == Algorithm::Dijkstra || self.heuristic.is_admissible())
+    }
+
+    /// Overrides every setting `file` gives, then checks that the result goes together.
+    ///
+    /// # Errors
+    ///
+    /// [`SettingsError`] naming the key: an unknown name, a number out of range, a lookahead
+    /// for another algorithm than LRA\*, a weight for another than A\*. On an error `self` is
+    /// unchanged.
+    pub fn apply(&mut self, file: &SettingsFile) -> Result<(), SettingsError> {
+        let mut next = *self;
+        let invalid = |key, message: String| SettingsError::Invalid { key, message };
+        if let Some(name) = &file.algorithm {
+            next.algorithm = Algorithm::parse(name).map_err(|m| invalid("algorithm", m))?;
+        }
+        if let Some(lookahead) = &file.lookahead {
+            let Algorithm::Lra(_) = next.algorithm else {
+                return Err(invalid(
+                    "lookahead",
+                    "a lookahead applies only to algorithm = \"lra\"".into(),
+                ));
+            };
+            let alpha = match lookahead {
+                Lookahead::Count(alpha) => u32::try_from(*alpha)
+                    .ok()
+                    .and_then(|a| parse_lookahead(&a.to_string()).ok())
+                    .ok_or_else(|| SettingsError::OutOfRange {
+                        key: "lookahead",
+                        value: alpha.to_string(),
+                        allowed: "an integer >= 1, or \"inf\"",
+                    })?,
+                Lookahead::Word(word) => {
+                    parse_lookahead(word).map_err(|m| invalid("lookahead", m))?
+                }
+            };
+            next.algorithm = Algorithm::Lra(alpha);
+        }
+        if let Some(weight) = file.weight {
+            if !(weight.is_finite() && weight >= 1.0) {
+                return Err(SettingsError::OutOfRange {
+                    key: "weight",
+                    value: shown(weight),
+                    allowed: "finite and >= 1 (1 = plain A*)",
+                });
+            }
+            next.weight = weight;
+        }
+        if next.weight > 1.0 && next.algorithm != Algorithm::AStar {
+            return Err(invalid(
+                "weight",
+                "a weight applies only to algorithm = \"astar\"".into(),
+            ));
+        }
+        if let Some(name) = &file.metric {
+            next.metric = MetricKind::parse(name).map_err(|m| invalid("metric", m))?;
+        }
+        if let Some(name) = &file.rule {
+            next.rule = CostRule::parse(name).map_err(|m| invalid("rule", m))?;
+        }
+        if let Some(name) = &file.ik {
+            next.ik = PolicyKind::parse(name).map_err(|m| invalid("ik", m))?;
+        }
+        if let Some(name) = &file.heuristic {
+            next.heuristic = HeuristicKind::parse(name).map_err(|m| invalid("heuristic", m))?;
+        }
+        if let Some(scale) = file.heading_scale {
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(SettingsError::OutOfRange {
+                    key: "heading_scale",
+                    value: shown(scale),
+                    allowed: "it must be finite and > 0",
+                });
+            }
+            next.heading_scale = scale;
+        }
+        if let Some(max) = file.max_expansions {
+            next.limits.max_expansions =
+                Some(u64::try_from(max).ok().filter(|&m| m >= 1).ok_or_else(|| {
+                    SettingsError::OutOfRange {
+                        key: "max_expansions",
+                        value: max.to_string(),
+                        allowed: "an integer >= 1 (leave it out for no limit)",
+                    }
+                })?);
+        }
+        if let Some(seconds) = file.time_limit {
+            next.limits.time_limit =
+                Some(time_limit(seconds).map_err(|_| SettingsError::OutOfRange {
+                    key: "time_limit",
+                    value: shown(seconds),
+                    allowed: "seconds, finite and > 0 (leave it out for no limit)",
+                })?);
+        }
+        *self = next;
+        Ok(())
+    }
+
+    /// Checks the settings against an arm of `links` links.
+    ///
+    /// # Errors
+    ///
+    /// [`SettingsError::Invalid`] for the joint-distance heuristic on an arm that is not 3 or 4
+    /// links.
+    pub fn check_links(&self, links: usize) -> Result<(), SettingsError> {
+        if self.heuristic == HeuristicKind::JointDistance && !(3..=4).contains(&links) {
+            return Err(SettingsError::Invalid {
+                key: "heuristic",
+                message: format!(
+                    "the joint-distance heuristic needs an arm of 3 or 4 links, not {links}"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// The settings as a `[planner]` table writes them, every key given.
+    pub fn to_file(&self) -> SettingsFile {
+        SettingsFile {
+            algorithm: Some(self.algorithm.family().into()),
+            lookahead: self.algorithm.lookahead().map(|alpha| match alpha {
+                INFINITE_LOOKAHEAD => Lookahead::Word("inf".into()),
+                alpha => Lookahead::Count(i64::from(alpha)),
+            }),
+            weight: Some(self.weight),
+            metric: Some(self.metric.name().into()),
+            rule: Some(self.rule.name().into()),
+            heading_scale: Some(self.heading_scale),
+            ik: Some(self.ik.name().into()),
+            heuristic: Some(self.heuristic.name().into()),
+            max_expansions: self
+                .limits
+                .max_expansions
+                .map(|m| i64::try_from(m).unwrap_or(i64::MAX)),
+            time_limit: self.limits.time_limit.map(|t| t.as_secs_f64()),
+        }
+    }
+}
+
+impl TryFrom<SettingsFile> for PlannerSettings {
+    type Error = SettingsError;
+
+    fn try_from(file: SettingsFile) -> Result<Self, SettingsError> {
+        let mut settings = Self::default();
+        settings.apply(&file)?;
+        Ok(settings)
+    }
+}
+
+impl From<PlannerSettings> for SettingsFile {
+    fn from(settings: PlannerSettings) -> Self {
+        settings.to_file()
+    }
+}
+
+/// `algorithm α=… weight … metric … (rule) IK … heuristic …`, one line.
+impl fmt::Display for PlannerSettings {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.algorithm)?;
+        if self.weight > 1.0 {
+            write!(f, " (weight {})", self.weight)?;
+        }
+        write!(f, ", metric {}", self.metric.name())?;
+        match self.metric {
+            MetricKind::Euclidean => write!(f, " ({} m/rad)", self.heading_scale)?,
+            _ => write!(f, " ({} rule)", self.rule.name())?,
+        }
+        write!(f, ", IK {}", self.ik.name())?;
+        if self.algorithm != Algorithm::Dijkstra {
+            write!(f, ", heuristic {}", self.heuristic.name())?;
+        }
+        Ok(())
+    }
+}
+
+/// Planner settings as written: every key optional, names and numbers unchecked until
+/// [`PlannerSettings::apply`] takes them. A scenario file's `[planner]` table, and what a command
+/// line overrides.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct SettingsFile {
+    /// `dijkstra | astar | lra` (or `lra:N`, `lra:inf`).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub algorithm: Option<String>,
+    /// LRA\*'s lookahead: an integer ≥ 1, or `"inf"`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub lookahead: Option<Lookahead>,
+    /// A\*'s weight, ≥ 1.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub weight: Option<f64>,
+    /// `covariant | mstar | euclidean`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub metric: Option<String>,
+    /// `left | trapezoid | midpoint | gl2 | chord`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub rule: Option<String>,
+    /// The Euclidean metric's metres per radian, > 0.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub heading_scale: Option<f64>,
+    /// `canonical | seeded`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub ik: Option<String>,
+    /// `certified | joint-distance | straight-line | none`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub heuristic: Option<String>,
+    /// Stop after this many expansions, ≥ 1.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub max_expansions: Option<i64>,
+    /// Stop after this many seconds, > 0.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub time_limit: Option<f64>,
+}
+
+/// A lookahead as written: a count, or a word (`"inf"`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Lookahead {
+    /// An integer (checked to be ≥ 1 when applied).
+    Count(i64),
+    /// A word: `"inf"` is the only one allowed.
+    Word(String),
+}
+
+impl From<i64> for Lookahead {
+    fn from(count: i64) -> Self {
+        Self::Count(count)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl serde::Serialize for Lookahead {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Count(count) => serializer.serialize_i64(*count),
+            Self::Word(word) => serializer.serialize_str(word),
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for Lookahead {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Lookahead;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an integer >= 1 or \"inf\"")
+            }
+            fn visit_i64<E>(self, value: i64) -> Result<Lookahead, E> {
+                Ok(Lookahead::Count(value))
+            }
+            fn visit_u64<E: serde::de::Error>(self, value: u64) -> Result<Lookahead, E> {
+                i64::try_from(value)
+                    .map(Lookahead::Count)
+                    .map_err(|_| E::custom("lookahead too large"))
+            }
+            fn visit_str<E>(self, value: &str) -> Result<Lookahead, E> {
+                Ok(Lookahead::Word(value.to_owned()))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}

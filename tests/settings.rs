@@ -1,0 +1,171 @@
+//! The one planner-settings type: it round-trips through TOML and JSON, it is what a scenario
+//! file's `[planner]` table reads, and the `plan` command's options are its keys, each listed in
+//! the help with its default.
+
+#![cfg(all(feature = "scenario", feature = "plot"))]
+
+use std::process::Command;
+use std::time::Duration;
+
+use covplan::metric::CostRule;
+use covplan::planner::{
+    Algorithm, HeuristicKind, MetricKind, PlannerSettings, PolicyKind, SettingsError, SettingsFile,
+};
+use covplan::scenario::Problem;
+use covplan::search::{INFINITE_LOOKAHEAD, Limits};
+
+fn samples() -> Vec<PlannerSettings> {
+    let default = PlannerSettings::default();
+    vec![
+        default,
+        PlannerSettings {
+            algorithm: Algorithm::Lra(INFINITE_LOOKAHEAD),
+            rule: CostRule::JointChord,
+            heuristic: HeuristicKind::JointDistance,
+            limits: Limits {
+                max_expansions: Some(123_456),
+                time_limit: Some(Duration::from_millis(2500)),
+            },
+            ..default
+        },
+        PlannerSettings {
+            algorithm: Algorithm::AStar,
+            weight: 2.5,
+            metric: MetricKind::Euclidean,
+            heading_scale: 0.25,
+            ik: PolicyKind::Seeded,
+            heuristic: HeuristicKind::StraightLine,
+            ..default
+        },
+        PlannerSettings {
+            algorithm: Algorithm::Lra(7),
+            metric: MetricKind::MStar,
+            rule: CostRule::GaussLegendre2,
+            ..default
+        },
+        PlannerSettings {
+            algorithm: Algorithm::Dijkstra,
+            heuristic: HeuristicKind::Zero,
+            ..default
+        },
+    ]
+}
+
+#[test]
+fn settings_round_trip_through_toml_and_json() {
+    for settings in samples() {
+        let toml_text = toml::to_string(&settings).unwrap();
+        let back: PlannerSettings = toml::from_str(&toml_text).unwrap();
+        assert_eq!(back, settings, "{toml_text}");
+        let json = serde_json::to_string(&settings).unwrap();
+        let back: PlannerSettings = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, settings, "{json}");
+    }
+    let inf = toml::to_string(&samples()[1]).unwrap();
+    assert!(inf.contains("lookahead = \"inf\""), "{inf}");
+}
+
+#[test]
+fn a_scenario_reads_the_same_table() {
+    let base = include_str!("../scenarios/three-link.toml");
+    for settings in samples() {
+        let table = toml::to_string(&settings).unwrap();
+        let file = format!("{base}\n[planner]\n{table}");
+        let problem = Problem::from_toml(&file, "settings.toml").unwrap();
+        assert_eq!(problem.planning, settings, "{table}");
+    }
+}
+
+#[test]
+fn bad_settings_name_their_key() {
+    let cases = [
+        ("algorithm = \"bfs\"", "algorithm"),
+        ("algorithm = \"astar\"\nlookahead = 2", "lookahead"),
+        ("algorithm = \"lra\"\nlookahead = 0", "lookahead"),
+        ("weight = 0.5", "weight"),
+        ("algorithm = \"dijkstra\"\nweight = 2", "weight"),
+        ("metric = \"manhattan\"", "metric"),
+        ("heading_scale = -1", "heading_scale"),
+        ("max_expansions = 0", "max_expansions"),
+        ("time_limit = 0", "time_limit"),
+    ];
+    for (table, key) in cases {
+        let file: SettingsFile = toml::from_str(table).unwrap();
+        let error: SettingsError = PlannerSettings::try_from(file).unwrap_err();
+        assert_eq!(error.key(), key, "{table}: {error}");
+        let through_serde = toml::from_str::<PlannerSettings>(table).unwrap_err();
+        assert!(through_serde.to_string().contains(key), "{through_serde}");
+    }
+    assert!(toml::from_str::<PlannerSettings>("speed = 3").is_err());
+}
+
+#[test]
+fn applying_overrides_changes_only_what_they_give() {
+    let mut settings = samples()[1];
+    let before = settings;
+    settings
+        .apply(&SettingsFile {
+            metric: Some("euclidean".into()),
+            ..SettingsFile::default()
+        })
+        .unwrap();
+    assert_eq!(settings.metric, MetricKind::Euclidean);
+    assert_eq!(
+        (settings.algorithm, settings.limits),
+        (before.algorithm, before.limits)
+    );
+    let refused = settings.apply(&SettingsFile {
+        rule: Some("simpson".into()),
+        ..SettingsFile::default()
+    });
+    assert!(refused.is_err());
+    assert_eq!(
+        settings.rule, before.rule,
+        "a refused override changes nothing"
+    );
+}
+
+/// The `plan` example's help, built as `tests/cli.rs` builds it.
+fn plan_help() -> String {
+    let status = Command::new(env!("CARGO"))
+        .args(["build", "--quiet", "--example", "plan"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut path = std::env::current_exe().unwrap();
+    path.pop();
+    if path.ends_with("deps") {
+        path.pop();
+    }
+    let output = Command::new(path.join("examples").join("plan"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    String::from_utf8(output.stdout).unwrap()
+}
+
+#[test]
+fn the_plan_help_lists_every_setting_with_its_default() {
+    let help = plan_help();
+    let defaults = serde_json::to_value(PlannerSettings::default()).unwrap();
+    let every_key = serde_json::to_value(samples()[1]).unwrap();
+    for key in every_key.as_object().unwrap().keys() {
+        let option = format!("--{}", key.replace('_', "-"));
+        let start = help
+            .find(&format!("{option} "))
+            .unwrap_or_else(|| panic!("{option} missing from\n{help}"));
+        let entry = &help[start..];
+        let entry = &entry[..entry[2..].find("\n  -").map_or(entry.len(), |end| end + 2)];
+        let shown = match &defaults[key] {
+            serde_json::Value::Null if key == "lookahead" => "1".to_owned(),
+            serde_json::Value::Null => "no limit".to_owned(),
+            serde_json::Value::String(name) => name.clone(),
+            number => number.to_string().trim_end_matches(".0").to_owned(),
+        };
+        assert!(
+            entry.contains(&format!("[default: {shown}]")),
+            "{option}: expected [default: {shown}] in {entry}"
+        );
+    }
+}
