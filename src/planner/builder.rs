@@ -199,13 +199,6 @@ impl<const N: usize> ArmPlanner<N> {
                 goal,
             });
         }
-        let start_q = self
-            .arm
-            .solve_canonical(&start, &self.posture, &self.sigma, &self.ik)
-            .map_err(|reason| PlanError::Start {
-                pose: start,
-                reason,
-            })?;
         let policy = self.settings.ik.policy(start_q);
         let mut nodes = ArmNodes::new(self.arm, self.sigma, lattice, policy, self.ik)?
             .with_workspace(self.workspace.clone());
