@@ -399,26 +399,7 @@ impl PlannerSettings {
             next.algorithm = Algorithm::parse(name).map_err(|m| invalid("algorithm", m))?;
         }
         if let Some(lookahead) = &file.lookahead {
-            let Algorithm::Lra(_) = next.algorithm else {
-                return Err(invalid(
-                    "lookahead",
-                    "a lookahead applies only to algorithm = \"lra\"".into(),
-                ));
-            };
-            let alpha = match lookahead {
-                Lookahead::Count(alpha) => u32::try_from(*alpha)
-                    .ok()
-                    .and_then(|a| parse_lookahead(&a.to_string()).ok())
-                    .ok_or_else(|| SettingsError::OutOfRange {
-                        key: "lookahead",
-                        value: alpha.to_string(),
-                        allowed: "an integer >= 1, or \"inf\"",
-                    })?,
-                Lookahead::Word(word) => {
-                    parse_lookahead(word).map_err(|m| invalid("lookahead", m))?
-                }
-            };
-            next.algorithm = Algorithm::Lra(alpha);
+            next.algorithm = Algorithm::Lra(lookahead_for(next.algorithm, lookahead)?);
         }
         if let Some(weight) = file.weight {
             if !(weight.is_finite() && weight >= 1.0) {
@@ -518,6 +499,30 @@ impl PlannerSettings {
                 .map(|m| i64::try_from(m).unwrap_or(i64::MAX)),
             time_limit: self.limits.time_limit.map(|t| t.as_secs_f64()),
         }
+    }
+}
+
+/// The lookahead `written` gives LRA\* (refused for any other algorithm).
+fn lookahead_for(algorithm: Algorithm, written: &Lookahead) -> Result<u32, SettingsError> {
+    let invalid = |message: String| SettingsError::Invalid {
+        key: "lookahead",
+        message,
+    };
+    let Algorithm::Lra(_) = algorithm else {
+        return Err(invalid(
+            "a lookahead applies only to algorithm = \"lra\"".into(),
+        ));
+    };
+    match written {
+        Lookahead::Count(alpha) => u32::try_from(*alpha)
+            .ok()
+            .and_then(|a| parse_lookahead(&a.to_string()).ok())
+            .ok_or_else(|| SettingsError::OutOfRange {
+                key: "lookahead",
+                value: alpha.to_string(),
+                allowed: "an integer >= 1, or \"inf\"",
+            }),
+        Lookahead::Word(word) => parse_lookahead(word).map_err(invalid),
     }
 }
 
