@@ -1,0 +1,7 @@
+//! Helpers shared by several test crates (`mod common;`). Each crate uses only some of them.
+
+#![allow(dead_code, reason = "each test crate uses only some of these helpers")]
+
+#[cfg(feature = "arm")]
+pub(crate) mod kinematics;
+pub(crate) mod search;
