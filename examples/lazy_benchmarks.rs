@@ -606,24 +606,25 @@ fn obstacle_report(
                     problem.solve(false)
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            solutions.sort_by_key(|solution| solution.stats.elapsed);
+            solutions.sort_by_key(|solution| solution.plan.stats.elapsed);
             let median = &solutions[repeats / 2];
             let cost = median
+                .plan
                 .cost
                 .ok_or_else(|| format!("{file}: {planner} found no path"))?;
             let optimum = *reference.get_or_insert(cost);
             if (cost - optimum).abs() > 1e-9 * optimum {
                 return Err(format!("{file}: {planner} cost {cost} ≠ Dijkstra's {optimum}").into());
             }
-            let arm = &median.arm_stats;
+            let arm = &median.plan.arm_stats;
             progress.suspend(|| {
                 println!(
                     "| {} | {planner} | {} | {} | {:.1} | {:.1} |",
                     problem.name(),
-                    median.stats.edge_evaluations,
+                    median.plan.stats.edge_evaluations,
                     arm.collision_checks,
                     arm.collision_time.as_secs_f64() * 1e3,
-                    median.stats.elapsed.as_secs_f64() * 1e3
+                    median.plan.stats.elapsed.as_secs_f64() * 1e3
                 );
             });
         }

@@ -14,9 +14,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use covplan::planner::Status;
 use covplan::planner::{Choice, Lookahead, SettingsError, SettingsFile};
 use covplan::render::{Trace, workspace_figure};
-use covplan::scenario::{Problem, Solution, Status};
+use covplan::scenario::{Problem, Solution};
 
 /// Plan an arm's path through a scenario file's lattice, among its obstacles.
 ///
@@ -142,7 +143,7 @@ fn run(args: &Args) -> Result<Status, Failure> {
     let solution = problem
         .solve(args.export_edges.is_some())
         .map_err(|e| Failure::Input(format!("{}: {e}", args.scenario.display())))?;
-    if let Some(snapped) = &solution.snapped_goal {
+    if let Some(snapped) = &solution.plan.snapped_goal {
         eprintln!("note: {snapped}");
     }
     if args.json {
@@ -165,7 +166,7 @@ fn run(args: &Args) -> Result<Status, Failure> {
         draw(&problem, &solution, file).map_err(|e| Failure::Output(e.to_string()))?;
         eprintln!("drew {}", file.display());
     }
-    Ok(solution.status)
+    Ok(solution.plan.status)
 }
 
 /// The workspace with the path and the arm at a dozen points along it.
@@ -174,7 +175,7 @@ fn draw(
     solution: &Solution,
     file: &std::path::Path,
 ) -> Result<(), covplan::render::RenderError> {
-    let path = &solution.path;
+    let path = &solution.plan.path;
     let samples = 12.min(path.len());
     let arms = (0..samples)
         .map(|i| {
@@ -184,13 +185,13 @@ fn draw(
         })
         .collect();
     let trace = Trace {
-        label: match solution.cost {
+        label: match solution.plan.cost {
             Some(cost) => format!(
                 "{} ({}), cost {cost:.4}",
                 solution.settings.planner.algorithm,
                 solution.settings.planner.metric.name()
             ),
-            None => format!("{:?}", solution.status),
+            None => format!("{:?}", solution.plan.status),
         },
         colour: (200, 40, 40),
         poses: path

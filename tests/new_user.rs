@@ -17,8 +17,9 @@ use covplan::kinematics::{
 };
 use covplan::lattice::Se2Lattice;
 use covplan::metric::{ArmNodes, IkPolicy, inverse_pullback, submersion};
-use covplan::planner::{ArmPlanner, PlanError, time_limit};
-use covplan::scenario::{Problem, ScenarioError, SolveError, Status};
+use covplan::planner::Status;
+use covplan::planner::{ArmPlanner, PlanError, PlannerSettings, time_limit};
+use covplan::scenario::{Problem, ScenarioError, SolveError};
 use covplan::search::{AStar, CarriedCost, FnLattice, LraStar, SearchError, Zero, dijkstra_fn};
 use covplan::uncertainty::{NoiseModel, compare_paths};
 
@@ -122,8 +123,8 @@ fn a_goal_off_the_lattice_is_announced_in_text_and_json() {
         .unwrap()
         .solve(false)
         .unwrap();
-    assert_eq!(solution.status, Status::Solved);
-    let snapped = solution.snapped_goal.expect("the goal was snapped");
+    assert_eq!(solution.plan.status, Status::Solved);
+    let snapped = solution.plan.snapped_goal.expect("the goal was snapped");
     assert_eq!(snapped.given, [-1.23, 1.0, 90.0]);
     assert!((snapped.planned[0] + 1.2).abs() < 1e-9 && (snapped.distance - 0.03).abs() < 1e-9);
     assert!(snapped.to_string().contains("not a lattice point"));
@@ -134,7 +135,7 @@ fn a_goal_off_the_lattice_is_announced_in_text_and_json() {
         .unwrap()
         .solve(false)
         .unwrap();
-    assert!(exact.snapped_goal.is_none());
+    assert!(exact.plan.snapped_goal.is_none());
     assert!(serde_json::to_value(&exact).unwrap()["snapped_goal"].is_null());
 
     let plan = ArmPlanner::new([1.0, 0.8, 0.6], [1.0, 0.25, 0.0625])
@@ -300,4 +301,52 @@ fn monte_carlo_reports_the_position_block_and_the_heading_apart() {
         assert!((spread.position_trace - (c[(0, 0)] + c[(1, 1)])).abs() < 1e-15);
         assert!((spread.heading_variance - c[(2, 2)]).abs() < 1e-15);
     }
+}
+
+#[test]
+fn the_planner_and_a_scenario_file_report_one_result() {
+    let solution = Problem::from_toml(THREE_LINK, "three.toml")
+        .unwrap()
+        .solve(false)
+        .unwrap();
+    let report = ArmPlanner::new([1.0, 0.8, 0.6], [1.0, 0.25, 0.0625])
+        .unwrap()
+        .resolution(0.1)
+        .bounds([-2.4, 2.4], [-2.4, 2.4])
+        .posture([0.0, 1.0, 0.0])
+        .plan_report(
+            Pose::new(1.2, 1.0, FRAC_PI_2),
+            Pose::new(-1.2, 1.0, FRAC_PI_2),
+        )
+        .unwrap();
+    let plan = &solution.plan;
+    assert_eq!((report.status, report.cost), (plan.status, plan.cost));
+    assert_eq!(report.path, plan.path);
+    assert_eq!(
+        (report.start_cell, report.goal_cell),
+        (plan.start_cell, plan.goal_cell)
+    );
+    assert_eq!(report.stats.expansions, plan.stats.expansions);
+    let text = report.to_string();
+    assert!(text.starts_with("solved: cost 2.6516"), "{text}");
+    assert!(text.contains("(1.2000, 1.0000, 90.0000°)"), "{text}");
+
+    // A limit is a report with its status, not an error.
+    let limited = ArmPlanner::new([1.0, 0.8, 0.6], [1.0, 0.25, 0.0625])
+        .unwrap()
+        .resolution(0.1)
+        .settings(PlannerSettings {
+            limits: covplan::search::Limits {
+                max_expansions: Some(3),
+                time_limit: None,
+            },
+            ..PlannerSettings::default()
+        })
+        .plan_report(
+            Pose::new(1.2, 1.0, FRAC_PI_2),
+            Pose::new(-1.2, 1.0, FRAC_PI_2),
+        )
+        .unwrap();
+    assert_eq!(limited.status, Status::ExpansionLimit);
+    assert!(!limited.solved && limited.path.is_empty() && limited.stats.expansions == 3);
 }

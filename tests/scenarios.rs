@@ -15,10 +15,11 @@ use covplan::kinematics::{Joints, PlanarArm, Unusable, wrap_angle, wrap_joints};
 use covplan::lattice::Se2Lattice;
 use covplan::metric::{CostRule, Endpoint, QueryError};
 use covplan::paper::{Planner, Scenario, compare};
+use covplan::planner::Status;
 use covplan::planner::{
     Algorithm, Choice, HeuristicKind, MetricKind, PlanError, PlannerSettings, PolicyKind,
 };
-use covplan::scenario::{Location, Problem, ScenarioError, Solution, SolveError, Status};
+use covplan::scenario::{Location, Problem, ScenarioError, Solution, SolveError};
 use covplan::search::INFINITE_LOOKAHEAD;
 
 /// The scenario files, enumerated at run time so that a new file is covered.
@@ -39,8 +40,8 @@ fn solve(problem: &Problem) -> Solution {
 
 fn solved_cost(problem: &Problem) -> f64 {
     let solution = solve(problem);
-    assert_eq!(solution.status, Status::Solved, "{}", problem.name());
-    solution.cost.unwrap()
+    assert_eq!(solution.plan.status, Status::Solved, "{}", problem.name());
+    solution.plan.cost.unwrap()
 }
 
 fn joints3(q: &[f64]) -> Joints<3> {
@@ -67,16 +68,16 @@ fn forward(links: &[f64], q: &[f64]) -> [f64; 3] {
 /// moves (26-neighbours, headings wrapping round), each configuration reaching its waypoint.
 fn check_path(problem: &Problem, solution: &Solution) {
     let name = problem.name();
-    assert_eq!(solution.status, Status::Solved, "{name}");
+    assert_eq!(solution.plan.status, Status::Solved, "{name}");
     assert!(
-        solution.solved && solution.cost.is_some_and(|c| c > 0.0),
+        solution.plan.solved && solution.plan.cost.is_some_and(|c| c > 0.0),
         "{name}"
     );
-    let (first, last) = (&solution.path[0], solution.path.last().unwrap());
-    assert_eq!(first.cell, solution.start_cell, "{name}");
-    assert_eq!(last.cell, solution.goal_cell, "{name}");
+    let (first, last) = (&solution.plan.path[0], solution.plan.path.last().unwrap());
+    assert_eq!(first.cell, solution.plan.start_cell, "{name}");
+    assert_eq!(last.cell, solution.plan.goal_cell, "{name}");
     let headings = i64::from(problem.lattice_spec().1);
-    for pair in solution.path.windows(2) {
+    for pair in solution.plan.path.windows(2) {
         let [a, b] = [pair[0].cell, pair[1].cell].map(|c| c.map(i64::from));
         let dk = (b[2] - a[2]).rem_euclid(headings);
         assert!(
@@ -85,7 +86,7 @@ fn check_path(problem: &Problem, solution: &Solution) {
         );
         assert_ne!(a, b, "{name}: a waypoint repeated");
     }
-    for waypoint in &solution.path {
+    for waypoint in &solution.plan.path {
         assert_eq!(waypoint.q.len(), problem.links().len());
         let [x, y, phi] = forward(problem.links(), &waypoint.q);
         // Inverse kinematics converges to 1e-10 in position and heading.
@@ -114,10 +115,10 @@ fn every_scenario_file_plans_to_a_lattice_path() {
         let json = serde_json::to_value(&solution).unwrap();
         let name = path.display();
         assert_eq!(json["solved"], true, "{name}");
-        assert_eq!(json["cost"].as_f64(), solution.cost, "{name}");
+        assert_eq!(json["cost"].as_f64(), solution.plan.cost, "{name}");
         let waypoints = json["path"].as_array().unwrap();
-        assert_eq!(waypoints.len(), solution.path.len(), "{name}");
-        for (value, waypoint) in waypoints.iter().zip(&solution.path) {
+        assert_eq!(waypoints.len(), solution.plan.path.len(), "{name}");
+        for (value, waypoint) in waypoints.iter().zip(&solution.plan.path) {
             for key in ["x", "y", "phi"] {
                 assert!(value[key].is_f64(), "{name}: path.{key} in {value}");
             }
@@ -217,7 +218,7 @@ fn narrow_passage_costs_more_and_its_path_is_collision_free() {
     assert_eq!(passage.goal(), free.goal());
     let solution = solve(&passage);
     check_path(&passage, &solution);
-    let (cost, free_cost) = (solution.cost.unwrap(), solved_cost(&free));
+    let (cost, free_cost) = (solution.plan.cost.unwrap(), solved_cost(&free));
     assert!(
         cost > free_cost + 1e-6,
         "{cost} vs {free_cost} without obstacles"
@@ -226,7 +227,7 @@ fn narrow_passage_costs_more_and_its_path_is_collision_free() {
     let arm = arm3(&passage);
     let workspace = passage.workspace();
     assert!(workspace.self_collision() && workspace.thickness() > 0.0);
-    for waypoint in &solution.path {
+    for waypoint in &solution.plan.path {
         let contact = workspace.collision(&arm, &joints3(&waypoint.q));
         assert_eq!(contact, None, "at {:?}", waypoint.cell);
     }
@@ -236,7 +237,7 @@ fn narrow_passage_costs_more_and_its_path_is_collision_free() {
         .and_then(|w| w.with_resolution(1e-9))
         .unwrap()
         .with_self_collision(true);
-    for pair in solution.path.windows(2) {
+    for pair in solution.plan.path.windows(2) {
         for q in along(&pair[0].q, &pair[1].q, 200) {
             let contact = exact.collision(&arm, &q);
             assert_eq!(
@@ -271,7 +272,7 @@ fn a_blocked_route_forces_a_detour_all_searches_agree_on() {
 
     // The box is across the free route: some waypoint or motion of it collides.
     let (arm, workspace) = (arm3(&problem), problem.workspace());
-    let hit = free_path.path.windows(2).any(|pair| {
+    let hit = free_path.plan.path.windows(2).any(|pair| {
         let (a, b) = (joints3(&pair[0].q), joints3(&pair[1].q));
         workspace.collision(&arm, &a).is_some()
             || workspace.motion_collision(&arm, &a, &b).0.is_some()
@@ -289,9 +290,9 @@ fn a_blocked_route_forces_a_detour_all_searches_agree_on() {
         problem.planning.algorithm = algorithm;
         let solution = solve(&problem);
         check_path(&problem, &solution);
-        costs.push((algorithm, solution.cost.unwrap()));
+        costs.push((algorithm, solution.plan.cost.unwrap()));
     }
-    let (detour, free_cost) = (costs[0].1, free_path.cost.unwrap());
+    let (detour, free_cost) = (costs[0].1, free_path.plan.cost.unwrap());
     assert!(
         detour > free_cost + 1e-6,
         "{detour} vs {free_cost} unblocked"
@@ -313,7 +314,7 @@ fn exported_edges_contain_the_path_and_read_back_exactly() {
     let solution = problem.solve(true).unwrap();
     let edges = &solution.evaluated_edges;
     let mut total = 0.0;
-    for pair in solution.path.windows(2) {
+    for pair in solution.plan.path.windows(2) {
         let (from, to) = (pair[0].cell, pair[1].cell);
         let cost = edges
             .iter()
@@ -322,7 +323,7 @@ fn exported_edges_contain_the_path_and_read_back_exactly() {
             .unwrap_or_else(|| panic!("path edge {from:?} -> {to:?} not evaluated with a cost"));
         total += cost;
     }
-    let cost = solution.cost.unwrap();
+    let cost = solution.plan.cost.unwrap();
     assert!((total - cost).abs() <= 1e-9, "{total} vs {cost}");
     assert!(
         edges.iter().any(|e| e.cost.is_none()),
@@ -549,7 +550,7 @@ fn bad_choices_obstacles_and_sigma_say_what_is_allowed() {
 
 fn solve_error(text: &str) -> SolveError {
     match Problem::from_toml(text, "test.toml").unwrap().solve(false) {
-        Ok(solution) => panic!("planned: {:?}", solution.status),
+        Ok(solution) => panic!("planned: {:?}", solution.plan.status),
         Err(error) => error,
     }
 }
@@ -607,12 +608,12 @@ fn limits_and_missing_paths_are_solutions_with_statistics() {
     let text = three_link_text();
     let limited = appended(&text, "[planner]\nmax_expansions = 5");
     let solution = solve(&Problem::from_toml(&limited, "test.toml").unwrap());
-    assert_eq!(solution.status, Status::ExpansionLimit);
-    assert!(!solution.solved && solution.cost.is_none() && solution.path.is_empty());
+    assert_eq!(solution.plan.status, Status::ExpansionLimit);
+    assert!(!solution.plan.solved && solution.plan.cost.is_none() && solution.plan.path.is_empty());
     assert!(
-        (1..=5).contains(&solution.stats.expansions),
+        (1..=5).contains(&solution.plan.stats.expansions),
         "{:?}",
-        solution.stats
+        solution.plan.stats
     );
 
     // The lattice's y range [0.4, 2.4] meets x = 0 only inside the wall, so the end effector
@@ -623,12 +624,12 @@ fn limits_and_missing_paths_are_solutions_with_statistics() {
         "[[obstacles]]\nbox = { center = [0.0, 1.45], size = [0.1, 2.2] }",
     );
     let solution = solve(&Problem::from_toml(&walled, "test.toml").unwrap());
-    assert_eq!(solution.status, Status::NoPath);
-    assert!(!solution.solved && solution.cost.is_none() && solution.path.is_empty());
+    assert_eq!(solution.plan.status, Status::NoPath);
+    assert!(!solution.plan.solved && solution.plan.cost.is_none() && solution.plan.path.is_empty());
     assert!(
-        solution.stats.expansions > 0 && solution.arm_stats.colliding_edges > 0,
+        solution.plan.stats.expansions > 0 && solution.plan.arm_stats.colliding_edges > 0,
         "{:?}",
-        solution.arm_stats
+        solution.plan.arm_stats
     );
 }
 

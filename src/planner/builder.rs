@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use super::{ArmPlan, PlanError, PlannerSettings, plan_with};
+use super::{ArmPlan, PlanError, PlanReport, PlannerSettings, plan_with};
 use crate::collision::Workspace;
 use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose};
 use crate::lattice::Se2Lattice;
@@ -169,6 +169,17 @@ impl<const N: usize> ArmPlanner<N> {
     /// search that ends without a path (its statistics are in the error).
     pub fn plan(&self, start: Pose, goal: Pose) -> Result<ArmPlan<N>, PlanError> {
         self.prepare(start, goal)?.plan(&self.settings)
+    }
+
+    /// Plans from `start` to `goal` and reports the outcome whatever the arm's size: a search
+    /// that ends without a path is a report with its [`Status`](super::Status) and statistics.
+    ///
+    /// # Errors
+    ///
+    /// As [`plan`](Self::plan), except a search that finds no path or meets a limit.
+    pub fn plan_report(&self, start: Pose, goal: Pose) -> Result<PlanReport, PlanError> {
+        let query = self.prepare(start, goal)?;
+        query.report(query.plan(&self.settings))
     }
 
     /// Everything [`plan`](Self::plan) builds before it searches: the lattice anchored at

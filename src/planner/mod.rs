@@ -8,11 +8,13 @@
 //! can be compared on one scale.
 
 mod builder;
+mod report;
 mod settings;
 
 use std::fmt;
 
 pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
+pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
     Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
     SettingsError, SettingsFile, parse_lookahead, shown, time_limit,
@@ -132,7 +134,7 @@ pub struct ArmPlan<const N: usize> {
 }
 
 /// The plan as a person reads it: cost, notice of a snapped goal, the path's poses (headings in
-/// degrees) and configurations (degrees), and the work done.
+/// degrees) and configurations (degrees), and the work done; as [`PlanReport`] writes it.
 impl<const N: usize> fmt::Display for ArmPlan<N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
@@ -144,22 +146,9 @@ impl<const N: usize> fmt::Display for ArmPlan<N> {
         if let Some(snapped) = &self.snapped_goal {
             writeln!(f, "note: {snapped}")?;
         }
-        for (pose, q) in self.poses.iter().zip(&self.joints) {
-            let degrees: Vec<String> = q.iter().map(|a| format!("{:.2}", a.to_degrees())).collect();
-            writeln!(f, "  {pose:.4}  q = [{}]°", degrees.join(", "))?;
-        }
-        let (s, arm) = (&self.stats, &self.arm_stats);
-        write!(
-            f,
-            "{} expansions, {} edge evaluations, {} nodes solved, {} IK calls, {} collision \
-             checks in {:.3} ms",
-            s.expansions,
-            s.edge_evaluations,
-            arm.metric.node_computations,
-            arm.ik_calls,
-            arm.collision_checks,
-            s.elapsed.as_secs_f64() * 1e3
-        )
+        let path = self.poses.iter().zip(&self.joints);
+        report::write_path(f, path.map(|(pose, q)| (*pose, q.as_slice())))?;
+        report::write_work(f, &self.stats, &self.arm_stats)
     }
 }
 

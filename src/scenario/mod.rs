@@ -75,11 +75,14 @@
 //! ```
 //! use covplan::scenario::Problem;
 //!
-//! let problem = Problem::load("scenarios/three-link.toml")?;
-//! let solution = problem.solve(false)?;
-//! assert!(solution.solved);
-//! assert_eq!(solution.path.first().unwrap().cell, solution.start_cell);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! fn main() -> Result<(), Box<dyn std::error::Error>> {
+//!     let problem = Problem::load("scenarios/three-link.toml")?;
+//!     let solution = problem.solve(false)?;
+//!     assert!(solution.plan.solved);
+//!     assert_eq!(solution.plan.path[0].cell, solution.plan.start_cell);
+//!     println!("{solution}");
+//!     Ok(())
+//! }
 //! ```
 
 mod error;
@@ -91,7 +94,7 @@ use std::path::Path;
 
 pub use error::{Location, ScenarioError};
 use format::File;
-pub use solve::{EdgeRow, SettingsReport, Solution, SolveError, Status, Waypoint};
+pub use solve::{EdgeRow, SettingsReport, Solution, SolveError};
 use validate::Reader;
 
 use crate::collision::Workspace;

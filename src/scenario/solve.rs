@@ -3,13 +3,9 @@
 use serde::Serialize;
 
 use super::{MAX_LINKS, Problem};
-use crate::kinematics::{
-    Covariance, CovarianceError, JointLimits, Joints, KinematicsError, PlanarArm,
-};
-use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
-use crate::metric::{ArmNodes, ArmStats};
-use crate::planner::{ArmPlanner, PlanError, PlannerSettings, SnappedGoal};
-use crate::search::{SearchError, Stats};
+use crate::kinematics::{Covariance, CovarianceError, JointLimits, KinematicsError, PlanarArm};
+use crate::lattice::{Se2Error, Se2Lattice};
+use crate::planner::{ArmPlanner, PlanError, PlanReport, PlannerSettings};
 
 /// Runs `$body` with the const `$n` set to the run-time link count `$links` (3 to
 /// [`MAX_LINKS`]); `$otherwise` for any other count.
@@ -78,39 +74,6 @@ pub enum SolveError {
     },
 }
 
-/// How a search ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum Status {
-    /// A path was found.
-    Solved,
-    /// No path exists on the lattice.
-    NoPath,
-    /// The expansion limit stopped the search.
-    ExpansionLimit,
-    /// The time limit stopped the search.
-    TimeLimit,
-}
-
-/// A node of a path.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Waypoint {
-    /// Position, metres.
-    pub x: f64,
-    /// Position, metres.
-    pub y: f64,
-    /// Heading, radians.
-    pub phi: f64,
-    /// The lattice cell `[i, j, k]`.
-    pub cell: [u32; 3],
-    /// The arm's configuration, radians.
-    pub q: Vec<f64>,
-    /// The base, the joints and the end effector at `q` (for drawing).
-    #[serde(skip)]
-    pub joints: Vec<[f64; 2]>,
-}
-
 /// An edge whose true cost the search evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EdgeRow {
@@ -145,30 +108,16 @@ pub struct SettingsReport {
     pub self_collision: bool,
 }
 
-/// What planning a [`Problem`] found: the path (if any), its cost, the statistics and the
-/// settings used. Serialises to the JSON the `plan` example prints.
+/// What planning a [`Problem`] found: the scenario's name, the [`PlanReport`] (status, path,
+/// cost, statistics) and the settings used. Serialises to the JSON the `plan` example prints,
+/// the report's keys at the top level.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Solution {
     /// The scenario's name.
     pub scenario: String,
-    /// Whether a path was found.
-    pub solved: bool,
-    /// How the search ended.
-    pub status: Status,
-    /// The path's cost, when solved.
-    pub cost: Option<f64>,
-    /// The start's cell.
-    pub start_cell: [u32; 3],
-    /// The cell planned to: the lattice point nearest the goal given.
-    pub goal_cell: [u32; 3],
-    /// Set when the goal given is not a lattice point: it and the point planned to instead.
-    pub snapped_goal: Option<SnappedGoal>,
-    /// The path from start to goal; empty when not solved.
-    pub path: Vec<Waypoint>,
-    /// Every counter the search keeps.
-    pub stats: Stats,
-    /// The arm's work: nodes solved, IK calls, collision checks.
-    pub arm_stats: ArmStats,
+    /// What the search found.
+    #[serde(flatten)]
+    pub plan: PlanReport,
     /// The settings used.
     pub settings: SettingsReport,
     /// The edges whose true cost the search evaluated, in the order it evaluated them, when
@@ -195,37 +144,7 @@ impl std::fmt::Display for Solution {
             s.thickness,
             s.collision_resolution
         )?;
-        if let Some(snapped) = &self.snapped_goal {
-            writeln!(f, "note       {snapped}")?;
-        }
-        match self.cost {
-            Some(cost) => writeln!(
-                f,
-                "result     solved: cost {cost:.6}, {} edges",
-                self.path.len().saturating_sub(1)
-            )?,
-            None => writeln!(f, "result     not solved: {:?}", self.status)?,
-        }
-        let (st, arm) = (&self.stats, &self.arm_stats);
-        writeln!(
-            f,
-            "search     {:.3} s; {} expansions, {} edge evaluations, {} heap pushes",
-            st.elapsed.as_secs_f64(),
-            st.expansions,
-            st.edge_evaluations,
-            st.heap_pushes
-        )?;
-        write!(
-            f,
-            "metric     {} nodes solved ({:.3} s), {} IK calls, {} configurations checked for \
-             collision ({:.3} s), {} edges collide",
-            arm.metric.node_computations,
-            arm.metric.evaluation_time.as_secs_f64(),
-            arm.ik_calls,
-            arm.collision_checks,
-            arm.collision_time.as_secs_f64(),
-            arm.colliding_edges
-        )
+        write!(f, "{}", self.plan)
     }
 }
 
@@ -289,9 +208,10 @@ impl Problem {
             .recording_edges(record_edges)
             .prepare(self.start, self.goal)?;
         let found = query.plan(&self.planning);
-        let nodes = &query.nodes;
-        let lattice = nodes.lattice();
-        let evaluated_edges = nodes
+        let plan = query.report(found)?;
+        let lattice = query.nodes.lattice();
+        let evaluated_edges = query
+            .nodes
             .evaluated_edges()
             .iter()
             .map(|edge| EdgeRow {
@@ -300,38 +220,9 @@ impl Problem {
                 cost: edge.cost,
             })
             .collect();
-        let (status, cost, path, stats) = match found {
-            Ok(plan) => {
-                let path = plan
-                    .cells
-                    .iter()
-                    .zip(&plan.joints)
-                    .map(|(&cell, q)| waypoint(nodes, cell, q))
-                    .collect();
-                (Status::Solved, Some(plan.cost), path, plan.stats)
-            }
-            Err(PlanError::Search(SearchError::NoPath { stats })) => {
-                (Status::NoPath, None, Vec::new(), stats)
-            }
-            Err(PlanError::Search(SearchError::ExpansionLimit { stats, .. })) => {
-                (Status::ExpansionLimit, None, Vec::new(), stats)
-            }
-            Err(PlanError::Search(SearchError::TimeLimit { stats, .. })) => {
-                (Status::TimeLimit, None, Vec::new(), stats)
-            }
-            Err(error) => return Err(SolveError::Plan(error)),
-        };
         Ok(Solution {
             scenario: self.name.clone(),
-            solved: status == Status::Solved,
-            status,
-            cost,
-            start_cell: lattice.coords(lattice.cell_at(&query.start)?),
-            goal_cell: lattice.coords(lattice.cell_at(&query.planned_goal)?),
-            snapped_goal: query.snapped_goal(),
-            path,
-            stats,
-            arm_stats: nodes.stats(),
+            plan,
             settings: self.report(lattice),
             evaluated_edges,
         })
@@ -349,17 +240,5 @@ impl Problem {
             collision_resolution: self.workspace.resolution(),
             self_collision: self.workspace.self_collision(),
         }
-    }
-}
-
-fn waypoint<const N: usize>(nodes: &ArmNodes<N>, cell: Se2Cell, q: &Joints<N>) -> Waypoint {
-    let pose = nodes.lattice().pose(cell);
-    Waypoint {
-        x: pose.x,
-        y: pose.y,
-        phi: pose.phi,
-        cell: nodes.lattice().coords(cell),
-        q: q.iter().copied().collect(),
-        joints: nodes.arm().joint_positions(q),
     }
 }

@@ -40,7 +40,8 @@ pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood};
 use crate::planner::Algorithm;
-use crate::scenario::{Problem, Status};
+use crate::planner::Status;
+use crate::scenario::Problem;
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
     SearchError, Stats, Zero,
@@ -380,24 +381,25 @@ impl Job {
         planning.algorithm = self.planner;
         match problem.solve(false) {
             Ok(solution) => {
-                let m = &solution.stats.metric;
-                let arm = &solution.arm_stats;
+                let m = &solution.plan.stats.metric;
+                let arm = &solution.plan.arm_stats;
                 Outcome {
-                    status: match solution.status {
+                    status: match solution.plan.status {
                         Status::Solved => "solved",
                         Status::NoPath => "no_path",
                         Status::TimeLimit => "time_limit",
                         _ => "expansion_limit",
                     },
-                    cost: solution.cost,
+                    cost: solution.plan.cost,
                     optimal: problem.planning.is_optimal(),
                     path_edges: solution
+                        .plan
                         .solved
-                        .then(|| solution.path.len().saturating_sub(1) as u64),
+                        .then(|| solution.plan.path.len().saturating_sub(1) as u64),
                     evaluating: m.evaluation_time + arm.collision_time,
-                    cache_hits: solution.stats.lazy.cache_hits + m.edge_cache_hits,
+                    cache_hits: solution.plan.stats.lazy.cache_hits + m.edge_cache_hits,
                     collision_checks: arm.collision_checks,
-                    stats: solution.stats,
+                    stats: solution.plan.stats,
                     error: None,
                 }
             }

@@ -1,0 +1,186 @@
+//! A plan as people and programs read it: [`PlanReport`], the one result that the `plan`
+//! command prints, scenario files return and JSON carries, with poses in the file's units.
+
+use std::fmt;
+
+use super::{ArmPlan, PlanError, PreparedQuery, SnappedGoal};
+use crate::kinematics::{Joints, Pose};
+use crate::lattice::Se2Cell;
+use crate::metric::{ArmNodes, ArmStats};
+use crate::search::{SearchError, Stats};
+
+/// How a planning attempt ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case")
+)]
+#[non_exhaustive]
+pub enum Status {
+    /// A path was found.
+    Solved,
+    /// No path exists on the lattice.
+    NoPath,
+    /// The expansion limit stopped the search.
+    ExpansionLimit,
+    /// The time limit stopped the search.
+    TimeLimit,
+}
+
+/// A node of a path: its pose, its lattice cell and the arm's configuration there.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Waypoint {
+    /// Position, metres.
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+    /// Heading, radians.
+    pub phi: f64,
+    /// The lattice cell `[i, j, k]`.
+    pub cell: [u32; 3],
+    /// The arm's configuration, radians.
+    pub q: Vec<f64>,
+    /// The base, the joints and the end effector at `q` (for drawing).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub joints: Vec<[f64; 2]>,
+}
+
+impl Waypoint {
+    /// The waypoint of `cell` with configuration `q` on `nodes`' lattice.
+    pub fn of<const N: usize>(nodes: &ArmNodes<N>, cell: Se2Cell, q: &Joints<N>) -> Self {
+        let pose = nodes.lattice().pose(cell);
+        Self {
+            x: pose.x,
+            y: pose.y,
+            phi: pose.phi,
+            cell: nodes.lattice().coords(cell),
+            q: q.iter().copied().collect(),
+            joints: nodes.arm().joint_positions(q),
+        }
+    }
+
+    /// Its pose.
+    pub fn pose(&self) -> Pose {
+        Pose::new(self.x, self.y, self.phi)
+    }
+}
+
+/// What planning a query found, whatever the arm's size: the status, the path (if any) with its
+/// poses and configurations, its cost and the work done. `Display` writes it in degrees.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct PlanReport {
+    /// Whether a path was found.
+    pub solved: bool,
+    /// How the search ended.
+    pub status: Status,
+    /// The path's cost, when solved.
+    pub cost: Option<f64>,
+    /// The start's cell.
+    pub start_cell: [u32; 3],
+    /// The cell planned to: the lattice point nearest the goal given.
+    pub goal_cell: [u32; 3],
+    /// Set when the goal given is not a lattice point: it and the point planned to instead.
+    pub snapped_goal: Option<SnappedGoal>,
+    /// The path from start to goal; empty when not solved.
+    pub path: Vec<Waypoint>,
+    /// Every counter the search keeps.
+    pub stats: Stats,
+    /// The node table's work over the whole query (the start and goal included): nodes
+    /// solved, IK calls, collision checks.
+    pub arm_stats: ArmStats,
+}
+
+impl<const N: usize> PreparedQuery<N> {
+    /// The report of `found`, a plan of this query: solved, or a search that ended without a
+    /// path (no path, a limit) with its statistics.
+    ///
+    /// # Errors
+    ///
+    /// Any other [`PlanError`] of `found`, and a lattice error for endpoints off the lattice.
+    pub fn report(&self, found: Result<ArmPlan<N>, PlanError>) -> Result<PlanReport, PlanError> {
+        let nodes = &self.nodes;
+        let (status, cost, path, stats) = match found {
+            Ok(plan) => {
+                let path = plan
+                    .cells
+                    .iter()
+                    .zip(&plan.joints)
+                    .map(|(&cell, q)| Waypoint::of(nodes, cell, q))
+                    .collect();
+                (Status::Solved, Some(plan.cost), path, plan.stats)
+            }
+            Err(PlanError::Search(SearchError::NoPath { stats })) => {
+                (Status::NoPath, None, Vec::new(), stats)
+            }
+            Err(PlanError::Search(SearchError::ExpansionLimit { stats, .. })) => {
+                (Status::ExpansionLimit, None, Vec::new(), stats)
+            }
+            Err(PlanError::Search(SearchError::TimeLimit { stats, .. })) => {
+                (Status::TimeLimit, None, Vec::new(), stats)
+            }
+            Err(error) => return Err(error),
+        };
+        let lattice = nodes.lattice();
+        Ok(PlanReport {
+            solved: status == Status::Solved,
+            status,
+            cost,
+            start_cell: lattice.coords(lattice.cell_at(&self.start)?),
+            goal_cell: lattice.coords(lattice.cell_at(&self.planned_goal)?),
+            snapped_goal: self.snapped_goal(),
+            path,
+            stats,
+            arm_stats: nodes.stats(),
+        })
+    }
+}
+
+/// The path, one pose (heading in degrees) and configuration (degrees) a line.
+pub(super) fn write_path<'p>(
+    f: &mut fmt::Formatter<'_>,
+    path: impl Iterator<Item = (Pose, &'p [f64])>,
+) -> fmt::Result {
+    for (pose, q) in path {
+        let degrees: Vec<String> = q.iter().map(|a| format!("{:.2}", a.to_degrees())).collect();
+        writeln!(f, "  {pose:.4}  q = [{}]°", degrees.join(", "))?;
+    }
+    Ok(())
+}
+
+/// The work done, one line.
+pub(super) fn write_work(f: &mut fmt::Formatter<'_>, s: &Stats, arm: &ArmStats) -> fmt::Result {
+    write!(
+        f,
+        "{} expansions, {} edge evaluations, {} nodes solved, {} IK calls, {} collision checks \
+         ({} edges collide) in {:.3} ms",
+        s.expansions,
+        s.edge_evaluations,
+        arm.metric.node_computations,
+        arm.ik_calls,
+        arm.collision_checks,
+        arm.colliding_edges,
+        s.elapsed.as_secs_f64() * 1e3
+    )
+}
+
+/// The result, a notice of a snapped goal, the path and the work done.
+impl fmt::Display for PlanReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.cost {
+            Some(cost) => writeln!(
+                f,
+                "solved: cost {cost:.6} over {} edges",
+                self.path.len().saturating_sub(1)
+            )?,
+            None => writeln!(f, "not solved: {:?}", self.status)?,
+        }
+        if let Some(snapped) = &self.snapped_goal {
+            writeln!(f, "note: {snapped}")?;
+        }
+        write_path(f, self.path.iter().map(|w| (w.pose(), w.q.as_slice())))?;
+        write_work(f, &self.stats, &self.arm_stats)
+    }
+}
