@@ -3,8 +3,8 @@
 use serde::Serialize;
 
 use super::{MAX_LINKS, Problem};
-use crate::kinematics::{Covariance, CovarianceError, JointLimits, KinematicsError, PlanarArm};
-use crate::lattice::{Se2Error, Se2Lattice};
+use crate::kinematics::{Covariance, JointLimits, PlanarArm};
+use crate::lattice::Se2Lattice;
 use crate::planner::{ArmPlanner, PlanError, PlanReport, PlannerSettings};
 
 /// Runs `$body` with the const `$n` set to the run-time link count `$links` (3 to
@@ -53,17 +53,8 @@ pub(super) fn check_covariance(entries: &[f64], n: usize) -> Result<(), String> 
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SolveError {
-    /// The arm or its limits.
-    #[error("the arm: {0}")]
-    Kinematics(#[from] KinematicsError),
-    /// Σ.
-    #[error("sigma: {0}")]
-    Covariance(#[from] CovarianceError),
-    /// The lattice could not be built, or the goal lies outside it.
-    #[error("the lattice: {0}")]
-    Lattice(#[from] Se2Error),
-    /// The start or goal is not usable (out of reach, colliding, ...), or the settings do not
-    /// fit together (LRA\* with the seeded policy, ...).
+    /// The arm, Σ, the lattice, the start or goal cannot be planned (out of reach, colliding,
+    /// ...), or the settings do not fit together (LRA\* with the seeded policy, ...).
     #[error(transparent)]
     Plan(#[from] PlanError),
     /// The problem's arm has a number of links this build does not plan.
@@ -191,13 +182,13 @@ impl Problem {
             .map_err(|_| SolveError::Links {
                 links: self.links.len(),
             })?;
-        let mut arm = PlanarArm::new(links)?;
+        let mut arm = PlanarArm::new(links).map_err(PlanError::from)?;
         if let Some(limits) = &self.limits {
             let lower = std::array::from_fn(|i| limits[i][0]);
             let upper = std::array::from_fn(|i| limits[i][1]);
-            arm = arm.with_limits(JointLimits::new(lower, upper)?);
+            arm = arm.with_limits(JointLimits::new(lower, upper).map_err(PlanError::from)?);
         }
-        let sigma = Covariance::<N>::from_row_slice(&self.sigma)?;
+        let sigma = Covariance::<N>::from_row_slice(&self.sigma).map_err(PlanError::from)?;
         let query = ArmPlanner::with_covariance(arm, sigma)?
             .resolution(self.resolution)
             .headings(self.headings)
