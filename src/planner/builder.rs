@@ -16,7 +16,7 @@ use crate::metric::{ArmNodes, Endpoint, QueryError};
 /// | lattice resolution | the arm's reach / 40 | [`resolution`](Self::resolution) |
 /// | headings | 4 (90° apart, the paper's) | [`headings`](Self::headings) |
 /// | bounds | the square `[-reach, reach]²` | [`bounds`](Self::bounds) |
-/// | reference posture of canonical IK | every joint but the base bent by `π / N` | [`posture`](Self::posture) |
+/// | start configuration | canonical IK of the start pose nearest a posture with every joint but the base bent by `π / N`; nodes then stay closest to it | [`posture`](Self::posture) |
 /// | joint limits, obstacles | none | [`limits`](Self::limits), [`obstacles`](Self::obstacles) |
 /// | search | A\*, covariant metric `M`, trapezoid rule, canonical IK, certified-bound heuristic | [`settings`](Self::settings) |
 ///
@@ -116,8 +116,8 @@ impl<const N: usize> ArmPlanner<N> {
         self
     }
 
-    /// The reference posture (radians) that canonical IK keeps nodes closest to, and the start
-    /// configuration's seed.
+    /// The posture (radians) that the start configuration is solved nearest to (canonical IK of
+    /// the start pose); under canonical IK every node then stays closest to that configuration.
     #[must_use]
     pub fn posture(mut self, q: [f64; N]) -> Self {
         self.posture = Joints::from(q);
