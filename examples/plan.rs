@@ -139,11 +139,13 @@ fn run(args: &Args) -> Result<Status, Failure> {
     problem
         .planning
         .apply(&args.overrides())
+        .and_then(|()| problem.planning.check(problem.links().len()))
         .map_err(|e| Failure::Usage(option_error(&e)))?;
     let solution = problem
         .solve(args.export_edges.is_some())
         .map_err(|e| Failure::Input(format!("{}: {e}", args.scenario.display())))?;
-    if let Some(snapped) = &solution.plan.snapped_goal {
+    if let (true, Some(snapped)) = (args.json, &solution.plan.snapped_goal) {
+        // The text output says so itself.
         eprintln!("note: {snapped}");
     }
     if args.json {
@@ -191,13 +193,10 @@ fn draw(
                 solution.settings.planner.algorithm,
                 solution.settings.planner.metric.name()
             ),
-            None => format!("{:?}", solution.plan.status),
+            None => solution.plan.status.to_string(),
         },
         colour: (200, 40, 40),
-        poses: path
-            .iter()
-            .map(|w| covplan::kinematics::Pose::new(w.x, w.y, w.phi))
-            .collect(),
+        poses: path.iter().map(covplan::planner::Waypoint::pose).collect(),
         arms,
     };
     let reach = problem.links().iter().sum();

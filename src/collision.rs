@@ -298,6 +298,7 @@ impl Workspace {
 
     /// The polygons and discs to draw: per obstacle, its outline (a polygon's vertices, a box's
     /// corners, or a circle's centre and radius).
+    #[cfg(feature = "plot")]
     pub(crate) fn outlines(&self) -> impl Iterator<Item = Outline<'_>> {
         self.shapes.iter().map(|(shape, _)| match shape {
             Shape::Disc { center, radius } => Outline::Disc(*center, *radius),
@@ -307,6 +308,7 @@ impl Workspace {
 }
 
 /// An obstacle's outline, for drawing.
+#[cfg(feature = "plot")]
 pub(crate) enum Outline<'a> {
     /// Centre and radius.
     Disc([f64; 2], f64),

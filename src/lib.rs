@@ -7,7 +7,7 @@
 //! | --- | --- | --- |
 //! | the search framework | [`search`] (traits, Dijkstra, A\*, LRA\*, queues), [`lattice`] (grids; `petgraph` graphs) | always (`petgraph`) |
 //! | planar arms | `kinematics`, `collision`, `lattice::Se2Lattice`, `metric`, `planner`, `uncertainty` | `arm` |
-//! | applications | `scenario` (TOML files), `render` (SVG), `sweep` (benchmark sweeps), `paper` (the paper's experiment) | `scenario`, `plot`, `sweep` |
+//! | applications | `paper` (the paper's experiment), `scenario` (TOML files), `render` (SVG), `sweep` (benchmark sweeps) | `arm`, `scenario`, `plot`, `sweep` |
 //!
 //! With `default-features = false` the crate is the framework alone, with three dependencies
 //! (`thiserror`, `rustc-hash`, `priority-queue`). `ARCHITECTURE.md` in the repository gives the

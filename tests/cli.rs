@@ -1,40 +1,14 @@
 //! The `plan` command as a user runs it: its exit codes follow the one documented scheme
 //! (README, `examples/plan.rs`): 0 solved, 1 a bad scenario file or query, 2 a bad command line,
-//! 3 no path, 4 a limit stopped the search.
+//! 3 no path, 4 a limit stopped the search, 5 an output that cannot be written.
 
 #![cfg(all(feature = "scenario", feature = "plot"))]
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-use std::sync::OnceLock;
+use std::process::Output;
 
-/// The `plan` example, built once for this test binary (with the features it was built with).
-fn plan_command() -> &'static PathBuf {
-    static BUILT: OnceLock<PathBuf> = OnceLock::new();
-    BUILT.get_or_init(|| {
-        let status = Command::new(env!("CARGO"))
-            .args(["build", "--quiet", "--example", "plan"])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .status()
-            .expect("cargo runs");
-        assert!(status.success(), "building the plan example failed");
-        let mut path = std::env::current_exe().expect("the test's own path");
-        path.pop();
-        if path.ends_with("deps") {
-            path.pop();
-        }
-        path.join("examples")
-            .join(format!("plan{}", std::env::consts::EXE_SUFFIX))
-    })
-}
+mod common;
 
-fn plan(args: &[&str]) -> Output {
-    Command::new(plan_command())
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the plan example runs")
-}
+use common::examples::plan;
 
 fn code(output: &Output) -> i32 {
     output.status.code().expect("exited, not killed")
@@ -52,6 +26,32 @@ fn exit_codes_follow_the_documented_scheme() {
 
     let limited = plan(&["scenarios/three-link.toml", "--max-expansions", "5"]);
     assert_eq!(code(&limited), 4);
+
+    // A wall between start and goal (as in tests/scenarios.rs): no path.
+    let walled = temp_scenario(
+        "walled",
+        &format!(
+            "{}\n[[obstacles]]\nbox = {{ center = [0.0, 1.45], size = [0.1, 2.2] }}\n",
+            include_str!("../scenarios/three-link.toml")
+                .replace("headings = 4", "headings = 4\ny = [0.4, 2.4]")
+        ),
+    );
+    let no_path = plan(&[walled.to_str().unwrap()]);
+    std::fs::remove_file(&walled).unwrap();
+    assert_eq!(
+        code(&no_path),
+        3,
+        "{}",
+        String::from_utf8_lossy(&no_path.stderr)
+    );
+
+    // An output that cannot be written.
+    let unwritable = plan(&[
+        "scenarios/three-link.toml",
+        "--svg",
+        "/no/such/folder/plan.svg",
+    ]);
+    assert_eq!(code(&unwritable), 5);
 
     let missing = plan(&["scenarios/no-such-file.toml"]);
     assert_eq!(code(&missing), 1);
@@ -77,20 +77,31 @@ fn exit_codes_follow_the_documented_scheme() {
 
 #[test]
 fn a_tiny_time_limit_is_accepted_and_stops_the_search() {
+    // The clock is read every 256 expansions, and the search needs 1 656: a nanosecond has
+    // passed by the first reading.
     let output = plan(&["scenarios/three-link.toml", "--time-limit", "1e-10"]);
-    let status = code(&output);
-    assert!(
-        status == 4 || status == 0,
-        "{status}: {}",
-        String::from_utf8_lossy(&output.stderr)
+    assert_eq!(
+        code(&output),
+        4,
+        "{}",
+        String::from_utf8_lossy(&output.stdout)
     );
+    assert!(String::from_utf8_lossy(&output.stdout).contains("not solved: time_limit"));
+}
+
+/// `text` written to a scenario file of its own in the temporary folder.
+fn temp_scenario(name: &str, text: &str) -> std::path::PathBuf {
+    let file = std::env::temp_dir().join(format!("covplan-cli-{name}-{}.toml", std::process::id()));
+    std::fs::write(&file, text).unwrap();
+    file
 }
 
 #[test]
 fn a_snapped_goal_is_announced() {
-    let file = std::env::temp_dir().join(format!("covplan-cli-snap-{}.toml", std::process::id()));
-    let text = include_str!("../scenarios/three-link.toml").replace("x = -1.2", "x = -1.23");
-    std::fs::write(&file, text).unwrap();
+    let file = temp_scenario(
+        "snap",
+        &include_str!("../scenarios/three-link.toml").replace("x = -1.2", "x = -1.23"),
+    );
     let output = plan(&[file.to_str().unwrap(), "--json"]);
     std::fs::remove_file(&file).unwrap();
     assert_eq!(code(&output), 0);

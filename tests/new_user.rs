@@ -237,9 +237,13 @@ fn a_huge_scenario_file_is_refused_before_it_is_read() {
     std::fs::write(&path, &huge).unwrap();
     let loaded = Problem::load(&path);
     std::fs::remove_file(&path).unwrap();
-    assert!(
-        matches!(loaded, Err(ScenarioError::TooLarge { bytes, .. }) if bytes == huge.len() as u64)
-    );
+    assert!(matches!(loaded, Err(ScenarioError::TooLarge { .. })));
+    // A device reports a size of 0; it is read no further than the cap.
+    #[cfg(unix)]
+    assert!(matches!(
+        Problem::load("/dev/zero"),
+        Err(ScenarioError::TooLarge { .. })
+    ));
 }
 
 #[test]
@@ -295,11 +299,24 @@ fn monte_carlo_reports_the_position_block_and_the_heading_apart() {
         .collect();
     let model = NoiseModel::RateIndependent { kappa: 1e-4 };
     let comparison = compare_paths(&arm, &sigma, &path, &path, model, 50, 10, 1).unwrap();
-    let jacobian = arm.jacobian(&path[4]);
+    // An independent first-order spread: the Jacobian by central differences of the pose.
+    let q = path[4];
+    let h = 1e-6;
+    let mut jacobian = nalgebra::Matrix3::<f64>::zeros();
+    for j in 0..3 {
+        let mut step = Joints::<3>::zeros();
+        step[j] = h;
+        let (plus, minus) = (arm.pose(&(q + step)), arm.pose(&(q - step)));
+        jacobian[(0, j)] = (plus.x - minus.x) / (2.0 * h);
+        jacobian[(1, j)] = (plus.y - minus.y) / (2.0 * h);
+        jacobian[(2, j)] = (plus.phi - minus.phi) / (2.0 * h);
+    }
     let c = jacobian * sigma.matrix() * jacobian.transpose();
     for spread in comparison.final_spread {
-        assert!((spread.position_trace - (c[(0, 0)] + c[(1, 1)])).abs() < 1e-15);
-        assert!((spread.heading_variance - c[(2, 2)]).abs() < 1e-15);
+        assert!((spread.position_trace - (c[(0, 0)] + c[(1, 1)])).abs() < 1e-8);
+        assert!((spread.heading_variance - c[(2, 2)]).abs() < 1e-8);
+        // The heading term is in rad², the position block in m²: both count, apart.
+        assert!(spread.heading_variance > 0.0 && spread.position_trace > spread.heading_variance);
     }
 }
 
@@ -327,6 +344,12 @@ fn the_planner_and_a_scenario_file_report_one_result() {
         (plan.start_cell, plan.goal_cell)
     );
     assert_eq!(report.stats.expansions, plan.stats.expansions);
+    // The same work, counted over the search alike.
+    let work = |s: &covplan::metric::ArmStats| {
+        (s.metric.node_computations, s.ik_calls, s.collision_checks)
+    };
+    assert_eq!(work(&report.arm_stats), work(&plan.arm_stats));
+    assert!(report.arm_stats.metric.node_computations > 0);
     let text = report.to_string();
     assert!(text.starts_with("solved: cost 2.6516"), "{text}");
     assert!(text.contains("(1.2000, 1.0000, 90.0000°)"), "{text}");

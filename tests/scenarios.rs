@@ -488,7 +488,7 @@ fn out_of_range_values_name_key_line_and_range() {
             add("[planner]\ntime_limit = 0"),
             "planner.time_limit",
             "0",
-            "seconds, finite and > 0 (leave it out for no limit)",
+            "seconds, > 0 and at most 1.8e19 (leave it out for no limit)",
         ),
     ];
     for (text, key, given, range) in cases {

@@ -4,8 +4,9 @@
 
 #![cfg(all(feature = "scenario", feature = "plot"))]
 
-use std::process::Command;
 use std::time::Duration;
+
+mod common;
 
 use covplan::metric::CostRule;
 use covplan::planner::{
@@ -94,9 +95,55 @@ fn bad_settings_name_their_key() {
         let error: SettingsError = PlannerSettings::try_from(file).unwrap_err();
         assert_eq!(error.key(), key, "{table}: {error}");
         let through_serde = toml::from_str::<PlannerSettings>(table).unwrap_err();
-        assert!(through_serde.to_string().contains(key), "{through_serde}");
+        assert!(
+            through_serde.message().contains(&format!("`{key}`")),
+            "{through_serde}"
+        );
     }
     assert!(toml::from_str::<PlannerSettings>("speed = 3").is_err());
+}
+
+#[test]
+fn overriding_the_algorithm_keeps_what_goes_with_it() {
+    let mut settings = PlannerSettings {
+        algorithm: Algorithm::Lra(4),
+        ..PlannerSettings::default()
+    };
+    let lra = SettingsFile {
+        algorithm: Some("lra".into()),
+        ..SettingsFile::default()
+    };
+    settings.apply(&lra).unwrap();
+    assert_eq!(
+        settings.algorithm,
+        Algorithm::Lra(4),
+        "a bare `lra` keeps α"
+    );
+    let weighted = PlannerSettings {
+        weight: 2.0,
+        ..PlannerSettings::default()
+    };
+    let mut dijkstra = weighted;
+    let error = dijkstra
+        .apply(&SettingsFile {
+            algorithm: Some("dijkstra".into()),
+            ..SettingsFile::default()
+        })
+        .unwrap_err();
+    assert_eq!(error.key(), "weight");
+    assert!(error.to_string().contains("not dijkstra"), "{error}");
+    assert_eq!(dijkstra, weighted, "refused, so unchanged");
+    // Fields set directly are checked before planning.
+    let direct = PlannerSettings {
+        algorithm: Algorithm::Dijkstra,
+        ..weighted
+    };
+    assert!(direct.check(3).is_err());
+    let joint_distance = PlannerSettings {
+        heuristic: HeuristicKind::JointDistance,
+        ..PlannerSettings::default()
+    };
+    assert!(joint_distance.check(4).is_ok() && joint_distance.check(5).is_err());
 }
 
 #[test]
@@ -125,24 +172,9 @@ fn applying_overrides_changes_only_what_they_give() {
     );
 }
 
-/// The `plan` example's help, built as `tests/cli.rs` builds it.
+/// The `plan` example's help.
 fn plan_help() -> String {
-    let status = Command::new(env!("CARGO"))
-        .args(["build", "--quiet", "--example", "plan"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let mut path = std::env::current_exe().unwrap();
-    path.pop();
-    if path.ends_with("deps") {
-        path.pop();
-    }
-    let output = Command::new(path.join("examples").join("plan"))
-        .arg("--help")
-        .output()
-        .unwrap();
-    String::from_utf8(output.stdout).unwrap()
+    String::from_utf8(common::examples::plan(&["--help"]).stdout).unwrap()
 }
 
 #[test]

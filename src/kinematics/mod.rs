@@ -31,7 +31,7 @@ pub use ik::{IkSettings, smallest_singular_value};
 pub(crate) use ik::{Reference, adjugate};
 pub(crate) use trig::sin_cos;
 
-pub use pose::{Pose, wrap_angle};
+pub use pose::{Pose, shown, wrap_angle};
 
 use nalgebra::{SMatrix, SVector};
 

@@ -55,14 +55,40 @@ pub fn wrap_angle(angle: f64) -> f64 {
     }
 }
 
+/// `x` as a message shows it: as written for ordinary magnitudes, in exponent form when the
+/// plain form would run to hundreds of digits.
+pub fn shown(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// `x` to `precision` decimals, or in exponent form when that would run to hundreds of digits.
+fn shown_to(x: f64, precision: usize) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+        format!("{x:.precision$}")
+    } else {
+        format!("{x:.precision$e}")
+    }
+}
+
 /// `(x, y, φ°)`: the heading in degrees, as scenario files write it, each number to the
-/// formatter's precision (shortest round-trip digits by default).
+/// formatter's precision (shortest round-trip digits by default; exponent form for magnitudes
+/// that would otherwise print hundreds of digits).
 impl fmt::Display for Pose {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let degrees = self.phi.to_degrees();
+        let [x, y, phi] = [self.x, self.y, self.phi.to_degrees()];
         match f.precision() {
-            Some(p) => write!(f, "({:.p$}, {:.p$}, {degrees:.p$}°)", self.x, self.y),
-            None => write!(f, "({}, {}, {degrees}°)", self.x, self.y),
+            Some(p) => write!(
+                f,
+                "({}, {}, {}°)",
+                shown_to(x, p),
+                shown_to(y, p),
+                shown_to(phi, p)
+            ),
+            None => write!(f, "({}, {}, {}°)", shown(x), shown(y), shown(phi)),
         }
     }
 }
@@ -108,5 +134,8 @@ mod tests {
         let pose = Pose::new(1.5, -0.25, PI / 2.0);
         assert_eq!(pose.to_string(), "(1.5, -0.25, 90°)");
         assert_eq!(format!("{pose:.2}"), "(1.50, -0.25, 90.00°)");
+        let far = Pose::new(1e300, -1e-300, 0.0);
+        assert_eq!(far.to_string(), "(1e300, -1e-300, 0°)");
+        assert_eq!(format!("{far:.1}"), "(1.0e300, -1.0e-300, 0.0°)");
     }
 }

@@ -2,11 +2,11 @@
 
 use std::fmt;
 
-use super::{ArmPlan, PlanError, PlanReport, PlannerSettings, plan_with};
+use super::{ArmPlan, PlanError, PlanReport, PlannerSettings, plan_counted};
 use crate::collision::Workspace;
-use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose};
+use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose, shown};
 use crate::lattice::Se2Lattice;
-use crate::metric::{ArmNodes, Endpoint, QueryError};
+use crate::metric::{ArmNodes, ArmStats, Endpoint, QueryError};
 
 /// Plans a planar arm from a start pose to a goal pose under joint noise Σ: the arm, the lattice,
 /// the obstacles and the search, each with a default that can be changed by one call.
@@ -168,7 +168,7 @@ impl<const N: usize> ArmPlanner<N> {
     /// without a usable configuration, an unusable goal, settings that do not fit together, or a
     /// search that ends without a path (its statistics are in the error).
     pub fn plan(&self, start: Pose, goal: Pose) -> Result<ArmPlan<N>, PlanError> {
-        self.prepare(start, goal)?.plan(&self.settings)
+        self.prepare(start, goal)?.plan()
     }
 
     /// Plans from `start` to `goal` and reports the outcome whatever the arm's size: a search
@@ -178,8 +178,7 @@ impl<const N: usize> ArmPlanner<N> {
     ///
     /// As [`plan`](Self::plan), except a search that finds no path or meets a limit.
     pub fn plan_report(&self, start: Pose, goal: Pose) -> Result<PlanReport, PlanError> {
-        let query = self.prepare(start, goal)?;
-        query.report(query.plan(&self.settings))
+        self.prepare(start, goal)?.plan_report()
     }
 
     /// Everything [`plan`](Self::plan) builds before it searches: the lattice anchored at
@@ -190,6 +189,7 @@ impl<const N: usize> ArmPlanner<N> {
     ///
     /// As [`plan`](Self::plan), except the search's.
     pub fn prepare(&self, start: Pose, goal: Pose) -> Result<PreparedQuery<N>, PlanError> {
+        self.settings.check(N)?;
         let start_q = self
             .arm
             .solve_canonical(&start, &self.posture, &self.sigma, &self.ik)
@@ -218,6 +218,7 @@ impl<const N: usize> ArmPlanner<N> {
         }
         Ok(PreparedQuery {
             nodes,
+            settings: self.settings,
             start,
             goal,
             planned_goal,
@@ -228,8 +229,10 @@ impl<const N: usize> ArmPlanner<N> {
 /// A query ready to search: its node table, and the goal as given and as planned to.
 #[derive(Debug)]
 pub struct PreparedQuery<const N: usize> {
-    /// The node table on the lattice anchored at the start.
+    /// The node table on the lattice anchored at the start, built for `settings.ik`.
     pub nodes: ArmNodes<N>,
+    /// The settings the query is planned with.
+    pub settings: PlannerSettings,
     /// The start pose, a lattice point.
     pub start: Pose,
     /// The goal as given.
@@ -244,28 +247,39 @@ impl<const N: usize> PreparedQuery<N> {
         SnappedGoal::of(&self.goal, &self.planned_goal)
     }
 
-    /// Plans the query as `settings` say (its IK policy is the table's).
+    /// Plans the query.
     ///
     /// # Errors
     ///
-    /// As [`plan_with`]; a snapped goal that is unusable is [`PlanError::Goal`], with the goal
+    /// As [`plan_with`](super::plan_with); a snapped goal that is unusable is [`PlanError::Goal`], with the goal
     /// as given and as planned to.
-    pub fn plan(&self, settings: &PlannerSettings) -> Result<ArmPlan<N>, PlanError> {
+    pub fn plan(&self) -> Result<ArmPlan<N>, PlanError> {
+        self.plan_counted().map_err(|(error, _)| error)
+    }
+
+    /// [`plan`](Self::plan), with the table's work during the search beside an error.
+    pub(super) fn plan_counted(&self) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
         let snapped_goal = self.snapped_goal();
-        match plan_with(&self.nodes, settings, &self.start, &self.planned_goal) {
+        match plan_counted(&self.nodes, &self.settings, &self.start, &self.planned_goal) {
             Ok(mut plan) => {
                 plan.snapped_goal = snapped_goal;
                 Ok(plan)
             }
-            Err(PlanError::Query(QueryError::Unusable {
-                endpoint: Endpoint::Goal,
-                pose,
-                reason,
-            })) if snapped_goal.is_some() => Err(PlanError::Goal {
-                given: self.goal,
-                planned: pose,
-                reason,
-            }),
+            Err((
+                PlanError::Query(QueryError::Unusable {
+                    endpoint: Endpoint::Goal,
+                    pose,
+                    reason,
+                }),
+                work,
+            )) if snapped_goal.is_some() => Err((
+                PlanError::Goal {
+                    given: self.goal,
+                    planned: pose,
+                    reason,
+                },
+                work,
+            )),
             Err(error) => Err(error),
         }
     }
@@ -305,9 +319,13 @@ impl fmt::Display for SnappedGoal {
         let [px, py, pphi] = self.planned;
         write!(
             f,
-            "the goal ({gx}, {gy}, {gphi}°) is not a lattice point: planned to the nearest, \
+            "the goal ({}, {}, {}°) is not a lattice point: planned to the nearest, \
              ({px:.4}, {py:.4}, {pphi:.2}°), {:.4} m and {:.2}° away",
-            self.distance, self.turn_degrees
+            shown(gx),
+            shown(gy),
+            shown(gphi),
+            self.distance,
+            self.turn_degrees
         )
     }
 }

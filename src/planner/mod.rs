@@ -17,7 +17,7 @@ pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
 pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
     Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
-    SettingsError, SettingsFile, parse_lookahead, shown, time_limit,
+    SettingsError, SettingsFile, parse_lookahead, time_limit,
 };
 
 use crate::kinematics::{CovarianceError, Joints, KinematicsError, Pose, Unusable, wrap_joints};
@@ -30,7 +30,7 @@ use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
 };
 
-/// Why [`plan`] found no plan.
+/// Why [`plan_with`] or [`ArmPlanner`] found no plan.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {
@@ -80,6 +80,9 @@ pub enum PlanError {
         /// The goal given.
         goal: Pose,
     },
+    /// Settings that do not go together, or do not fit the arm.
+    #[error("the planner settings: {0}")]
+    Settings(#[from] SettingsError),
     /// The start or goal cannot be planned from or to.
     #[error(transparent)]
     Query(#[from] QueryError),
@@ -167,8 +170,20 @@ pub fn plan_with<const N: usize>(
     start: &Pose,
     goal: &Pose,
 ) -> Result<ArmPlan<N>, PlanError> {
-    let (start, goal) = nodes.query(start, goal)?;
-    let metric = ArmMetric::new(nodes, settings.cost())?;
+    plan_counted(nodes, settings, start, goal).map_err(|(error, _)| error)
+}
+
+/// [`plan_with`], with the table's work during the search beside an error (zero when the search
+/// did not start), so that a search without a path still reports it.
+pub(crate) fn plan_counted<const N: usize>(
+    nodes: &ArmNodes<N>,
+    settings: &PlannerSettings,
+    start: &Pose,
+    goal: &Pose,
+) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
+    let unsearched = |error: PlanError| (error, ArmStats::default());
+    let (start, goal) = nodes.query(start, goal).map_err(|e| unsearched(e.into()))?;
+    let metric = ArmMetric::new(nodes, settings.cost()).map_err(|e| unsearched(e.into()))?;
     let (path, arm_stats) = match (settings.algorithm, settings.heuristic) {
         (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
             search(nodes, metric, Zero, settings, start, goal)
@@ -178,7 +193,7 @@ pub fn plan_with<const N: usize>(
             search(nodes, metric, heuristic, settings, start, goal)
         }
         (_, HeuristicKind::JointDistance) => {
-            let heuristic = JointDistance::new(&metric, goal)?;
+            let heuristic = JointDistance::new(&metric, goal).map_err(|e| unsearched(e.into()))?;
             search(nodes, metric, heuristic, settings, start, goal)
         }
         (_, HeuristicKind::StraightLine) => {
@@ -186,12 +201,13 @@ pub fn plan_with<const N: usize>(
             search(nodes, metric, heuristic, settings, start, goal)
         }
     };
-    let path = path?;
-    let executed = executed_nodes(nodes, &path.states)?;
+    let searched = |error: PlanError| (error, arm_stats);
+    let path = path.map_err(|e| searched(e.into()))?;
+    let executed = executed_nodes(nodes, &path.states).map_err(searched)?;
     let cost = if nodes.is_seeded() {
         metric
             .chained_cost(&path.states, &executed)
-            .map_err(|(from, to)| PlanError::ReplayedEdge { from, to })?
+            .map_err(|(from, to)| searched(PlanError::ReplayedEdge { from, to }))?
     } else {
         path.cost
     };

@@ -1,9 +1,11 @@
 //! A plan as people and programs read it: [`PlanReport`], the one result that the `plan`
-//! command prints, scenario files return and JSON carries, with poses in the file's units.
+//! command prints, scenario files return and JSON carries. `Display` writes headings and joint
+//! angles in degrees; JSON keeps the computed radians (`phi`, `q`) and gives a snapped goal in
+//! degrees, as scenario files write it.
 
 use std::fmt;
 
-use super::{ArmPlan, PlanError, PreparedQuery, SnappedGoal};
+use super::{PlanError, PreparedQuery, SnappedGoal};
 use crate::kinematics::{Joints, Pose};
 use crate::lattice::Se2Cell;
 use crate::metric::{ArmNodes, ArmStats};
@@ -26,6 +28,24 @@ pub enum Status {
     ExpansionLimit,
     /// The time limit stopped the search.
     TimeLimit,
+}
+
+impl Status {
+    /// The name JSON and records use: `solved`, `no_path`, `expansion_limit`, `time_limit`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Solved => "solved",
+            Self::NoPath => "no_path",
+            Self::ExpansionLimit => "expansion_limit",
+            Self::TimeLimit => "time_limit",
+        }
+    }
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// A node of a path: its pose, its lattice cell and the arm's configuration there.
@@ -88,21 +108,21 @@ pub struct PlanReport {
     pub path: Vec<Waypoint>,
     /// Every counter the search keeps.
     pub stats: Stats,
-    /// The node table's work over the whole query (the start and goal included): nodes
-    /// solved, IK calls, collision checks.
+    /// The node table's work during the search, as [`ArmPlan::arm_stats`](super::ArmPlan):
+    /// nodes solved, IK calls, collision checks.
     pub arm_stats: ArmStats,
 }
 
 impl<const N: usize> PreparedQuery<N> {
-    /// The report of `found`, a plan of this query: solved, or a search that ended without a
-    /// path (no path, a limit) with its statistics.
+    /// Plans the query and reports the outcome: solved, or a search that ended without a path
+    /// (no path, a limit) with its statistics.
     ///
     /// # Errors
     ///
-    /// Any other [`PlanError`] of `found`, and a lattice error for endpoints off the lattice.
-    pub fn report(&self, found: Result<ArmPlan<N>, PlanError>) -> Result<PlanReport, PlanError> {
+    /// Any other [`PlanError`] of [`plan`](Self::plan).
+    pub fn plan_report(&self) -> Result<PlanReport, PlanError> {
         let nodes = &self.nodes;
-        let (status, cost, path, stats) = match found {
+        let (status, cost, path, stats, arm_stats) = match self.plan_counted() {
             Ok(plan) => {
                 let path = plan
                     .cells
@@ -110,18 +130,25 @@ impl<const N: usize> PreparedQuery<N> {
                     .zip(&plan.joints)
                     .map(|(&cell, q)| Waypoint::of(nodes, cell, q))
                     .collect();
-                (Status::Solved, Some(plan.cost), path, plan.stats)
+                (
+                    Status::Solved,
+                    Some(plan.cost),
+                    path,
+                    plan.stats,
+                    plan.arm_stats,
+                )
             }
-            Err(PlanError::Search(SearchError::NoPath { stats })) => {
-                (Status::NoPath, None, Vec::new(), stats)
+            Err((PlanError::Search(error), arm_stats)) => {
+                let status = match &error {
+                    SearchError::NoPath { .. } => Status::NoPath,
+                    SearchError::ExpansionLimit { .. } => Status::ExpansionLimit,
+                    SearchError::TimeLimit { .. } => Status::TimeLimit,
+                    _ => return Err(PlanError::Search(error)),
+                };
+                let stats = error.stats().copied().unwrap_or_default();
+                (status, None, Vec::new(), stats, arm_stats)
             }
-            Err(PlanError::Search(SearchError::ExpansionLimit { stats, .. })) => {
-                (Status::ExpansionLimit, None, Vec::new(), stats)
-            }
-            Err(PlanError::Search(SearchError::TimeLimit { stats, .. })) => {
-                (Status::TimeLimit, None, Vec::new(), stats)
-            }
-            Err(error) => return Err(error),
+            Err((error, _)) => return Err(error),
         };
         let lattice = nodes.lattice();
         Ok(PlanReport {
@@ -133,7 +160,7 @@ impl<const N: usize> PreparedQuery<N> {
             snapped_goal: self.snapped_goal(),
             path,
             stats,
-            arm_stats: nodes.stats(),
+            arm_stats,
         })
     }
 }
@@ -175,7 +202,7 @@ impl fmt::Display for PlanReport {
                 "solved: cost {cost:.6} over {} edges",
                 self.path.len().saturating_sub(1)
             )?,
-            None => writeln!(f, "not solved: {:?}", self.status)?,
+            None => writeln!(f, "not solved: {}", self.status)?,
         }
         if let Some(snapped) = &self.snapped_goal {
             writeln!(f, "note: {snapped}")?;

@@ -10,7 +10,7 @@
 use std::fmt;
 use std::time::Duration;
 
-use crate::kinematics::Joints;
+use crate::kinematics::{Joints, shown};
 use crate::metric::{CostRule, EdgeCost, IkPolicy, Tensor};
 use crate::search::{INFINITE_LOOKAHEAD, Limits};
 
@@ -349,16 +349,6 @@ impl SettingsError {
     }
 }
 
-/// `x` as a message shows it: as written for ordinary magnitudes, in exponent form when the
-/// plain form would run to hundreds of digits.
-pub fn shown(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
-        x.to_string()
-    } else {
-        format!("{x:e}")
-    }
-}
-
 impl PlannerSettings {
     /// What edges cost under these settings.
     pub fn cost(&self) -> EdgeCost {
@@ -396,7 +386,13 @@ impl PlannerSettings {
         let mut next = *self;
         let invalid = |key, message: String| SettingsError::Invalid { key, message };
         if let Some(name) = &file.algorithm {
-            next.algorithm = Algorithm::parse(name).map_err(|m| invalid("algorithm", m))?;
+            let algorithm = Algorithm::parse(name).map_err(|m| invalid("algorithm", m))?;
+            // A bare `lra` keeps the lookahead already set, so that overriding the algorithm
+            // alone does not reset it.
+            next.algorithm = match (name.as_str(), next.algorithm) {
+                ("lra", Algorithm::Lra(alpha)) => Algorithm::Lra(alpha),
+                _ => algorithm,
+            };
         }
         if let Some(lookahead) = &file.lookahead {
             next.algorithm = Algorithm::Lra(lookahead_for(next.algorithm, lookahead)?);
@@ -410,12 +406,6 @@ impl PlannerSettings {
                 });
             }
             next.weight = weight;
-        }
-        if next.weight > 1.0 && next.algorithm != Algorithm::AStar {
-            return Err(invalid(
-                "weight",
-                "a weight applies only to algorithm = \"astar\"".into(),
-            ));
         }
         if let Some(name) = &file.metric {
             next.metric = MetricKind::parse(name).map_err(|m| invalid("metric", m))?;
@@ -454,20 +444,53 @@ impl PlannerSettings {
                 Some(time_limit(seconds).map_err(|_| SettingsError::OutOfRange {
                     key: "time_limit",
                     value: shown(seconds),
-                    allowed: "seconds, finite and > 0 (leave it out for no limit)",
+                    allowed: "seconds, > 0 and at most 1.8e19 (leave it out for no limit)",
                 })?);
         }
+        next.check_combination()?;
         *self = next;
         Ok(())
     }
 
-    /// Checks the settings against an arm of `links` links.
+    /// Checks that the settings go together: a lookahead ≥ 1, a weight ≥ 1 and above 1 only
+    /// for A\*, a positive heading scale.
+    fn check_combination(&self) -> Result<(), SettingsError> {
+        let invalid = |key, message: String| Err(SettingsError::Invalid { key, message });
+        if self.algorithm == Algorithm::Lra(0) {
+            return invalid("lookahead", "LRA*'s lookahead is at least 1".into());
+        }
+        if !(self.weight.is_finite() && self.weight >= 1.0) {
+            return invalid("weight", format!("{}: finite and >= 1", shown(self.weight)));
+        }
+        if self.weight > 1.0 && self.algorithm != Algorithm::AStar {
+            return invalid(
+                "weight",
+                format!(
+                    "a weight ({}) applies only to algorithm = \"astar\", not {}",
+                    shown(self.weight),
+                    self.algorithm
+                ),
+            );
+        }
+        if !(self.heading_scale.is_finite() && self.heading_scale > 0.0) {
+            return invalid(
+                "heading_scale",
+                format!("{}: finite and > 0", shown(self.heading_scale)),
+            );
+        }
+        Ok(())
+    }
+
+    /// Checks that the settings go together and fit an arm of `links` links: what
+    /// [`apply`](Self::apply) checks, for settings whose fields were set directly.
     ///
     /// # Errors
     ///
-    /// [`SettingsError::Invalid`] for the joint-distance heuristic on an arm that is not 3 or 4
-    /// links.
-    pub fn check_links(&self, links: usize) -> Result<(), SettingsError> {
+    /// [`SettingsError::Invalid`] for a zero lookahead, a weight for another algorithm than
+    /// A\*, a heading scale that is not positive, or the joint-distance heuristic on an arm
+    /// that is not 3 or 4 links.
+    pub fn check(&self, links: usize) -> Result<(), SettingsError> {
+        self.check_combination()?;
         if self.heuristic == HeuristicKind::JointDistance && !(3..=4).contains(&links) {
             return Err(SettingsError::Invalid {
                 key: "heuristic",
@@ -478,51 +501,28 @@ impl PlannerSettings {
         }
         Ok(())
     }
-
-    /// The settings as a `[planner]` table writes them, every key given.
-    pub fn to_file(&self) -> SettingsFile {
-        SettingsFile {
-            algorithm: Some(self.algorithm.family().into()),
-            lookahead: self.algorithm.lookahead().map(|alpha| match alpha {
-                INFINITE_LOOKAHEAD => Lookahead::Word("inf".into()),
-                alpha => Lookahead::Count(i64::from(alpha)),
-            }),
-            weight: Some(self.weight),
-            metric: Some(self.metric.name().into()),
-            rule: Some(self.rule.name().into()),
-            heading_scale: Some(self.heading_scale),
-            ik: Some(self.ik.name().into()),
-            heuristic: Some(self.heuristic.name().into()),
-            max_expansions: self
-                .limits
-                .max_expansions
-                .map(|m| i64::try_from(m).unwrap_or(i64::MAX)),
-            time_limit: self.limits.time_limit.map(|t| t.as_secs_f64()),
-        }
-    }
 }
 
 /// The lookahead `written` gives LRA\* (refused for any other algorithm).
 fn lookahead_for(algorithm: Algorithm, written: &Lookahead) -> Result<u32, SettingsError> {
-    let invalid = |message: String| SettingsError::Invalid {
-        key: "lookahead",
-        message,
-    };
     let Algorithm::Lra(_) = algorithm else {
-        return Err(invalid(
-            "a lookahead applies only to algorithm = \"lra\"".into(),
-        ));
+        return Err(SettingsError::Invalid {
+            key: "lookahead",
+            message: "a lookahead applies only to algorithm = \"lra\"".into(),
+        });
+    };
+    let out_of_range = |value: String| SettingsError::OutOfRange {
+        key: "lookahead",
+        value,
+        allowed: "an integer >= 1, or \"inf\"",
     };
     match written {
         Lookahead::Count(alpha) => u32::try_from(*alpha)
             .ok()
-            .and_then(|a| parse_lookahead(&a.to_string()).ok())
-            .ok_or_else(|| SettingsError::OutOfRange {
-                key: "lookahead",
-                value: alpha.to_string(),
-                allowed: "an integer >= 1, or \"inf\"",
-            }),
-        Lookahead::Word(word) => parse_lookahead(word).map_err(invalid),
+            .filter(|a| (1..INFINITE_LOOKAHEAD).contains(a))
+            .ok_or_else(|| out_of_range(alpha.to_string())),
+        Lookahead::Word(word) if word == "inf" => Ok(INFINITE_LOOKAHEAD),
+        Lookahead::Word(word) => Err(out_of_range(format!("\"{word}\""))),
     }
 }
 
@@ -536,9 +536,27 @@ impl TryFrom<SettingsFile> for PlannerSettings {
     }
 }
 
+/// The settings as a `[planner]` table writes them, every key given.
 impl From<PlannerSettings> for SettingsFile {
     fn from(settings: PlannerSettings) -> Self {
-        settings.to_file()
+        SettingsFile {
+            algorithm: Some(settings.algorithm.family().into()),
+            lookahead: settings.algorithm.lookahead().map(|alpha| match alpha {
+                INFINITE_LOOKAHEAD => Lookahead::Word("inf".into()),
+                alpha => Lookahead::Count(i64::from(alpha)),
+            }),
+            weight: Some(settings.weight),
+            metric: Some(settings.metric.name().into()),
+            rule: Some(settings.rule.name().into()),
+            heading_scale: Some(settings.heading_scale),
+            ik: Some(settings.ik.name().into()),
+            heuristic: Some(settings.heuristic.name().into()),
+            max_expansions: settings
+                .limits
+                .max_expansions
+                .map(|m| i64::try_from(m).unwrap_or(i64::MAX)),
+            time_limit: settings.limits.time_limit.map(|t| t.as_secs_f64()),
+        }
     }
 }
 

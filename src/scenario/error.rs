@@ -3,7 +3,7 @@
 /// Where in a scenario file something is.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Location {
-    /// The file (or the origin given to [`Problem::from_toml`]).
+    /// The file (or the origin given to [`Problem::from_toml`](super::Problem::from_toml)).
     pub file: String,
     /// The line, from 1, when known.
     pub line: Option<usize>,
@@ -58,17 +58,15 @@ pub enum ScenarioError {
         /// What is wrong and what to write instead.
         message: String,
     },
-    /// The file is larger than any scenario needs ([`MAX_FILE_BYTES`]).
+    /// The file is larger than any scenario needs ([`MAX_FILE_BYTES`](super::MAX_FILE_BYTES)).
     #[error(
-        "{file}: {bytes} bytes, more than the {limit} a scenario file may have: a scenario is \
-         an arm, a lattice, a query and obstacles, a few kilobytes"
+        "{file}: more than the {limit} bytes a scenario file may have: a scenario is an arm, a \
+         lattice, a query and obstacles, a few kilobytes"
     )]
     TooLarge {
         /// The file.
         file: String,
-        /// Its size.
-        bytes: u64,
-        /// The largest size read.
+        /// The largest size read, bytes.
         limit: u64,
     },
     /// A number outside its allowed range.

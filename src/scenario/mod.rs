@@ -52,7 +52,7 @@
 //! self_collision = true
 //!
 //! [planner]                        # optional; these are the defaults
-//! algorithm = "astar"              # dijkstra | astar | lra
+//! algorithm = "astar"              # dijkstra | astar | lra (or lra:N, lra:inf)
 //! lookahead = 1                    # lra only: an integer >= 1, or "inf"
 //! weight = 1.0                     # astar only: >= 1, weighted A*
 //! metric = "covariant"             # covariant (M) | mstar (M*) | euclidean
@@ -90,6 +90,7 @@ mod format;
 mod solve;
 mod validate;
 
+use std::io::Read as _;
 use std::path::Path;
 
 pub use error::{Location, ScenarioError};
@@ -173,16 +174,13 @@ impl Problem {
             file: file.clone(),
             source,
         };
-        // Refused before it is read: a huge file would take seconds and gigabytes to parse.
-        let bytes = std::fs::metadata(path).map_err(read)?.len();
-        if bytes > MAX_FILE_BYTES {
-            return Err(ScenarioError::TooLarge {
-                file,
-                bytes,
-                limit: MAX_FILE_BYTES,
-            });
-        }
-        let text = std::fs::read_to_string(path).map_err(read)?;
+        // Refused before it is parsed: a huge file would take seconds and gigabytes. Read
+        // through a cap rather than trusting the file's size, which a pipe or device reports
+        // as 0.
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .and_then(|opened| opened.take(MAX_FILE_BYTES + 1).read_to_string(&mut text))
+            .map_err(read)?;
         Self::from_toml(&text, &file)
     }
 
@@ -196,7 +194,6 @@ impl Problem {
         if text.len() as u64 > MAX_FILE_BYTES {
             return Err(ScenarioError::TooLarge {
                 file: origin.to_owned(),
-                bytes: text.len() as u64,
                 limit: MAX_FILE_BYTES,
             });
         }

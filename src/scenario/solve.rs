@@ -49,7 +49,7 @@ pub(super) fn check_covariance(entries: &[f64], n: usize) -> Result<(), String> 
 }
 
 /// Why a problem could not be planned (a search that finds no path is not an error: see
-/// [`Status`]).
+/// [`Status`](crate::planner::Status)).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SolveError {
@@ -168,7 +168,7 @@ impl Problem {
     ///
     /// [`SolveError`] when the problem cannot be searched (a start or goal that is out of
     /// reach, colliding or outside the joint limits, settings that do not fit together). A search
-    /// that finds no path or hits a limit is a [`Solution`] with its [`Status`] and statistics.
+    /// that finds no path or hits a limit is a [`Solution`] with its [`Status`](crate::planner::Status) and statistics.
     pub fn solve(&self, record_edges: bool) -> Result<Solution, SolveError> {
         with_links!(self.links.len(), N => self.solve_for::<N>(record_edges),
             Err(SolveError::Links { links: self.links.len() }))
@@ -198,8 +198,7 @@ impl Problem {
             .settings(self.planning)
             .recording_edges(record_edges)
             .prepare(self.start, self.goal)?;
-        let found = query.plan(&self.planning);
-        let plan = query.report(found)?;
+        let plan = query.plan_report()?;
         let lattice = query.nodes.lattice();
         let evaluated_edges = query
             .nodes

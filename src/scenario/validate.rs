@@ -6,8 +6,8 @@ use super::{
     ScenarioError,
 };
 use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Obstacle, Workspace};
-use crate::kinematics::Pose;
-use crate::planner::{PlannerSettings, SettingsError, shown};
+use crate::kinematics::{Pose, shown};
+use crate::planner::{PlannerSettings, SettingsError};
 
 /// Checks a parsed file against the text it came from, so that errors can name lines.
 pub(super) struct Reader<'t> {
@@ -356,7 +356,7 @@ impl Reader<'_> {
         let mut settings = PlannerSettings::default();
         settings
             .apply(&file.planner)
-            .and_then(|()| settings.check_links(n))
+            .and_then(|()| settings.check(n))
             .map_err(|error| {
                 let at = path!["planner", error.key()];
                 match error {

@@ -40,7 +40,6 @@ pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood};
 use crate::planner::Algorithm;
-use crate::planner::Status;
 use crate::scenario::Problem;
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
@@ -384,12 +383,7 @@ impl Job {
                 let m = &solution.plan.stats.metric;
                 let arm = &solution.plan.arm_stats;
                 Outcome {
-                    status: match solution.plan.status {
-                        Status::Solved => "solved",
-                        Status::NoPath => "no_path",
-                        Status::TimeLimit => "time_limit",
-                        _ => "expansion_limit",
-                    },
+                    status: solution.plan.status.name(),
                     cost: solution.plan.cost,
                     optimal: problem.planning.is_optimal(),
                     path_edges: solution

@@ -2,6 +2,8 @@
 
 #![allow(dead_code, reason = "each test crate uses only some of these helpers")]
 
+#[cfg(all(feature = "scenario", feature = "plot"))]
+pub(crate) mod examples;
 #[cfg(feature = "arm")]
 pub(crate) mod kinematics;
 pub(crate) mod search;
