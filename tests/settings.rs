@@ -10,7 +10,8 @@ mod common;
 
 use covplan::metric::CostRule;
 use covplan::planner::{
-    Algorithm, HeuristicKind, MetricKind, PlannerSettings, PolicyKind, SettingsError, SettingsFile,
+    Algorithm, Choice, HeuristicKind, MetricKind, PlannerSettings, PolicyKind, SettingsError,
+    SettingsFile,
 };
 use covplan::scenario::Problem;
 use covplan::search::{INFINITE_LOOKAHEAD, Limits};
@@ -199,5 +200,14 @@ fn the_plan_help_lists_every_setting_with_its_default() {
             entry.contains(&format!("[default: {shown}]")),
             "{option}: expected [default: {shown}] in {entry}"
         );
+    }
+    // Every name a choice takes, as the settings spell them.
+    for names in [
+        MetricKind::names(),
+        CostRule::names(),
+        PolicyKind::names(),
+        HeuristicKind::names(),
+    ] {
+        assert!(help.contains(&names), "{names} missing from\n{help}");
     }
 }
