@@ -21,6 +21,20 @@ pub enum Neighbourhood {
     Full,
 }
 
+/// Whether a diagonal step may pass the corner of a blocked cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum CornerRule {
+    /// A step into a passable cell is allowed whatever it passes.
+    #[default]
+    CutCorners,
+    /// A step that changes several coordinates is allowed only when every cell it passes the
+    /// corner of (each cell reached by changing only some of those coordinates) is passable:
+    /// in 2-D, a diagonal step needs both orthogonal neighbours free. The rule of the MovingAI
+    /// benchmarks (Sturtevant 2012).
+    NoCornerCutting,
+}
+
 /// One of a grid's moves.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step<const D: usize> {
@@ -78,6 +92,14 @@ pub enum GridError {
         /// The value.
         value: f64,
     },
+    /// The passability map does not match the grid.
+    #[error("{given} passability flags given for a grid of {cells} cells")]
+    BitmapSize {
+        /// The number of cells.
+        cells: usize,
+        /// The number of flags.
+        given: usize,
+    },
     /// A range of multipliers is empty or not finite and non-negative.
     #[error("multiplier range {start}..{end} is invalid: it needs 0 <= start < end < infinity")]
     InvalidRange {
@@ -116,6 +138,10 @@ pub struct Grid<const D: usize> {
     multipliers: Vec<f64>,
     /// The smallest finite multiplier (0 if there is none): the heuristics' scale.
     min_multiplier: f64,
+    corner_rule: CornerRule,
+    /// Per step, the index offsets of the cells whose corner it passes (empty for a step along
+    /// one axis).
+    corners: Vec<Vec<i64>>,
 }
 
 impl<const D: usize> Grid<D> {
@@ -147,9 +173,93 @@ impl<const D: usize> Grid<D> {
             steps: Vec::new(),
             multipliers: vec![1.0; len],
             min_multiplier: 1.0,
+            corner_rule: CornerRule::default(),
+            corners: Vec::new(),
         };
         grid.steps = grid.make_steps();
+        grid.corners = grid
+            .steps
+            .iter()
+            .map(|step| grid.corner_offsets(step))
+            .collect();
         Ok(grid)
+    }
+
+    /// A grid whose cells are passable where `passable` (in cell-index order) says so, blocked
+    /// elsewhere: a map. Passable cells have multiplier 1.
+    ///
+    /// # Errors
+    ///
+    /// As [`new`](Self::new); [`GridError::BitmapSize`] unless there is one flag per cell.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use covplan::lattice::{CornerRule, Grid, Neighbourhood};
+    ///
+    /// fn main() -> Result<(), Box<dyn std::error::Error>> {
+    ///     // . #
+    ///     // . .
+    ///     let map = [true, false, true, true];
+    ///     let grid = Grid::from_bitmap([2, 2], Neighbourhood::Full, &map)?
+    ///         .with_corner_rule(CornerRule::NoCornerCutting);
+    ///     let corner = grid.cell([1, 0]).ok_or("no cell")?;
+    ///     assert!(grid.is_blocked(corner));
+    ///     Ok(())
+    /// }
+    /// ```
+    pub fn from_bitmap(
+        dims: [u32; D],
+        neighbourhood: Neighbourhood,
+        passable: &[bool],
+    ) -> Result<Self, GridError> {
+        let grid = Self::new(dims, neighbourhood)?;
+        if passable.len() != grid.len {
+            return Err(GridError::BitmapSize {
+                cells: grid.len,
+                given: passable.len(),
+            });
+        }
+        let multipliers = passable
+            .iter()
+            .map(|&free| if free { 1.0 } else { f64::INFINITY })
+            .collect();
+        grid.with_multipliers(multipliers)
+    }
+
+    /// The grid with diagonal steps past blocked corners allowed or not.
+    #[must_use]
+    pub fn with_corner_rule(mut self, rule: CornerRule) -> Self {
+        self.corner_rule = rule;
+        self
+    }
+
+    /// Its corner rule.
+    pub fn corner_rule(&self) -> CornerRule {
+        self.corner_rule
+    }
+
+    /// The index offsets of the cells whose corner `step` passes: every nonzero proper subset of
+    /// its changed coordinates.
+    fn corner_offsets(&self, step: &Step<D>) -> Vec<i64> {
+        let mut strides = [0i64; D];
+        let mut stride = 1i64;
+        for (axis, &n) in self.dims.iter().enumerate() {
+            strides[axis] = stride;
+            stride *= i64::from(n);
+        }
+        let changed: Vec<usize> = (0..D).filter(|&axis| step.delta[axis] != 0).collect();
+        let full = (1u32 << changed.len()) - 1;
+        (1..full)
+            .map(|subset| {
+                changed
+                    .iter()
+                    .enumerate()
+                    .filter(|&(bit, _)| subset & (1 << bit) != 0)
+                    .map(|(_, &axis)| i64::from(step.delta[axis]) * strides[axis])
+                    .sum()
+            })
+            .collect()
     }
 
     fn make_steps(&self) -> Vec<Step<D>> {
@@ -338,18 +448,53 @@ impl<const D: usize> Grid<D> {
         self.multipliers.get(cell.0 as usize).copied()
     }
 
+    /// Whether `cell` cannot be entered (its multiplier is infinite); `true` outside the grid.
+    #[inline]
+    pub fn is_blocked(&self, cell: Cell) -> bool {
+        self.multiplier(cell).is_none_or(|m| m == f64::INFINITY)
+    }
+
+    /// Whether `cell` can be entered.
+    #[inline]
+    pub fn passable(&self, cell: Cell) -> bool {
+        !self.is_blocked(cell)
+    }
+
     /// The smallest finite multiplier (0 if every cell is an obstacle).
     pub fn min_multiplier(&self) -> f64 {
         self.min_multiplier
     }
 
     /// The cost of moving by `step` into `to`: `step.length × multiplier(to)`, or `None` if `to`
-    /// is an obstacle (or `step` or `to` is not of this grid).
+    /// is an obstacle (or `step` or `to` is not of this grid). The corner rule is not applied
+    /// here: see [`move_cost`](Self::move_cost).
     #[inline]
     pub fn step_cost(&self, step: usize, to: Cell) -> Option<f64> {
         let multiplier = self.multiplier(to)?;
         let step = self.steps.get(step)?;
         (multiplier < f64::INFINITY).then_some(step.length * multiplier)
+    }
+
+    /// The cost of the move from `from` by `step` (into `from + step`, which the caller has
+    /// inside the grid): [`step_cost`](Self::step_cost), and `None` when the
+    /// [corner rule](CornerRule::NoCornerCutting) forbids passing a blocked corner.
+    #[inline]
+    pub fn move_cost(&self, from: Cell, step: usize, to: Cell) -> Option<f64> {
+        let cost = self.step_cost(step, to)?;
+        if self.corner_rule == CornerRule::NoCornerCutting {
+            let index = i64::from(from.0);
+            // Each corner cell takes one coordinate from `from` and the rest from `to`, so it
+            // is inside the grid whenever both ends are.
+            let blocked = self
+                .corners
+                .get(step)?
+                .iter()
+                .any(|&offset| self.multipliers[(index + offset) as usize] == f64::INFINITY);
+            if blocked {
+                return None;
+            }
+        }
+        Some(cost)
     }
 
     /// The edge costs of this grid.
@@ -439,8 +584,8 @@ pub struct GridCost<'g, const D: usize> {
 
 impl<const D: usize> Metric<Cell, u32> for GridCost<'_, D> {
     #[inline]
-    fn cost(&mut self, _from: &Cell, to: &Cell, step: u32) -> Option<f64> {
-        self.grid.step_cost(step as usize, *to)
+    fn cost(&mut self, from: &Cell, to: &Cell, step: u32) -> Option<f64> {
+        self.grid.move_cost(*from, step as usize, *to)
     }
 
     #[inline]
@@ -460,7 +605,8 @@ impl<const D: usize> Metric<Cell, u32> for GridCost<'_, D> {
 }
 
 /// The heuristic of a [`Grid`]: [`Grid::lattice_distance`] to the goal times the smallest
-/// multiplier. Consistent, and exact when all multipliers are equal.
+/// multiplier (on a 2-D 8-connected grid, the octile distance). Consistent, and exact when all
+/// multipliers are equal and nothing is blocked.
 #[derive(Clone, Copy, Debug)]
 pub struct GridDistance<'g, const D: usize> {
     grid: &'g Grid<D>,
