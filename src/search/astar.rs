@@ -6,7 +6,7 @@ use super::run::{
     settings_builder, settle,
 };
 use super::store::{NO_PARENT, Slot, Store};
-use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
+use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, SearchSpace, Stats};
 
 /// A\*, and weighted A\* with a weight ε ≥ 1: a cheapest path to a goal, guided by a heuristic.
 ///
@@ -120,6 +120,31 @@ where
         start: &L::State,
         goal: impl Goal<L::State>,
     ) -> Result<Path<L::State>, SearchError<L::State>> {
+        self.search_with(start, goal, None)
+    }
+
+    /// [`search`](Self::search), keeping the per-state records in `space` for the next
+    /// search: a query then costs what it touches, not the lattice's size. The result is the
+    /// same, bit for bit.
+    ///
+    /// # Errors
+    ///
+    /// As [`search`](Self::search).
+    pub fn search_in(
+        &mut self,
+        space: &mut SearchSpace,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
+        self.search_with(start, goal, Some(space))
+    }
+
+    fn search_with(
+        &mut self,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+        space: Option<&mut SearchSpace>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
         if !(self.weight.is_finite() && self.weight >= 1.0) {
             return Err(SearchError::InvalidWeight {
                 weight: self.weight,
@@ -136,7 +161,7 @@ where
             start,
             limits: self.settings.limits,
         };
-        let result = dispatch(self.lattice, start, self.settings, run);
+        let result = dispatch(self.lattice, start, self.settings, run, space);
         record_metric(result, self.metric.stats().since(&before))
     }
 }

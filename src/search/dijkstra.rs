@@ -6,7 +6,7 @@ use super::run::{
     settle,
 };
 use super::store::{NO_PARENT, Slot, Store};
-use super::{Goal, Lattice, Limits, Metric, Path, SearchError, Stats};
+use super::{Goal, Lattice, Limits, Metric, Path, SearchError, SearchSpace, Stats};
 
 /// Dijkstra's algorithm: the cheapest path from a start to the nearest goal.
 ///
@@ -98,6 +98,31 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
         start: &L::State,
         goal: impl Goal<L::State>,
     ) -> Result<Path<L::State>, SearchError<L::State>> {
+        self.search_with(start, goal, None)
+    }
+
+    /// [`search`](Self::search), keeping the per-state records in `space` for the next
+    /// search: a query then costs what it touches, not the lattice's size. The result is the
+    /// same, bit for bit.
+    ///
+    /// # Errors
+    ///
+    /// As [`search`](Self::search).
+    pub fn search_in(
+        &mut self,
+        space: &mut SearchSpace,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
+        self.search_with(start, goal, Some(space))
+    }
+
+    fn search_with(
+        &mut self,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+        space: Option<&mut SearchSpace>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
         let before = self.metric.stats();
         let run = Run {
             lattice: self.lattice,
@@ -106,7 +131,7 @@ impl<'a, L: Lattice, M: Metric<L::State, L::Edge>> Dijkstra<'a, L, M> {
             start,
             limits: self.settings.limits,
         };
-        let result = dispatch(self.lattice, start, self.settings, run);
+        let result = dispatch(self.lattice, start, self.settings, run, space);
         record_metric(result, self.metric.stats().since(&before))
     }
 }

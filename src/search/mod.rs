@@ -30,6 +30,7 @@ mod error;
 mod lra;
 mod queue;
 mod run;
+mod space;
 mod store;
 
 use std::fmt::Debug;
@@ -43,6 +44,7 @@ pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
 pub use queue::QueueKind;
+pub use space::SearchSpace;
 
 /// A node of a lattice.
 ///

@@ -7,7 +7,9 @@ use super::queue::{
     BucketQueue, DecreaseKeyQueue, Frontier, LazyHeap, QueueKind, RadixHeap, RadixKey,
 };
 use super::store::{DenseStore, HashStore, NO_PARENT, Slot, Store};
-use super::{Heuristic, Lattice, Limits, Metric, MetricStats, Path, SearchError, Stats};
+use super::{
+    Heuristic, Lattice, Limits, Metric, MetricStats, Path, SearchError, SearchSpace, Stats,
+};
 
 /// A best-first search, generic over where it keeps its records and which queue it uses, so that
 /// each combination is compiled separately and the hot loop has no dynamic dispatch.
@@ -36,13 +38,18 @@ pub(crate) trait BestFirst<L: Lattice> {
 }
 
 /// Checks the inputs every search shares, then runs `search` with a dense store when `lattice`
-/// has a dense index and a hash store otherwise, on the queue `kind`.
+/// has a dense index (kept in `space` when there is one) and a hash store otherwise, on the
+/// queue `kind`.
 pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
     lattice: &L,
     start: &L::State,
     settings: Settings,
     search: A,
-) -> Result<Path<L::State>, SearchError<L::State>> {
+    space: Option<&mut SearchSpace>,
+) -> Result<Path<L::State>, SearchError<L::State>>
+where
+    A::Record: 'static,
+{
     settings.limits.validate()?;
     if !lattice.contains(start) {
         return Err(SearchError::StartNotInLattice {
@@ -58,10 +65,12 @@ pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
         (QueueKind::DecreaseKey, _) => Queue::DecreaseKey,
     };
     if lattice.index_count().is_some() {
-        let store = DenseStore::new(lattice, A::UNSEEN)?;
-        run_on(store, kind, search)
+        match space {
+            Some(space) => run_on(space.store(lattice, A::UNSEEN)?, kind, search),
+            None => run_on(DenseStore::new(lattice, A::UNSEEN)?, kind, search),
+        }
     } else {
-        let store = HashStore::new(lattice, A::UNSEEN)?;
+        let store = HashStore::new(A::UNSEEN);
         run_on(store, kind, search)
     }
 }

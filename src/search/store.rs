@@ -12,11 +12,6 @@ pub(crate) const NO_PARENT: Slot = Slot::MAX;
 
 /// Where an algorithm keeps one record per state it has reached.
 pub(crate) trait Store<L: Lattice, R: Copy> {
-    /// An empty store for a search on `lattice`; `unseen` is the record of an unreached state.
-    fn new(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>>
-    where
-        Self: Sized;
-
     /// The slot of `state`, given one if it has none yet; `None` if a dense lattice does not
     /// index it, or a hash store has no slot left (2^32 − 2 states).
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot>;
@@ -121,18 +116,27 @@ pub(crate) struct DenseStore<R> {
     expanded: Bits,
 }
 
-impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
-    fn new(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
-        let count = lattice.index_count().unwrap_or(0);
-        if count >= NO_PARENT as usize {
-            return Err(SearchError::LatticeTooLarge { count });
-        }
+/// The dense index count of `lattice`, checked to leave room for [`NO_PARENT`].
+fn dense_count<L: Lattice>(lattice: &L) -> Result<usize, SearchError<L::State>> {
+    let count = lattice.index_count().unwrap_or(0);
+    if count >= NO_PARENT as usize {
+        return Err(SearchError::LatticeTooLarge { count });
+    }
+    Ok(count)
+}
+
+impl<R: Copy> DenseStore<R> {
+    /// An empty store for a search on `lattice`; `unseen` is the record of an unreached state.
+    pub(crate) fn new<L: Lattice>(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
+        let count = dense_count(lattice)?;
         Ok(Self {
             records: vec![unseen; count],
             expanded: Bits::with_len(count),
         })
     }
+}
 
+impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
     #[inline]
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
         lattice
@@ -170,17 +174,20 @@ pub(crate) struct HashStore<S, R> {
     unseen: R,
 }
 
-impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
-    fn new(_lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
-        Ok(Self {
+impl<S, R: Copy> HashStore<S, R> {
+    /// An empty store; `unseen` is the record of an unreached state.
+    pub(crate) fn new(unseen: R) -> Self {
+        Self {
             slots: FxHashMap::default(),
             states: Vec::new(),
             records: Vec::new(),
             expanded: Bits::with_len(0),
             unseen,
-        })
+        }
     }
+}
 
+impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
     #[inline]
     fn slot(&mut self, _lattice: &L, state: &L::State) -> Option<Slot> {
         if let Some(&slot) = self.slots.get(state) {
@@ -210,5 +217,79 @@ impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
     #[inline]
     fn state(&self, _lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
         Ok(self.states[slot as usize].clone())
+    }
+}
+
+/// Records in a `Vec` indexed by the dense index, kept between searches: each record carries
+/// the number of the search that last wrote it, so that a new search starts in `O(1)` and
+/// resets a record the first time it reaches its state.
+pub(crate) struct StampedStore<R> {
+    records: Vec<R>,
+    stamps: Vec<u32>,
+    search: u32,
+    expanded: Bits,
+    unseen: R,
+}
+
+impl<R: Copy> StampedStore<R> {
+    /// A store for searches on `lattice`.
+    pub(crate) fn new<L: Lattice>(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
+        let count = dense_count(lattice)?;
+        Ok(Self {
+            records: vec![unseen; count],
+            stamps: vec![0; count],
+            search: 0,
+            expanded: Bits::with_len(count),
+            unseen,
+        })
+    }
+
+    /// Whether the store fits `lattice` (it was made for one of as many states).
+    pub(crate) fn fits<L: Lattice>(&self, lattice: &L) -> bool {
+        lattice.index_count() == Some(self.records.len())
+    }
+
+    /// Starts a new search: every record reads as unseen from now on. `O(1)`, and `O(states)`
+    /// once in 2^32 searches, when the search numbers wrap.
+    pub(crate) fn begin(&mut self) {
+        self.search = self.search.wrapping_add(1);
+        if self.search == 0 {
+            self.stamps.fill(0);
+            self.search = 1;
+        }
+    }
+}
+
+impl<L: Lattice, R: Copy> Store<L, R> for &mut StampedStore<R> {
+    #[inline]
+    fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
+        let index = lattice
+            .index_of(state)
+            .filter(|&index| index < self.records.len())?;
+        if self.stamps[index] != self.search {
+            self.stamps[index] = self.search;
+            self.records[index] = self.unseen;
+            self.expanded.set(index as Slot, false);
+        }
+        Some(index as Slot)
+    }
+
+    #[inline]
+    fn record(&mut self, slot: Slot) -> &mut R {
+        &mut self.records[slot as usize]
+    }
+
+    #[inline]
+    fn expanded(&mut self) -> &mut Bits {
+        &mut self.expanded
+    }
+
+    #[inline]
+    fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
+        lattice
+            .state_at(slot as usize)
+            .ok_or(SearchError::UnindexedState {
+                index: slot as usize,
+            })
     }
 }

@@ -17,7 +17,7 @@ use std::collections::BinaryHeap;
 use super::queue::Frontier;
 use super::run::{BestFirst, Budget, Settings, dispatch, estimate, limits_builder, record_metric};
 use super::store::{NO_PARENT, Slot, Store};
-use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, Stats};
+use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, SearchSpace, Stats};
 
 /// Lazy Receding-Horizon A\*: A\* for graphs whose edges are expensive to evaluate, which
 /// searches on the metric's cheap [estimates](Metric::estimate) and evaluates the true
@@ -157,6 +157,31 @@ where
         start: &L::State,
         goal: impl Goal<L::State>,
     ) -> Result<Path<L::State>, SearchError<L::State>> {
+        self.search_with(start, goal, None)
+    }
+
+    /// [`search`](Self::search), keeping the per-state records in `space` for the next
+    /// search: a query then costs what it touches, not the lattice's size. The result is the
+    /// same, bit for bit.
+    ///
+    /// # Errors
+    ///
+    /// As [`search`](Self::search).
+    pub fn search_in(
+        &mut self,
+        space: &mut SearchSpace,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
+        self.search_with(start, goal, Some(space))
+    }
+
+    fn search_with(
+        &mut self,
+        start: &L::State,
+        goal: impl Goal<L::State>,
+        space: Option<&mut SearchSpace>,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
         if self.lookahead == 0 {
             return Err(SearchError::InvalidLookahead);
         }
@@ -173,7 +198,7 @@ where
             limits: self.settings.limits,
             alpha: self.lookahead,
         };
-        let result = dispatch(self.lattice, start, self.settings, run);
+        let result = dispatch(self.lattice, start, self.settings, run, space);
         record_metric(result, self.metric.stats().since(&before))
     }
 }
