@@ -170,6 +170,29 @@ pub(crate) trait Frontier<K> {
     }
 }
 
+/// A queue kept between searches (in a [`SearchSpace`](super::SearchSpace)): emptied, its
+/// allocations kept.
+pub(crate) trait Reusable {
+    /// Removes every entry.
+    fn clear(&mut self);
+}
+
+impl<K, Q: Frontier<K>> Frontier<K> for &mut Q {
+    const EXACT: bool = Q::EXACT;
+    #[inline]
+    fn push(&mut self, slot: Slot, key: K) {
+        (**self).push(slot, key);
+    }
+    #[inline]
+    fn pop(&mut self, done: impl FnMut(Slot) -> bool, dropped: &mut u64) -> Option<(Slot, K)> {
+        (**self).pop(done, dropped)
+    }
+    #[inline]
+    fn pop_same_band(&mut self) -> Option<(Slot, K)> {
+        (**self).pop_same_band()
+    }
+}
+
 /// A heap entry, ordered so that `BinaryHeap` (a max-heap) pops the smallest `(key, slot)`.
 #[derive(Clone, Copy, PartialEq, Eq)]
 struct Entry<K> {
@@ -203,6 +226,12 @@ impl<K: Ord> LazyHeap<K> {
     }
 }
 
+impl<K> Reusable for LazyHeap<K> {
+    fn clear(&mut self) {
+        self.0.clear();
+    }
+}
+
 impl<K: Ord + Copy> Frontier<K> for LazyHeap<K> {
     #[inline]
     fn push(&mut self, slot: Slot, key: K) {
@@ -221,6 +250,12 @@ pub(crate) struct DecreaseKeyQueue<K: Ord>(PriorityQueue<Slot, Reverse<(K, Slot)
 impl<K: Ord> DecreaseKeyQueue<K> {
     pub(crate) fn new() -> Self {
         Self(PriorityQueue::with_hasher(FxBuildHasher))
+    }
+}
+
+impl<K: Ord> Reusable for DecreaseKeyQueue<K> {
+    fn clear(&mut self) {
+        self.0.clear();
     }
 }
 
@@ -266,6 +301,15 @@ impl<E> RadixBuckets<E> {
             buckets: (0..BUCKETS).map(|_| Vec::new()).collect(),
             filled: [0; FILLED_WORDS],
         }
+    }
+
+    /// Empties every bucket, keeping its allocation.
+    fn clear(&mut self) {
+        for bucket in &mut self.buckets {
+            bucket.clear();
+        }
+        self.filled = [0; FILLED_WORDS];
+        self.last = 0;
     }
 
     /// Files `entry` under `primary`, which must be above `last`.
@@ -337,6 +381,13 @@ impl<K: RadixKey> RadixHeap<K> {
         } else {
             self.radix.file(primary, entry);
         }
+    }
+}
+
+impl<K> Reusable for RadixHeap<K> {
+    fn clear(&mut self) {
+        self.top.clear();
+        self.radix.clear();
     }
 }
 

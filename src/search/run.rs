@@ -49,6 +49,7 @@ pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
 ) -> Result<Path<L::State>, SearchError<L::State>>
 where
     A::Record: 'static,
+    A::Key: 'static,
 {
     settings.limits.validate()?;
     if !lattice.contains(start) {
@@ -66,7 +67,7 @@ where
     };
     if lattice.index_count().is_some() {
         match space {
-            Some(space) => run_on(space.store(lattice, A::UNSEEN)?, kind, search),
+            Some(space) => run_in(space, lattice, kind, search),
             None => run_on(DenseStore::new(lattice, A::UNSEEN)?, kind, search),
         }
     } else {
@@ -94,6 +95,39 @@ fn run_on<L: Lattice, A: BestFirst<L>, St: Store<L, A::Record>>(
         Queue::Radix => search.run(store, RadixHeap::new()),
         Queue::BinaryHeap => search.run(store, LazyHeap::new()),
         Queue::DecreaseKey => search.run(store, DecreaseKeyQueue::new()),
+    }
+}
+
+/// [`run_on`] with the store and queue kept in `space` (a bucket queue, whose width is the
+/// search's, is made anew).
+fn run_in<L: Lattice, A: BestFirst<L>>(
+    space: &mut SearchSpace,
+    lattice: &L,
+    queue: Queue,
+    search: A,
+) -> Result<Path<L::State>, SearchError<L::State>>
+where
+    A::Record: 'static,
+    A::Key: 'static,
+{
+    match queue {
+        Queue::Buckets(width) => search.run(
+            space.dense_store(lattice, A::UNSEEN)?,
+            BucketQueue::new(width),
+        ),
+        Queue::Radix => {
+            let (store, queue) = space.parts(lattice, A::UNSEEN, RadixHeap::<A::Key>::new)?;
+            search.run(store, queue)
+        }
+        Queue::BinaryHeap => {
+            let (store, queue) = space.parts(lattice, A::UNSEEN, LazyHeap::<A::Key>::new)?;
+            search.run(store, queue)
+        }
+        Queue::DecreaseKey => {
+            let (store, queue) =
+                space.parts(lattice, A::UNSEEN, DecreaseKeyQueue::<A::Key>::new)?;
+            search.run(store, queue)
+        }
     }
 }
 

@@ -3,6 +3,7 @@
 use std::any::Any;
 use std::fmt;
 
+use super::queue::Reusable;
 use super::store::StampedStore;
 use super::{Lattice, SearchError};
 
@@ -46,6 +47,8 @@ use super::{Lattice, SearchError};
 pub struct SearchSpace {
     /// One store per record type, created on first use.
     stores: Vec<Box<dyn Any>>,
+    /// One queue per queue type (and key type), created on first use.
+    queues: Vec<Box<dyn Any>>,
 }
 
 impl SearchSpace {
@@ -55,35 +58,61 @@ impl SearchSpace {
     }
 
     /// The store of records `R` for `lattice`, made (or remade, for a lattice of another size)
-    /// and started for a new search.
-    pub(crate) fn store<L: Lattice, R: Copy + 'static>(
+    /// and started for a new search, and an empty queue `Q` (made by `make` the first time).
+    pub(crate) fn parts<L: Lattice, R: Copy + 'static, Q: Reusable + 'static>(
+        &mut self,
+        lattice: &L,
+        unseen: R,
+        make: impl FnOnce() -> Q,
+    ) -> Result<(&mut StampedStore<R>, &mut Q), SearchError<L::State>> {
+        let queue = if let Some(index) = self.queues.iter().position(|q| q.is::<Q>()) {
+            index
+        } else {
+            self.queues.push(Box::new(make()));
+            self.queues.len() - 1
+        };
+        let queue = self.queues[queue]
+            .downcast_mut::<Q>()
+            .expect("the queue at `index` is a Q");
+        queue.clear();
+        Ok((Self::store(&mut self.stores, lattice, unseen)?, queue))
+    }
+
+    /// The store of records `R` for `lattice`, started for a new search.
+    pub(crate) fn dense_store<L: Lattice, R: Copy + 'static>(
         &mut self,
         lattice: &L,
         unseen: R,
     ) -> Result<&mut StampedStore<R>, SearchError<L::State>> {
-        let position = self
-            .stores
+        Self::store(&mut self.stores, lattice, unseen)
+    }
+
+    fn store<'s, L: Lattice, R: Copy + 'static>(
+        stores: &'s mut Vec<Box<dyn Any>>,
+        lattice: &L,
+        unseen: R,
+    ) -> Result<&'s mut StampedStore<R>, SearchError<L::State>> {
+        let position = stores
             .iter()
             .position(|store| store.downcast_ref::<StampedStore<R>>().is_some());
         let index = match position {
             Some(index)
-                if self.stores[index]
+                if stores[index]
                     .downcast_ref::<StampedStore<R>>()
                     .is_some_and(|store| store.fits(lattice)) =>
             {
                 index
             }
             Some(index) => {
-                self.stores[index] = Box::new(StampedStore::new(lattice, unseen)?);
+                stores[index] = Box::new(StampedStore::new(lattice, unseen)?);
                 index
             }
             None => {
-                self.stores
-                    .push(Box::new(StampedStore::new(lattice, unseen)?));
-                self.stores.len() - 1
+                stores.push(Box::new(StampedStore::new(lattice, unseen)?));
+                stores.len() - 1
             }
         };
-        let store = self.stores[index]
+        let store = stores[index]
             .downcast_mut::<StampedStore<R>>()
             .expect("the store at `index` holds records R");
         store.begin();
@@ -95,6 +124,7 @@ impl fmt::Debug for SearchSpace {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("SearchSpace")
             .field("stores", &self.stores.len())
+            .field("queues", &self.queues.len())
             .finish()
     }
 }
