@@ -123,21 +123,7 @@ where
         self.search_with(start, goal, None)
     }
 
-    /// [`search`](Self::search), keeping the per-state records in `space` for the next
-    /// search: a query then costs what it touches, not the lattice's size. The result is the
-    /// same, bit for bit.
-    ///
-    /// # Errors
-    ///
-    /// As [`search`](Self::search).
-    pub fn search_in(
-        &mut self,
-        space: &mut SearchSpace,
-        start: &L::State,
-        goal: impl Goal<L::State>,
-    ) -> Result<Path<L::State>, SearchError<L::State>> {
-        self.search_with(start, goal, Some(space))
-    }
+    crate::search::run::search_in!();
 
     fn search_with(
         &mut self,

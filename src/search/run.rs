@@ -138,6 +138,28 @@ pub(crate) struct Settings {
     pub(crate) queue: QueueKind,
 }
 
+/// `search_in`, the same for every search type with a `search_with(start, goal, space)`.
+macro_rules! search_in {
+    () => {
+        /// [`search`](Self::search), keeping the per-state records in `space` for the next
+        /// search: a query then costs what it touches, not the lattice's size. The result is the
+        /// same, bit for bit.
+        ///
+        /// # Errors
+        ///
+        /// As [`search`](Self::search).
+        pub fn search_in(
+            &mut self,
+            space: &mut $crate::search::SearchSpace,
+            start: &L::State,
+            goal: impl $crate::search::Goal<L::State>,
+        ) -> Result<$crate::search::Path<L::State>, $crate::search::SearchError<L::State>> {
+            self.search_with(start, goal, Some(space))
+        }
+    };
+}
+pub(crate) use search_in;
+
 /// The builder methods for [`Settings`], shared by every search type with a `settings` field.
 macro_rules! settings_builder {
     () => {

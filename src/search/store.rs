@@ -116,6 +116,22 @@ pub(crate) struct DenseStore<R> {
     expanded: Bits,
 }
 
+/// The dense index of `state` if the store, of `len` records, has a record for it.
+#[inline]
+fn dense_index<L: Lattice>(lattice: &L, state: &L::State, len: usize) -> Option<usize> {
+    lattice.index_of(state).filter(|&index| index < len)
+}
+
+/// The state of a dense store's `slot`.
+#[inline]
+fn dense_state<L: Lattice>(lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
+    lattice
+        .state_at(slot as usize)
+        .ok_or(SearchError::UnindexedState {
+            index: slot as usize,
+        })
+}
+
 /// The dense index count of `lattice`, checked to leave room for [`NO_PARENT`].
 fn dense_count<L: Lattice>(lattice: &L) -> Result<usize, SearchError<L::State>> {
     let count = lattice.index_count().unwrap_or(0);
@@ -139,10 +155,7 @@ impl<R: Copy> DenseStore<R> {
 impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
     #[inline]
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
-        lattice
-            .index_of(state)
-            .filter(|&index| index < self.records.len())
-            .map(|index| index as Slot)
+        dense_index(lattice, state, self.records.len()).map(|index| index as Slot)
     }
 
     #[inline]
@@ -157,11 +170,7 @@ impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
 
     #[inline]
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
-        lattice
-            .state_at(slot as usize)
-            .ok_or(SearchError::UnindexedState {
-                index: slot as usize,
-            })
+        dense_state(lattice, slot)
     }
 }
 
@@ -263,9 +272,7 @@ impl<R: Copy> StampedStore<R> {
 impl<L: Lattice, R: Copy> Store<L, R> for &mut StampedStore<R> {
     #[inline]
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
-        let index = lattice
-            .index_of(state)
-            .filter(|&index| index < self.records.len())?;
+        let index = dense_index(lattice, state, self.records.len())?;
         if self.stamps[index] != self.search {
             self.stamps[index] = self.search;
             self.records[index] = self.unseen;
@@ -286,10 +293,6 @@ impl<L: Lattice, R: Copy> Store<L, R> for &mut StampedStore<R> {
 
     #[inline]
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
-        lattice
-            .state_at(slot as usize)
-            .ok_or(SearchError::UnindexedState {
-                index: slot as usize,
-            })
+        dense_state(lattice, slot)
     }
 }
