@@ -5,7 +5,9 @@
 use std::time::Duration;
 
 use covplan::lattice::{Cell, CornerRule, Grid, GridDistance, Neighbourhood};
-use covplan::search::{AStar, Dijkstra, GoalState, LraStar, Path, SearchError, SearchSpace, Stats};
+use covplan::search::{
+    AStar, Dijkstra, GoalState, Lattice, LraStar, Path, SearchError, SearchSpace, Stats,
+};
 use proptest::prelude::*;
 
 /// The statistics without their clock readings.
@@ -176,5 +178,51 @@ proptest! {
             .map(|((a, b), (c, d))| ([a % side, b % side], [c % side, d % side]))
             .collect();
         check_grid(&grid, &queries);
+    }
+}
+
+/// A grid seen without its dense index: searches on it keep their records in a hash map.
+struct Unindexed<'g>(&'g Grid<2>);
+
+impl Lattice for Unindexed<'_> {
+    type State = Cell;
+    type Edge = u32;
+
+    fn successors(&self, state: &Cell, out: &mut Vec<(Cell, u32)>) {
+        self.0.successors(state, out);
+    }
+}
+
+#[test]
+fn searches_beyond_the_dense_limit_equal_searches_without_an_index() {
+    // 2100 × 2100 = 4.41 million cells, past the 2^22 up to which a one-off search allocates
+    // a record for every cell: both kinds of search then keep pages as they reach them.
+    let grid = terrain(2100, 9, CornerRule::NoCornerCutting);
+    let unindexed = Unindexed(&grid);
+    let mut space = SearchSpace::new();
+    for (from, to) in [
+        ([0, 0], [40, 37]),
+        ([2099, 2099], [2050, 2080]),
+        ([1000, 5], [1070, 60]),
+    ] {
+        let (start, goal) = (grid.cell(from).unwrap(), grid.cell(to).unwrap());
+        let h = || GridDistance::new(&grid, goal);
+        let reference = Dijkstra::new(&unindexed, grid.metric())
+            .search(&start, GoalState(goal))
+            .map(|path| path.cost);
+        let one_off = AStar::new(&grid, grid.metric(), h()).search(&start, GoalState(goal));
+        let dijkstra = Dijkstra::new(&grid, grid.metric()).search(&start, GoalState(goal));
+        let in_space =
+            AStar::new(&grid, grid.metric(), h()).search_in(&mut space, &start, GoalState(goal));
+        for (name, found) in [("A*", &one_off), ("Dijkstra", &dijkstra)] {
+            match (&reference, found) {
+                (Ok(cost), Ok(path)) => {
+                    assert!((path.cost - cost).abs() <= 1e-9 * cost, "{name} {from:?}");
+                }
+                (Err(_), Err(SearchError::NoPath { .. })) => {}
+                (expected, found) => panic!("{name} {from:?}: {found:?} against {expected:?}"),
+            }
+        }
+        assert_eq!(comparable(in_space), comparable(one_off), "{from:?}");
     }
 }

@@ -5,7 +5,7 @@ use super::run::{
     BestFirst, Budget, Settings, dispatch, evaluate, extended, record_metric, settings_builder,
     settle,
 };
-use super::store::{NO_PARENT, Slot, Store};
+use super::store::{NO_PARENT, Store};
 use super::{Goal, Lattice, Limits, Metric, Path, SearchError, SearchSpace, Stats};
 
 /// Dijkstra's algorithm: the cheapest path from a start to the nearest goal.
@@ -32,10 +32,11 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, SearchSpace, Stats
 /// # Complexity
 ///
 /// `O((V + E) log V)` time for `V` states and `E` edges reached (the radix and bucket queues
-/// bound the moves of an entry by the 11 digits of its key instead). Space: 8 bytes of `g` per
-/// state (for every lattice state, allocated per search, when the lattice has a dense index), 4
-/// bytes of parent per slot up to the highest one expanded, and a queue entry of 16 bytes per
-/// improvement, `O(E)` at worst.
+/// bound the moves of an entry by the 11 digits of its key instead). Space: 8 bytes of `g` and 4
+/// of parent per state reached, and a queue entry of 16 bytes per improvement, `O(E)` at worst.
+/// On a lattice with a dense index the records are one `Vec` for all its states, allocated per
+/// search, up to 2^22 states, and in pages of 8 states as the search reaches them beyond that
+/// or in a [`SearchSpace`](super::SearchSpace).
 ///
 /// # Example
 ///
@@ -172,8 +173,6 @@ where
         let mut stats = Stats::default();
         let mut successors = Vec::new();
         let mut open = Vec::new();
-        // The parent of each expanded slot (slots are dense in both stores).
-        let mut parents: Vec<Slot> = Vec::new();
 
         let start =
             store
@@ -199,8 +198,7 @@ where
             }
             let g_here = key.cost();
             debug_assert_eq!(key.primary(), store.record(slot).to_bits(), "pop not final");
-            grow(&mut parents, slot);
-            parents[slot as usize] = key.parent;
+            *store.parent(slot) = key.parent;
             let state = store.state(lattice, slot)?;
             if self.goal.is_goal(&state) {
                 let (mut goal, mut cost) = (slot, g_here);
@@ -217,13 +215,12 @@ where
                             && self.goal.is_goal(&store.state(lattice, other)?)
                         {
                             (goal, cost) = (other, key.cost());
-                            grow(&mut parents, other);
-                            parents[other as usize] = key.parent;
+                            *store.parent(other) = key.parent;
                         }
                     }
                 }
                 budget.stop(&mut stats);
-                let states = store.trace(lattice, goal, |_, slot| parents[slot as usize])?;
+                let states = store.trace(lattice, goal, |store, slot| *store.parent(slot))?;
                 return Ok(Path {
                     states,
                     cost,
@@ -259,13 +256,5 @@ where
         }
         budget.stop(&mut stats);
         Err(SearchError::NoPath { stats })
-    }
-}
-
-/// Makes room in `parents` for `slot`.
-#[inline]
-fn grow(parents: &mut Vec<Slot>, slot: Slot) {
-    if slot as usize >= parents.len() {
-        parents.resize(slot as usize + 1, NO_PARENT);
     }
 }

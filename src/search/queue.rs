@@ -305,10 +305,14 @@ impl<E> RadixBuckets<E> {
 
     /// Empties every bucket, keeping its allocation.
     fn clear(&mut self) {
-        for bucket in &mut self.buckets {
-            bucket.clear();
+        // Only the filled buckets: a short search leaves a few of the 656.
+        for (word, bits) in self.filled.iter_mut().enumerate() {
+            while *bits != 0 {
+                let bucket = 64 * word + bits.trailing_zeros() as usize;
+                self.buckets[bucket].clear();
+                *bits &= *bits - 1;
+            }
         }
-        self.filled = [0; FILLED_WORDS];
         self.last = 0;
     }
 

@@ -6,7 +6,7 @@ use std::time::Instant;
 use super::queue::{
     BucketQueue, DecreaseKeyQueue, Frontier, LazyHeap, QueueKind, RadixHeap, RadixKey,
 };
-use super::store::{DenseStore, HashStore, NO_PARENT, Slot, Store};
+use super::store::{DenseStore, HashStore, NO_PARENT, PagedStore, Slot, Store};
 use super::{
     Heuristic, Lattice, Limits, Metric, MetricStats, Path, SearchError, SearchSpace, Stats,
 };
@@ -37,9 +37,15 @@ pub(crate) trait BestFirst<L: Lattice> {
         Q: Frontier<Self::Key>;
 }
 
-/// Checks the inputs every search shares, then runs `search` with a dense store when `lattice`
-/// has a dense index (kept in `space` when there is one) and a hash store otherwise, on the
-/// queue `kind`.
+/// The most states for which a search without a [`SearchSpace`] allocates a record for every
+/// state up front (24 MiB of A\* records per million states): faster on a long search than
+/// pages allocated on demand (a 3-D Dijkstra took 1.28× as long in pages), and on larger
+/// lattices a one-off search pays only for the pages it reaches.
+pub(crate) const DENSE_LIMIT: usize = 1 << 22;
+
+/// Checks the inputs every search shares, then runs `search` on the queue `kind` with records by
+/// dense index when `lattice` has one (paged in `space` when there is one, paged beyond
+/// [`DENSE_LIMIT`] states, in one `Vec` otherwise) and a hash store otherwise.
 pub(crate) fn dispatch<L: Lattice, A: BestFirst<L>>(
     lattice: &L,
     start: &L::State,
@@ -68,7 +74,10 @@ where
     if lattice.index_count().is_some() {
         match space {
             Some(space) => run_in(space, lattice, kind, search),
-            None => run_on(DenseStore::new(lattice, A::UNSEEN)?, kind, search),
+            None if lattice.index_count() <= Some(DENSE_LIMIT) => {
+                run_on(DenseStore::new(lattice, A::UNSEEN)?, kind, search)
+            }
+            None => run_on(PagedStore::new(lattice, A::UNSEEN)?, kind, search),
         }
     } else {
         let store = HashStore::new(A::UNSEEN);
@@ -264,7 +273,11 @@ impl Budget {
 
 /// `g + cost`, the cost of a path extended by an edge, or [`SearchError::CostOverflow`] when
 /// the sum of two finite costs is not finite.
-#[inline]
+#[expect(
+    clippy::inline_always,
+    reason = "called per edge or state in every search loop; measured faster inlined"
+)]
+#[inline(always)]
 pub(crate) fn extended<S: Clone>(
     g: f64,
     cost: f64,
@@ -287,7 +300,11 @@ pub(crate) fn extended<S: Clone>(
 /// The true cost of the edge `from → to`, counted in `stats`: `Ok(None)` for an edge that cannot
 /// be traversed, [`SearchError::InvalidCost`] for NaN or a negative cost,
 /// [`SearchError::CostBelowMinimum`] for one below the metric's declared minimum.
-#[inline]
+#[expect(
+    clippy::inline_always,
+    reason = "called per edge or state in every search loop; measured faster inlined"
+)]
+#[inline(always)]
 pub(crate) fn evaluate<S: Clone, E, M: Metric<S, E>>(
     metric: &mut M,
     (from, to, edge): (&S, &S, E),
@@ -335,7 +352,11 @@ pub(crate) fn evaluate<S: Clone, E, M: Metric<S, E>>(
 
 /// The heuristic's value at `state`, counted in `stats`; [`SearchError::InvalidHeuristic`] for
 /// NaN or a negative value.
-#[inline]
+#[expect(
+    clippy::inline_always,
+    reason = "called per edge or state in every search loop; measured faster inlined"
+)]
+#[inline(always)]
 pub(crate) fn estimate<S: Clone, H: Heuristic<S>>(
     heuristic: &mut H,
     state: &S,

@@ -4,7 +4,7 @@ use std::any::Any;
 use std::fmt;
 
 use super::queue::Reusable;
-use super::store::StampedStore;
+use super::store::PagedStore;
 use super::{Lattice, SearchError};
 
 /// Storage that searches on one lattice share, so that a query costs what it touches rather
@@ -12,18 +12,22 @@ use super::{Lattice, SearchError};
 ///
 /// A search started with `search_in` ([`Dijkstra::search_in`](super::Dijkstra::search_in),
 /// [`AStar::search_in`](super::AStar::search_in), [`LraStar::search_in`](super::LraStar::search_in))
-/// on a lattice with a dense index keeps its per-state records here. Each record carries the
-/// number of the search that last wrote it, so a new search starts in `O(1)` and resets a record
-/// when it first reaches its state; a search that stopped at a limit leaves nothing behind.
-/// Results are those of [`search`](super::AStar::search), bit for bit.
+/// on a lattice with a dense index keeps its per-state records here, in pages of 8 consecutive
+/// indices handed out as the search first reaches one of their states. A new search gives back
+/// the pages of the last one, in time proportional to their number, so a query costs what it
+/// touches; the pages in use sit together in memory, which keeps a short query in the cache.
+/// A search that stopped at a limit leaves nothing behind. Results are those of
+/// [`search`](super::AStar::search), bit for bit.
 ///
 /// # Memory
 ///
-/// For each kind of search used with it (Dijkstra's records are 8 bytes, A\*'s 24, LRA\*'s
-/// 64), one record and a 4-byte search number per state of the lattice, and one bit: about
-/// 12 bytes a state for Dijkstra and 28 for A\*, held until the space is dropped. A lattice
-/// without a dense index gains nothing: its searches allocate as [`search`](super::AStar::search)
-/// does.
+/// For each kind of search used with it, a directory of 4 bytes per 8 states and one bit per
+/// state of the lattice (allocated zeroed, so the system supplies memory only for the parts
+/// touched), 4 bytes per state for Dijkstra's parents (likewise), and the pages of the largest
+/// search so far: 8 records of 8 bytes (Dijkstra), 24 (A\*) or 64 (LRA\*) per page. The queue
+/// of each kind keeps its allocation. All of it is held until the space is dropped. A lattice
+/// without a dense index gains nothing: its searches allocate as
+/// [`search`](super::AStar::search) does.
 ///
 /// # Example
 ///
@@ -64,7 +68,7 @@ impl SearchSpace {
         lattice: &L,
         unseen: R,
         make: impl FnOnce() -> Q,
-    ) -> Result<(&mut StampedStore<R>, &mut Q), SearchError<L::State>> {
+    ) -> Result<(&mut PagedStore<R>, &mut Q), SearchError<L::State>> {
         let queue = if let Some(index) = self.queues.iter().position(|q| q.is::<Q>()) {
             index
         } else {
@@ -83,7 +87,7 @@ impl SearchSpace {
         &mut self,
         lattice: &L,
         unseen: R,
-    ) -> Result<&mut StampedStore<R>, SearchError<L::State>> {
+    ) -> Result<&mut PagedStore<R>, SearchError<L::State>> {
         Self::store(&mut self.stores, lattice, unseen)
     }
 
@@ -91,29 +95,29 @@ impl SearchSpace {
         stores: &'s mut Vec<Box<dyn Any>>,
         lattice: &L,
         unseen: R,
-    ) -> Result<&'s mut StampedStore<R>, SearchError<L::State>> {
+    ) -> Result<&'s mut PagedStore<R>, SearchError<L::State>> {
         let position = stores
             .iter()
-            .position(|store| store.downcast_ref::<StampedStore<R>>().is_some());
+            .position(|store| store.downcast_ref::<PagedStore<R>>().is_some());
         let index = match position {
             Some(index)
                 if stores[index]
-                    .downcast_ref::<StampedStore<R>>()
+                    .downcast_ref::<PagedStore<R>>()
                     .is_some_and(|store| store.fits(lattice)) =>
             {
                 index
             }
             Some(index) => {
-                stores[index] = Box::new(StampedStore::new(lattice, unseen)?);
+                stores[index] = Box::new(PagedStore::new(lattice, unseen)?);
                 index
             }
             None => {
-                stores.push(Box::new(StampedStore::new(lattice, unseen)?));
+                stores.push(Box::new(PagedStore::new(lattice, unseen)?));
                 stores.len() - 1
             }
         };
         let store = stores[index]
-            .downcast_mut::<StampedStore<R>>()
+            .downcast_mut::<PagedStore<R>>()
             .expect("the store at `index` holds records R");
         store.begin();
         Ok(store)

@@ -27,6 +27,11 @@ pub(crate) trait Store<L: Lattice, R: Copy> {
     /// The state in `slot`.
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>>;
 
+    /// A parent for `slot` apart from the record, for a search that writes it before it reads
+    /// it: an entry the current search has not written holds anything (Dijkstra's parents of
+    /// expanded states, kept out of its 8-byte records).
+    fn parent(&mut self, slot: Slot) -> &mut Slot;
+
     /// Writes to `open` the slot and position of each of `successors` (of `from`) that is worth
     /// relaxing: all of them, or with `skip_expanded` those not expanded yet.
     ///
@@ -114,6 +119,7 @@ impl Bits {
 pub(crate) struct DenseStore<R> {
     records: Vec<R>,
     expanded: Bits,
+    parents: Vec<Slot>,
 }
 
 /// The dense index of `state` if the store, of `len` records, has a record for it.
@@ -132,6 +138,16 @@ fn dense_state<L: Lattice>(lattice: &L, slot: Slot) -> Result<L::State, SearchEr
         })
 }
 
+/// The entry for `slot` in `parents`, a zeroed allocation of `count` entries made on first use:
+/// the system hands out untouched pages, so a search pays for those it writes.
+#[inline]
+fn dense_parent(parents: &mut Vec<Slot>, count: usize, slot: Slot) -> &mut Slot {
+    if parents.is_empty() {
+        *parents = vec![0; count];
+    }
+    &mut parents[slot as usize]
+}
+
 /// The dense index count of `lattice`, checked to leave room for [`NO_PARENT`].
 fn dense_count<L: Lattice>(lattice: &L) -> Result<usize, SearchError<L::State>> {
     let count = lattice.index_count().unwrap_or(0);
@@ -148,6 +164,7 @@ impl<R: Copy> DenseStore<R> {
         Ok(Self {
             records: vec![unseen; count],
             expanded: Bits::with_len(count),
+            parents: Vec::new(),
         })
     }
 }
@@ -172,6 +189,11 @@ impl<L: Lattice, R: Copy> Store<L, R> for DenseStore<R> {
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
         dense_state(lattice, slot)
     }
+
+    #[inline]
+    fn parent(&mut self, slot: Slot) -> &mut Slot {
+        dense_parent(&mut self.parents, self.records.len(), slot)
+    }
 }
 
 /// Records in discovery order, found through a hash map from states to slots.
@@ -180,6 +202,7 @@ pub(crate) struct HashStore<S, R> {
     states: Vec<S>,
     records: Vec<R>,
     expanded: Bits,
+    parents: Vec<Slot>,
     unseen: R,
 }
 
@@ -191,6 +214,7 @@ impl<S, R: Copy> HashStore<S, R> {
             states: Vec::new(),
             records: Vec::new(),
             expanded: Bits::with_len(0),
+            parents: Vec::new(),
             unseen,
         }
     }
@@ -227,63 +251,96 @@ impl<L: Lattice, R: Copy> Store<L, R> for HashStore<L::State, R> {
     fn state(&self, _lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
         Ok(self.states[slot as usize].clone())
     }
+
+    #[inline]
+    fn parent(&mut self, slot: Slot) -> &mut Slot {
+        if slot as usize >= self.parents.len() {
+            self.parents.resize(self.records.len(), NO_PARENT);
+        }
+        &mut self.parents[slot as usize]
+    }
 }
 
-/// Records in a `Vec` indexed by the dense index, kept between searches: each record carries
-/// the number of the search that last wrote it, so that a new search starts in `O(1)` and
-/// resets a record the first time it reaches its state.
-pub(crate) struct StampedStore<R> {
+/// The states of a page of a [`PagedStore`]: 2^`PAGE_BITS`, at most 64, so that a page's
+/// expanded bits lie in one word.
+const PAGE_BITS: u32 = 3;
+const PAGE: usize = 1 << PAGE_BITS;
+/// One bit per state of a page.
+const PAGE_MASK: u64 = u64::MAX >> (64 - PAGE);
+
+/// Records for a lattice with a dense index, in pages of 64 consecutive indices allocated as
+/// the search first reaches one of their states: memory and reset time grow with what a search
+/// touches, not with the lattice, and the pages a search uses sit together in memory.
+///
+/// A state's slot is still its dense index, so results (ties included) are those of a
+/// [`DenseStore`]. A directory holds, per 64 indices, the offset of their page in `records`;
+/// offset 0 is a page that is never handed out, so that a zeroed directory reads as empty.
+/// Kept between searches (in a [`SearchSpace`](super::SearchSpace)), [`begin`](Self::begin)
+/// empties it in time proportional to the pages the last search used.
+pub(crate) struct PagedStore<R> {
+    /// Per page of the lattice, the offset of its records, 0 if it has none.
+    directory: Vec<u32>,
+    /// The directory entry of each page in use, page 0 excepted.
+    owners: Vec<u32>,
     records: Vec<R>,
-    stamps: Vec<u32>,
-    search: u32,
     expanded: Bits,
+    parents: Vec<Slot>,
+    /// The dense index count of the lattice.
+    count: usize,
     unseen: R,
 }
 
-impl<R: Copy> StampedStore<R> {
-    /// A store for searches on `lattice`.
+impl<R: Copy> PagedStore<R> {
+    /// An empty store for searches on `lattice`; `unseen` is the record of an unreached state.
     pub(crate) fn new<L: Lattice>(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
         let count = dense_count(lattice)?;
         Ok(Self {
-            records: vec![unseen; count],
-            stamps: vec![0; count],
-            search: 0,
+            // Zeroed allocations: the system hands out untouched pages, so a search that reaches
+            // few states pays for few.
+            directory: vec![0; count.div_ceil(PAGE)],
+            owners: Vec::new(),
+            records: vec![unseen; PAGE],
             expanded: Bits::with_len(count),
+            parents: Vec::new(),
+            count,
             unseen,
         })
     }
 
     /// Whether the store fits `lattice` (it was made for one of as many states).
     pub(crate) fn fits<L: Lattice>(&self, lattice: &L) -> bool {
-        lattice.index_count() == Some(self.records.len())
+        lattice.index_count() == Some(self.count)
     }
 
-    /// Starts a new search: every record reads as unseen from now on. `O(1)`, and `O(states)`
-    /// once in 2^32 searches, when the search numbers wrap.
+    /// Starts a new search: gives back every page, keeping the allocations.
     pub(crate) fn begin(&mut self) {
-        self.search = self.search.wrapping_add(1);
-        if self.search == 0 {
-            self.stamps.fill(0);
-            self.search = 1;
+        for &owner in &self.owners {
+            self.directory[owner as usize] = 0;
         }
+        self.owners.clear();
+        self.records.truncate(PAGE);
     }
 }
 
-impl<L: Lattice, R: Copy> Store<L, R> for &mut StampedStore<R> {
+impl<L: Lattice, R: Copy> Store<L, R> for PagedStore<R> {
     #[inline]
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
-        let index = dense_index(lattice, state, self.records.len())?;
-        if self.stamps[index] != self.search {
-            self.stamps[index] = self.search;
-            self.records[index] = self.unseen;
-            self.expanded.set(index as Slot, false);
+        let index = dense_index(lattice, state, self.count)?;
+        let page = index >> PAGE_BITS;
+        if self.directory[page] == 0 {
+            // Below `count` < 2^32 - 1 records, page 0 included, so the offset fits.
+            self.directory[page] = self.records.len() as u32;
+            self.owners.push(page as u32);
+            self.records.extend_from_slice(&[self.unseen; PAGE]);
+            self.expanded.0[index / 64] &= !(PAGE_MASK << (index % 64 & !(PAGE - 1)));
         }
         Some(index as Slot)
     }
 
     #[inline]
     fn record(&mut self, slot: Slot) -> &mut R {
-        &mut self.records[slot as usize]
+        let offset = self.directory[(slot >> PAGE_BITS) as usize] as usize;
+        &mut self.records[offset | (slot as usize & (PAGE - 1))]
     }
 
     #[inline]
@@ -294,5 +351,37 @@ impl<L: Lattice, R: Copy> Store<L, R> for &mut StampedStore<R> {
     #[inline]
     fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
         dense_state(lattice, slot)
+    }
+
+    #[inline]
+    fn parent(&mut self, slot: Slot) -> &mut Slot {
+        dense_parent(&mut self.parents, self.count, slot)
+    }
+}
+
+impl<L: Lattice, R: Copy> Store<L, R> for &mut PagedStore<R> {
+    #[inline]
+    fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
+        (**self).slot(lattice, state)
+    }
+
+    #[inline]
+    fn record(&mut self, slot: Slot) -> &mut R {
+        Store::<L, R>::record(&mut **self, slot)
+    }
+
+    #[inline]
+    fn expanded(&mut self) -> &mut Bits {
+        &mut self.expanded
+    }
+
+    #[inline]
+    fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
+        dense_state(lattice, slot)
+    }
+
+    #[inline]
+    fn parent(&mut self, slot: Slot) -> &mut Slot {
+        Store::<L, R>::parent(&mut **self, slot)
     }
 }
