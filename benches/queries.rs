@@ -8,7 +8,7 @@
 //!
 //! Two sets of queries:
 //! - `open1024`: 200 queries of about ten steps on an open 1024 × 1024 8-connected grid;
-//! - `arena`: the 160 scenarios of the MovingAI arena map (`tests/fixtures/movingai`), octile
+//! - `arena`: the 160 scenarios of the MovingAI arena map (`data/movingai`), octile
 //!   with no corner cutting, each length checked against the `.scen` file before timing.
 //!
 //! Every contender runs the whole set once per round, in an order that rotates each round; the
@@ -145,9 +145,9 @@ fn main() {
             )
         })
         .collect();
-    let arena = movingai::load_map("tests/fixtures/movingai/arena.map").expect("arena map");
-    let scenarios = movingai::load_scenarios("tests/fixtures/movingai/arena.map.scen")
-        .expect("arena scenarios");
+    let arena = movingai::load_map("data/movingai/arena.map").expect("arena map");
+    let scenarios =
+        movingai::load_scenarios("data/movingai/arena.map.scen").expect("arena scenarios");
     let arena_pairs = scenarios
         .iter()
         .map(|s| (s.start_cell(&arena).unwrap(), s.goal_cell(&arena).unwrap()))

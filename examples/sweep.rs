@@ -3,6 +3,8 @@
 //! ```text
 //! cargo run --release --example sweep -- --scenarios scenarios/ --planners dijkstra,astar,lra:1,lra:4,lra:inf
 //! cargo run --release --example sweep -- --families grid:200,unitsquare,partconn --seeds 20
+//! cargo run --release --example sweep -- --problems movingai --planners dijkstra,astar,lra:1
+//! cargo run --release --example sweep -- --problems movingai:maps/den312d.map --planners astar
 //! cargo run --release --example sweep -- --scenarios scenarios/ --shard 2/4 --out out/shard2
 //! cargo run --release --example sweep -- --merge out/shard1 out/shard2 out/shard3 out/shard4 --out out/sweep
 //! ```
@@ -37,8 +39,10 @@ struct Args {
     /// A folder of scenario files (every `*.toml` in it is a problem).
     #[arg(long)]
     scenarios: Option<PathBuf>,
-    /// Synthetic families: grid:SIDE, unitsquare, partconn (comma-separated).
-    #[arg(long, value_delimiter = ',', value_parser = ProblemSpec::family)]
+    /// Problem families (comma-separated): grid:SIDE, unitsquare, partconn; movingai (every
+    /// scenario of the embedded arena map) or movingai:PATH (a MovingAI .map file with its
+    /// PATH.scen, or the .scen file), one job per scenario whatever --seeds says.
+    #[arg(long, alias = "problems", value_delimiter = ',', value_parser = ProblemSpec::family)]
     families: Vec<ProblemSpec>,
     /// Planners: dijkstra, astar, lra:N, lra:inf (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Algorithm::parse)]

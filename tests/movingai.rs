@@ -6,8 +6,7 @@ use covplan::lattice::movingai::{self, MovingAiError};
 use covplan::lattice::{CornerRule, Grid, GridDistance, Neighbourhood};
 use covplan::search::{AStar, Dijkstra, GoalState, Heuristic};
 
-const ARENA: &str = include_str!("fixtures/movingai/arena.map");
-const ARENA_SCENARIOS: &str = include_str!("fixtures/movingai/arena.map.scen");
+use covplan::lattice::movingai::{ARENA_MAP as ARENA, ARENA_SCENARIOS};
 
 #[test]
 fn every_arena_scenario_is_solved_to_its_optimal_length() {
@@ -177,7 +176,7 @@ fn malformed_files_are_refused_by_line() {
             "{text:?}: {error}"
         );
     }
-    let missing = movingai::load_map("tests/fixtures/movingai/no-such.map").unwrap_err();
+    let missing = movingai::load_map("data/movingai/no-such.map").unwrap_err();
     assert!(missing.to_string().contains("no-such.map"), "{missing}");
 }
 

@@ -618,3 +618,60 @@ fn a_run_out_of_time_is_a_record_not_a_failure() {
     assert!(message.contains("time_limit"), "{zero:?}");
     check_times(&zero);
 }
+
+/// The `movingai` family: every scenario of the embedded arena map once per planner, whatever
+/// the number of seeds, each solved to the `.scen` file's length; a map read from a path; a
+/// wrong length, a scenario off the map and a missing file reported.
+#[test]
+fn the_movingai_family_runs_every_scenario_and_checks_its_length() {
+    let arena = ProblemSpec::family("movingai").unwrap();
+    assert_eq!(arena.name(), "movingai");
+    assert_eq!(
+        jobs(std::slice::from_ref(&arena), &planners("astar"), 3, 2).len(),
+        160 * 2
+    );
+    let records = sweep(&[arena], "astar,dijkstra", 3);
+    assert_eq!(records.len(), 160 * 2);
+    for record in &records {
+        assert_eq!(record.status, "solved", "{record:?}");
+    }
+    assert!(disagreements(&records).is_empty());
+
+    let dir = Scratch::new("movingai");
+    let map = "type octile\nheight 3\nwidth 4\nmap\n....\n.@@.\n....\n";
+    std::fs::write(dir.0.join("tiny.map"), map).unwrap();
+    // Around the wall in five straight steps: a diagonal step past its end would cut a corner.
+    let scen = "version 1\n0\ttiny.map\t4\t3\t0\t1\t3\t1\t5\n\
+                0\ttiny.map\t4\t3\t0\t0\t3\t0\t2.5\n";
+    std::fs::write(dir.0.join("tiny.map.scen"), scen).unwrap();
+    for path in ["tiny.map", "tiny.map.scen"] {
+        let text = format!("movingai:{}", dir.0.join(path).display());
+        let tiny = ProblemSpec::family(&text).unwrap();
+        assert_eq!(tiny.name(), text);
+        let records = sweep(&[tiny], "astar", 1);
+        assert_eq!(records.len(), 2);
+        assert_eq!(records[0].status, "solved", "{:?}", records[0]);
+        // The second scenario's length is wrong: 3 straight steps, not 2.5.
+        assert_eq!(records[1].status, "error");
+        let error = records[1].error.as_deref().unwrap();
+        assert!(
+            error.contains("length 3") && error.contains("2.5"),
+            "{error}"
+        );
+    }
+
+    std::fs::write(
+        dir.0.join("off.map.scen"),
+        "version 1\n0\toff.map\t4\t3\t0\t0\t9\t0\t9\n",
+    )
+    .unwrap();
+    std::fs::write(dir.0.join("off.map"), map).unwrap();
+    let off = ProblemSpec::family(&format!("movingai:{}", dir.0.join("off.map").display()));
+    let message = off.unwrap_err();
+    assert!(
+        message.contains("scenario 1") && message.contains("off.map"),
+        "{message}"
+    );
+    let missing = ProblemSpec::family("movingai:no/such.map").unwrap_err();
+    assert!(missing.contains("no/such.map"), "{missing}");
+}

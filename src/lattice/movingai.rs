@@ -230,6 +230,23 @@ fn parse_scenario(number: usize, line: &str) -> Result<Scenario, MovingAiError> 
     })
 }
 
+/// The text of the `arena` map (49 × 49, Dragon Age: Origins set), embedded: the default map of
+/// the benchmarks and examples. From the MovingAI benchmarks as the `pathfinding` crate 4.16
+/// (MIT or Apache-2.0) distributes them.
+pub const ARENA_MAP: &str = include_str!("../../data/movingai/arena.map");
+
+/// The text of the arena map's 160 scenarios, embedded (see [`ARENA_MAP`]).
+pub const ARENA_SCENARIOS: &str = include_str!("../../data/movingai/arena.map.scen");
+
+/// The embedded arena map and its 160 scenarios, parsed.
+///
+/// # Errors
+///
+/// None in practice (the files are checked by the test suite); the type is that of the parsers.
+pub fn arena() -> Result<(Grid<2>, Vec<Scenario>), MovingAiError> {
+    Ok((parse_map(ARENA_MAP)?, parse_scenarios(ARENA_SCENARIOS)?))
+}
+
 /// [`parse_map`] of the file at `path`.
 ///
 /// # Errors

@@ -30,6 +30,7 @@ pub mod records;
 pub mod summary;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 use rand::SeedableRng;
@@ -38,7 +39,7 @@ use serde::{Deserialize, Serialize};
 
 pub use memory::PeakAllocator;
 
-use crate::lattice::{Grid, GridDistance, Neighbourhood};
+use crate::lattice::{Grid, GridDistance, Neighbourhood, movingai};
 use crate::planner::Algorithm;
 use crate::scenario::Problem;
 use crate::search::{
@@ -67,6 +68,88 @@ pub enum ProblemSpec {
     UnitSquare,
     /// PartConn: a random graph with half its edges blocked (LazySP).
     PartConn,
+    /// Every scenario of a MovingAI map, octile with no corner cutting, each length checked
+    /// against its `.scen` file. The job's seed is the scenario's index: [`jobs`] lists every
+    /// scenario once per planner and run, whatever the number of seeds.
+    MovingAi(Arc<MovingAiSet>),
+}
+
+/// A MovingAI map and its scenarios, for [`ProblemSpec::MovingAi`].
+#[derive(Debug)]
+pub struct MovingAiSet {
+    /// The name records carry: `movingai` for the embedded arena map, else `movingai:PATH`.
+    pub name: String,
+    /// The map.
+    pub grid: Grid<2>,
+    /// Its scenarios.
+    pub scenarios: Vec<movingai::Scenario>,
+}
+
+impl PartialEq for MovingAiSet {
+    /// The same file and scenarios (the map is read from the file).
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name && self.scenarios == other.scenarios
+    }
+}
+
+impl MovingAiSet {
+    /// The embedded arena map and its 160 scenarios.
+    ///
+    /// # Errors
+    ///
+    /// As [`movingai::arena`].
+    pub fn arena() -> Result<Self, String> {
+        let (grid, scenarios) = movingai::arena().map_err(|e| e.to_string())?;
+        Ok(Self {
+            name: "movingai".into(),
+            grid,
+            scenarios,
+        })
+    }
+
+    /// The map at `path` (a `.map` file, its scenarios in `PATH.scen`) or the scenarios at
+    /// `path` (a `.scen` file, its map at the same path without `.scen`).
+    ///
+    /// # Errors
+    ///
+    /// A message naming the file that could not be read or parsed, or a scenario that does not
+    /// fit the map.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let (map, scen) = if path.extension().is_some_and(|e| e == "scen") {
+            (path.with_extension(""), path.to_path_buf())
+        } else {
+            let mut scen = path.as_os_str().to_owned();
+            scen.push(".scen");
+            (path.to_path_buf(), PathBuf::from(scen))
+        };
+        let grid = movingai::load_map(&map).map_err(|e| e.to_string())?;
+        let scenarios = movingai::load_scenarios(&scen).map_err(|e| e.to_string())?;
+        for (line, scenario) in scenarios.iter().enumerate() {
+            let fits = scenario.size == grid.dims()
+                && [scenario.start, scenario.goal]
+                    .iter()
+                    .all(|&cell| grid.cell(cell).is_some_and(|c| grid.passable(c)));
+            if !fits {
+                return Err(format!(
+                    "{}: scenario {} does not fit the {}×{} map {} (its size {:?}, start {:?}, \
+                     goal {:?}: both must be passable cells)",
+                    scen.display(),
+                    line + 1,
+                    grid.dims()[0],
+                    grid.dims()[1],
+                    map.display(),
+                    scenario.size,
+                    scenario.start,
+                    scenario.goal
+                ));
+            }
+        }
+        Ok(Self {
+            name: format!("movingai:{}", path.display()),
+            grid,
+            scenarios,
+        })
+    }
 }
 
 impl ProblemSpec {
@@ -90,22 +173,31 @@ impl ProblemSpec {
             .collect()
     }
 
-    /// Parses a family: `grid:SIDE`, `unitsquare` or `partconn`.
+    /// Parses a family: `grid:SIDE`, `unitsquare`, `partconn`, `movingai` (the embedded arena
+    /// map) or `movingai:PATH` (a MovingAI `.map` file and its `.scen`, or the `.scen` file).
     ///
     /// # Errors
     ///
-    /// A message saying what is allowed.
+    /// A message saying what is allowed, or why a MovingAI file could not be used.
     pub fn family(text: &str) -> Result<Self, String> {
         match text {
             "unitsquare" => Ok(Self::UnitSquare),
             "partconn" => Ok(Self::PartConn),
+            "movingai" => Ok(Self::MovingAi(Arc::new(MovingAiSet::arena()?))),
+            _ if text.starts_with("movingai:") => {
+                let path = Path::new(&text["movingai:".len()..]);
+                Ok(Self::MovingAi(Arc::new(MovingAiSet::load(path)?)))
+            }
             _ => text
                 .strip_prefix("grid:")
                 .and_then(|side| side.parse::<u32>().ok())
                 .filter(|side| (2..=4000).contains(side))
                 .map(|side| Self::Grid { side })
                 .ok_or_else(|| {
-                    format!("family `{text}`: one of grid:SIDE (2 to 4000), unitsquare, partconn")
+                    format!(
+                        "family `{text}`: one of grid:SIDE (2 to 4000), unitsquare, partconn, \
+                         movingai, movingai:PATH"
+                    )
                 }),
         }
     }
@@ -120,6 +212,7 @@ impl ProblemSpec {
             Self::Grid { side } => format!("grid:{side}"),
             Self::UnitSquare => "unitsquare".into(),
             Self::PartConn => "partconn".into(),
+            Self::MovingAi(set) => set.name.clone(),
         }
     }
 }
@@ -139,12 +232,16 @@ pub struct Job {
     pub run: u32,
 }
 
-/// The whole sweep: every problem × planner × seed (`0..seeds`) × run (`0..runs`), problems
-/// outermost.
+/// The whole sweep: every problem × planner × seed (`0..seeds`, or each scenario of a MovingAI
+/// map) × run (`0..runs`), problems outermost.
 pub fn jobs(problems: &[ProblemSpec], planners: &[Algorithm], seeds: u64, runs: u32) -> Vec<Job> {
     let mut all = Vec::new();
     for problem in problems {
-        for seed in 0..seeds {
+        let instances = match problem {
+            ProblemSpec::MovingAi(set) => set.scenarios.len() as u64,
+            _ => seeds,
+        };
+        for seed in 0..instances {
             for planner in planners {
                 for run in 0..runs {
                     all.push(Job {
@@ -359,6 +456,7 @@ impl Job {
                 let found = self.search(&graph, &costs, h, &start, goal, limits);
                 Outcome::of(found, costs.time())
             }
+            ProblemSpec::MovingAi(set) => self.movingai(set, limits),
             ProblemSpec::PartConn => {
                 let mut rng = StdRng::seed_from_u64(self.seed);
                 let graph = part_conn(&mut rng);
@@ -368,6 +466,46 @@ impl Job {
             }
         };
         self.record(outcome)
+    }
+
+    /// The scenario numbered by the seed, its length checked against the `.scen` file's.
+    fn movingai(&self, set: &MovingAiSet, limits: Limits) -> Outcome {
+        let grid = &set.grid;
+        let Some(scenario) = usize::try_from(self.seed)
+            .ok()
+            .and_then(|index| set.scenarios.get(index))
+        else {
+            return failed(format!(
+                "{} has {} scenarios, no scenario {}",
+                set.name,
+                set.scenarios.len(),
+                self.seed
+            ));
+        };
+        let (Some(start), Some(goal)) = (scenario.start_cell(grid), scenario.goal_cell(grid))
+        else {
+            return failed(format!("scenario {} lies outside the map", self.seed));
+        };
+        let timed = Timed::new(grid.metric());
+        let found = self.search(
+            grid,
+            &timed,
+            GridDistance::new(grid, goal),
+            &start,
+            goal,
+            limits,
+        );
+        let mut outcome = Outcome::of(found, timed.time.get());
+        if let Some(cost) = outcome.cost
+            && (cost - scenario.optimal).abs() > scenario.tolerance
+        {
+            outcome.status = "error";
+            outcome.error = Some(format!(
+                "length {cost}, where the .scen file gives {} for scenario {}",
+                scenario.optimal, self.seed
+            ));
+        }
+        outcome
     }
 
     fn scenario(&self, problem: &Problem, limits: Limits) -> Outcome {
