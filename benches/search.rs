@@ -14,16 +14,24 @@
 //! covplan and `pathfinding` search the implicit grid, `petgraph` an explicit `DiGraph` of it
 //! (built once, outside the timing); `covplan-petgraph` is covplan on that same `DiGraph`.
 //!
+//! The groups `queries_open1024` and `queries_arena` time many short queries on one map (see the
+//! `queries` bench): 200 ten-step queries on an open 1024 × 1024 grid, and the 160 scenarios of
+//! the MovingAI arena map, each iteration the whole set, for covplan with a kept `SearchSpace`,
+//! without one, through `astar_fn_consistent`, `pathfinding` and `petgraph`.
+//!
 //! After the criterion groups (reports in `target/criterion`), the bench times every contender
 //! again in interleaved rounds and prints median times and paired ratios to covplan as Markdown
 //! (`COVPLAN_PAIRED_ROUNDS`, default 7; 0 skips it).
+
+#[path = "common/queries.rs"]
+mod queries;
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use covplan::lattice::{Cell, EdgeWeights, GraphLattice, Grid, GridDistance, Neighbourhood};
 use covplan::petgraph::graph::{DiGraph, NodeIndex};
-use covplan::search::{AStar, Dijkstra, GoalState, Heuristic, Lattice, QueueKind};
+use covplan::search::{AStar, Dijkstra, GoalState, Heuristic, Lattice, QueueKind, SearchSpace};
 use criterion::{BenchmarkId, Criterion, SamplingMode};
 use ordered_float::OrderedFloat;
 
@@ -257,12 +265,33 @@ fn main() {
     let grid2 = Case::new(GRIDS[1], [1000, 1000]);
     grid3.bench(&mut criterion);
     grid2.bench(&mut criterion);
+    let (arena, expected, tolerance) = queries::Queries::arena();
+    arena.check(expected, tolerance);
+    for set in [queries::Queries::open1024(), arena] {
+        bench_queries(&mut criterion, &set);
+    }
     criterion.final_summary();
     if rounds > 0 {
         let mut rows = grid3.paired(rounds);
         rows.extend(grid2.paired(rounds));
         print_table(&rows, rounds);
     }
+}
+
+/// The criterion group of a many-query set: each contender runs the whole set per iteration.
+fn bench_queries(c: &mut Criterion, set: &queries::Queries) {
+    let mut group = c.benchmark_group(format!("queries_{}", set.name));
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    let mut space = SearchSpace::new();
+    for (i, name) in queries::CONTENDERS.iter().enumerate() {
+        group.bench_function(BenchmarkId::from_parameter(name), |b| {
+            b.iter(|| black_box(set.run(i, &mut space)));
+        });
+    }
+    group.finish();
 }
 
 /// One grid and algorithm of the paired measurement: per contender, the median time and the

@@ -9,7 +9,7 @@
 //! each with every queue, by Dijkstra, by A\* with the zero heuristic, by A\* with a consistent
 //! heuristic `λ·d*(v)` and by A\* with an admissible but inconsistent heuristic `u_v·d*(v)`
 //! (independent `u_v`), where `d*` is the Floyd–Warshall distance to the goal. The closure
-//! front-ends `dijkstra_fn` and `astar_fn` are checked too.
+//! front-ends `dijkstra_fn`, `astar_fn` and `astar_fn_consistent` are checked too.
 
 #![cfg(feature = "petgraph")]
 
@@ -21,7 +21,7 @@ use covplan::lattice::{EdgeWeights, GraphLattice};
 use covplan::petgraph::graph::{DiGraph, NodeIndex};
 use covplan::search::{
     AStar, Admissibility, CarriedCost, Dijkstra, FnHeuristic, FnLattice, GoalState, Lattice,
-    Metric, Path, QueueKind, SearchError, Stats, Zero, astar_fn, dijkstra_fn,
+    Metric, Path, QueueKind, SearchError, Stats, Zero, astar_fn, astar_fn_consistent, dijkstra_fn,
 };
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -542,6 +542,12 @@ proptest! {
             usize_index,
         )?;
         check_optimal(&problem, Algo::AStarAdmissible, "astar_fn", &found)?;
+        let found = outcome(
+            "astar_fn_consistent",
+            astar_fn_consistent(&start, successors, |&v| problem.h_consistent[v], |&v| v == goal),
+            usize_index,
+        )?;
+        check_optimal(&problem, Algo::AStarConsistent, "astar_fn_consistent", &found)?;
     }
 
     /// Weighted A* with weight ε returns a valid path costing at most ε times the optimum, with

@@ -4,7 +4,9 @@ use std::cell::RefCell;
 use std::fmt;
 use std::marker::PhantomData;
 
-use super::{AStar, Dijkstra, FnHeuristic, Lattice, Metric, Path, SearchError, State};
+use super::{
+    AStar, Admissibility, Dijkstra, FnHeuristic, Lattice, Metric, Path, SearchError, State,
+};
 
 /// A lattice from a closure that lists the successors of a state with their edge costs.
 ///
@@ -119,7 +121,7 @@ where
 ///
 /// The heuristic's admissibility is [unknown](super::Admissibility::Unknown) to the search, so
 /// it re-opens states when it finds a cheaper route: an admissible heuristic gives an optimal
-/// path even if it is not consistent.
+/// path even if it is not consistent. For a consistent one, [`astar_fn_consistent`] is faster.
 ///
 /// # Arguments
 ///
@@ -174,6 +176,65 @@ where
         &FnLattice::new(successors),
         CarriedCost,
         FnHeuristic::new(heuristic),
+    )
+    .search(start, success)
+}
+
+/// [`astar_fn`] for a heuristic its caller promises is consistent (`h(u) ≤ cost(u, v) + h(v)`
+/// on every edge, as `pathfinding`'s `astar` assumes): the search then never re-opens a state
+/// and skips edges into expanded states without looking at them, as `pathfinding` does, so code
+/// ported from it runs at least as fast.
+///
+/// # Arguments
+///
+/// As [`astar_fn`]; `heuristic` must be consistent, or the path may not be optimal.
+///
+/// # Returns
+///
+/// The path found, with its cost and statistics.
+///
+/// # Errors
+///
+/// As [`AStar::search`].
+///
+/// # Complexity
+///
+/// `O((V + E) log V)` for the `V` states and `E` edges reached; each state is expanded once.
+///
+/// # Example
+///
+/// ```
+/// use covplan::search::astar_fn_consistent;
+///
+/// // 4-connected moves on an unbounded board, Manhattan distance to the goal (consistent).
+/// let goal = (6i32, -4i32);
+/// let path = astar_fn_consistent(
+///     &(0i32, 0i32),
+///     |&(x, y)| [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)].map(|p| (p, 1.0)),
+///     |&(x, y)| f64::from((goal.0 - x).abs() + (goal.1 - y).abs()),
+///     |&p| p == goal,
+/// )?;
+/// assert_eq!(path.cost, 10.0);
+/// assert_eq!(path.stats.reopened, 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn astar_fn_consistent<S, FN, IN, FH, FS>(
+    start: &S,
+    successors: FN,
+    heuristic: FH,
+    success: FS,
+) -> Result<Path<S>, SearchError<S>>
+where
+    S: State,
+    FN: FnMut(&S) -> IN,
+    IN: IntoIterator<Item = (S, f64)>,
+    FH: FnMut(&S) -> f64,
+    FS: FnMut(&S) -> bool,
+{
+    AStar::new(
+        &FnLattice::new(successors),
+        CarriedCost,
+        FnHeuristic::declared(heuristic, Admissibility::Consistent),
     )
     .search(start, success)
 }

@@ -11,7 +11,7 @@
 //! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
-//! | [`dijkstra_fn`], [`astar_fn`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
+//! | [`dijkstra_fn`], [`astar_fn`], [`astar_fn_consistent`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
 //!
 //! Every algorithm returns [`Path`] (states, cost, [`Stats`]) or a [`SearchError`] which, when the
 //! search ran, still carries its statistics.
@@ -39,7 +39,7 @@ use std::time::Duration;
 
 pub use astar::AStar;
 pub use cache::EdgeCache;
-pub use closures::{CarriedCost, FnLattice, astar_fn, dijkstra_fn};
+pub use closures::{CarriedCost, FnLattice, astar_fn, astar_fn_consistent, dijkstra_fn};
 pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
