@@ -202,17 +202,26 @@ fn hits(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> bool {
 /// A box `(lower corner, upper corner)` in the unit square.
 pub type Box2 = ([f64; 2], [f64; 2]);
 
-/// Where the boxes of a UnitSquare field go. Dellin & Srinivasa give only "10 random boxes with
-/// sides in [0.1, 0.3]", and the evaluation counts depend on the reading (see docs/results/lazy.md).
+/// Where the boxes of a UnitSquare field go. Dellin & Srinivasa's papers give only "10 random
+/// boxes with sides in [0.1, 0.3]", and the evaluation counts depend on the reading (see
+/// docs/results/lazy.md).
+///
+/// The default is [`Inside`](BoxPlacement::Inside) because Dellin's own instance data says so:
+/// the 60 boxes his thesis repository holds (four distribution samples, the example problem
+/// `prob-box2d00-halton-roots16` and a partition figure's field; C. Dellin, PhD thesis, CMU
+/// 2016, repository `siddhss5/phdthesis-dellin`) all lie wholly inside the unit square. Under
+/// [`LowerCorner`](BoxPlacement::LowerCorner) a box stays inside with probability
+/// `E[1 - side]² = 0.8² = 0.64`, so all 60 would with probability `0.64⁶⁰ ≈ 2e-12`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum BoxPlacement {
     /// Lower corners uniform in the unit square, so boxes may reach past its edges.
-    #[default]
     LowerCorner,
     /// Centres uniform in the unit square.
     Centre,
-    /// Wholly inside the unit square.
+    /// Wholly inside the unit square: sides first, then the lower corner uniform where the box
+    /// fits. The reading of Dellin's instance data, and the default.
+    #[default]
     Inside,
 }
 
