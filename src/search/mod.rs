@@ -11,6 +11,7 @@
 //! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
+//! | [`LazySp`] (LazySP with the Forward, Reverse, Alternate or Expand [`Selector`]) | `lazysp.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
 //!
 //! Every algorithm returns [`Path`] (states, cost, [`Stats`]) or a [`SearchError`] which, when the
@@ -27,6 +28,7 @@ mod cache;
 mod closures;
 mod dijkstra;
 mod error;
+mod lazysp;
 mod lra;
 mod queue;
 mod run;
@@ -42,6 +44,7 @@ pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, dijkstra_fn};
 pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
+pub use lazysp::{LazySp, Selector};
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
 pub use queue::QueueKind;
 pub use space::SearchSpace;
@@ -448,11 +451,12 @@ pub struct Stats {
     pub elapsed: Duration,
     /// The metric's own counters over this search (all zero for metrics that keep none).
     pub metric: MetricStats,
-    /// What only lazy searches ([`LraStar`]) do; all zero for the others.
+    /// What only lazy searches ([`LraStar`], [`LazySp`]) do; all zero for the others.
     pub lazy: LazyStats,
 }
 
-/// Counters of a lazy search ([`LraStar`]).
+/// Counters of a lazy search ([`LraStar`], [`LazySp`]). Each search fills the counters that
+/// apply to it and leaves the others zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
@@ -469,6 +473,12 @@ pub struct LazyStats {
     /// Vertices whose count of unevaluated edges was decreased after an edge turned out to cost
     /// its estimate.
     pub updated: u64,
+    /// Lazy shortest paths computed ([`LazySp`]; zero for [`LraStar`]).
+    pub iterations: u64,
+    /// Edges chosen for evaluation by [`LazySp`]'s selector, counting those chosen when already
+    /// evaluated (which it does not evaluate again): the count Dellin & Srinivasa publish.
+    /// Zero for [`LraStar`].
+    pub selected_edges: u64,
     /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
     #[cfg_attr(
         feature = "serde",
