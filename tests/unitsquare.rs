@@ -3,9 +3,9 @@
 //! lookahead for Forward), the box placement his data shows, and every selector's cost against
 //! Dijkstra's on random graphs.
 //!
-//! The data are in `tests/fixtures/dellin-unitsquare.json`, taken from C. Dellin's PhD thesis
-//! repository (CMU 2016, `siddhss5/phdthesis-dellin`, commit 676650d); its `source` field says
-//! which files.
+//! The data are in `tests/fixtures/dellin-unitsquare.json`, taken from C. Dellin's doctoral
+//! thesis repository (CMU 2016, `siddhss5/phdthesis-dellin`, commit 676650d); its `source` field
+//! and each part's `files` say which files.
 
 #![cfg(feature = "sweep")]
 
@@ -63,7 +63,10 @@ fn example() -> (Value, RoadmapGraph, u32, u32) {
     let data = fixture();
     let problem = &data["example_problem"];
     let graph = unit_square(&boxes(&problem["boxes"]));
-    let (start, goal) = (count(&problem["start"]) as u32, count(&problem["goal"]) as u32);
+    let (start, goal) = (
+        count(&problem["start"]) as u32,
+        count(&problem["goal"]) as u32,
+    );
     (data, graph, start, goal)
 }
 
@@ -114,7 +117,7 @@ fn the_thesis_roadmap_has_100_vertices_and_291_edges() {
     assert_eq!((graph.len(), graph.edge_count()), (100, 291));
     // Vertex v is Halton index v + 1: the thesis draws its start, vertex 22, at (0.90625, 0.85185).
     let [x, y] = graph.points()[22];
-    assert_eq!(x, 0.90625);
+    assert!((x - 0.90625).abs() < 1e-15);
     assert!((y - 23.0 / 27.0).abs() < 1e-15);
 }
 
@@ -142,7 +145,7 @@ fn the_thesis_example_takes_34_forward_evaluations() {
             .unwrap();
         assert_eq!(costs.inner.evaluated(), 34, "undirected: {undirected}");
         assert_eq!(lazy.stats.edge_evaluations, 34);
-        assert_eq!(lazy.stats.lazy.selected_edges, 34);
+        assert_eq!(lazy.stats.lazy.cache_hits, 0);
         assert_eq!(*costs.edges.borrow(), expected);
         assert!((lazy.cost - lra.cost).abs() < 1e-12);
         assert_eq!(lazy.states, lra.states);
@@ -185,7 +188,8 @@ fn every_selector_reproduces_the_thesis_counts_and_edges() {
             }
             .unwrap();
             let what = format!("{selector:?}, heuristic {with_heuristic}");
-            assert_eq!(path.stats.lazy.selected_edges, logged, "{what}");
+            let selected = path.stats.edge_evaluations + path.stats.lazy.cache_hits;
+            assert_eq!(selected, logged, "{what}");
             assert_eq!(path.stats.edge_evaluations, distinct, "{what}");
             assert_eq!(costs.inner.evaluated() as u64, distinct, "{what}");
             assert_eq!(*costs.edges.borrow(), evaluated, "{what}");
@@ -322,7 +326,11 @@ fn every_selector_finds_dijkstras_cost_on_random_graphs() {
                 .search(&0, GoalState(39));
             let log = costs.log.borrow();
             let distinct: BTreeSet<usize> = log.iter().copied().collect();
-            assert_eq!(distinct.len(), log.len(), "#{instance} {selector:?}: re-evaluated");
+            assert_eq!(
+                distinct.len(),
+                log.len(),
+                "#{instance} {selector:?}: re-evaluated"
+            );
             match (result, expected) {
                 (Ok(path), Some(cost)) => {
                     assert!(
@@ -417,6 +425,15 @@ fn undirected_evaluation_shares_an_edge_between_its_directions() {
 
 #[test]
 fn bad_inputs_are_errors() {
+    struct RouteDependent;
+    impl Metric<u32, usize> for RouteDependent {
+        fn cost(&mut self, _: &u32, _: &u32, _: usize) -> Option<f64> {
+            Some(1.0)
+        }
+        fn route_dependent(&self) -> bool {
+            true
+        }
+    }
     let mut graph = Directed {
         adjacency: vec![Vec::new(); 3],
         ..Directed::default()
@@ -467,15 +484,6 @@ fn bad_inputs_are_errors() {
         LazySp::new(&graph, &costs, Zero).search(&0, GoalState(1)),
         Err(SearchError::InvalidCost { .. })
     ));
-    struct RouteDependent;
-    impl Metric<u32, usize> for RouteDependent {
-        fn cost(&mut self, _: &u32, _: &u32, _: usize) -> Option<f64> {
-            Some(1.0)
-        }
-        fn route_dependent(&self) -> bool {
-            true
-        }
-    }
     assert!(matches!(
         LazySp::new(&graph, RouteDependent, Zero).search(&0, GoalState(1)),
         Err(SearchError::RouteDependentMetric)

@@ -27,8 +27,8 @@ pub enum Selector {
     Alternate,
     /// Every out-edge of the source of the first unevaluated edge: the edges a conventional
     /// vertex expansion evaluates. Some of them may be evaluated already; those are not
-    /// evaluated again, but they count in [`LazyStats::selected_edges`](super::LazyStats),
-    /// as Dellin's implementation, which evaluates them again, counts them.
+    /// evaluated again but counted in [`LazyStats::cache_hits`](super::LazyStats::cache_hits)
+    /// (Dellin's implementation evaluates them again, and counts them).
     Expand,
 }
 
@@ -44,11 +44,10 @@ pub enum Selector {
 /// the costs, it costs at most `ε` times the optimum (Dellin & Srinivasa, Theorem 2).
 ///
 /// Each edge is evaluated at most once. [`Stats::edge_evaluations`] counts the calls to
-/// [`Metric::cost`], [`LazyStats::iterations`](super::LazyStats::iterations) the lazy shortest
-/// paths computed, and [`LazyStats::selected_edges`](super::LazyStats::selected_edges) the edges
-/// the selector chose, already evaluated or not: what Dellin's published counts count (his
-/// code logs an evaluation for every selected edge). Only [`Selector::Expand`] chooses edges
-/// already evaluated.
+/// [`Metric::cost`], and [`LazyStats::cache_hits`](super::LazyStats::cache_hits) the edges the
+/// selector chose when they were evaluated already, which only [`Selector::Expand`] does. Their
+/// sum is what Dellin & Srinivasa's published counts count: Dellin's code evaluates, and logs,
+/// every selected edge.
 ///
 /// # Undirected graphs
 ///
@@ -84,7 +83,10 @@ pub enum Selector {
 ///         .selector(selector)
 ///         .search(&start, GoalState(goal))?;
 ///     assert!((lazy.cost - astar.cost).abs() < 1e-9);
-///     assert!(lazy.stats.lazy.selected_edges >= lazy.stats.edge_evaluations);
+///     if selector != Selector::Expand {
+///         // Only Expand can select an edge it has evaluated already.
+///         assert_eq!(lazy.stats.lazy.cache_hits, 0);
+///     }
 /// }
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -92,7 +94,7 @@ pub enum Selector {
 /// References: C. M. Dellin, S. S. Srinivasa, "A Unifying Formalism for Shortest Path Problems
 /// with Expensive Edge Evaluations via Lazy Best-First Search over Paths with Edge Selectors",
 /// *ICAPS* 2016; C. M. Dellin, *Completing Manipulation Tasks Efficiently in Complex
-/// Environments*, PhD thesis, Carnegie Mellon University, 2016, chapter 3.
+/// Environments*, doctoral thesis, Carnegie Mellon University, 2016, chapter 3.
 #[derive(Debug)]
 pub struct LazySp<'a, L, M, H> {
     lattice: &'a L,
@@ -156,7 +158,7 @@ where
     ///
     /// The path, its cost (a sum of true costs, every edge on it evaluated) and the statistics:
     /// the expansions, pushes and heuristic calls of all the inner searches together, and the
-    /// iterations and selected edges in [`Stats::lazy`](super::Stats::lazy).
+    /// edges selected again in [`Stats::lazy`](super::Stats::lazy).
     ///
     /// # Errors
     ///
@@ -262,7 +264,7 @@ struct Run<'r, L: Lattice, M, H> {
 /// The inner search's records, indexed by state id; valid where `stamp` is the iteration's.
 #[derive(Default)]
 struct Scratch {
-    stamp: Vec<u32>,
+    stamp: Vec<u64>,
     g: Vec<f64>,
     parent: Vec<u32>,
     closed: Vec<bool>,
@@ -293,9 +295,11 @@ where
         let mut scratch = Scratch::default();
         let mut path = Vec::new();
         let mut selected = Vec::new();
+        let mut iteration: u64 = 0;
         loop {
-            self.stats.lazy.iterations += 1;
-            let Some(cost) = self.shortest(start_id, goal, &mut scratch, &mut path)? else {
+            iteration += 1;
+            let Some(cost) = self.shortest(start_id, goal, iteration, &mut scratch, &mut path)?
+            else {
                 self.budget.stop(&mut self.stats);
                 return Err(SearchError::NoPath { stats: self.stats });
             };
@@ -309,8 +313,9 @@ where
                 let mut states = Vec::with_capacity(path.len() + 1);
                 states.push(start.clone());
                 states.extend(
-                    path.iter()
-                        .map(|&e| self.graph.states[self.graph.edges[e as usize].to as usize].clone()),
+                    path.iter().map(|&e| {
+                        self.graph.states[self.graph.edges[e as usize].to as usize].clone()
+                    }),
                 );
                 self.budget.stop(&mut self.stats);
                 return Ok(Path {
@@ -323,11 +328,7 @@ where
             match selector {
                 Selector::Forward => selected.push(first),
                 Selector::Reverse => selected.push(last),
-                Selector::Alternate => selected.push(if self.stats.lazy.iterations % 2 == 1 {
-                    first
-                } else {
-                    last
-                }),
+                Selector::Alternate => selected.push(if iteration % 2 == 1 { first } else { last }),
                 Selector::Expand => {
                     let frontier = self.graph.edges[first as usize].from;
                     if let Some((begin, end)) = self.graph.out[frontier as usize] {
@@ -335,7 +336,6 @@ where
                     }
                 }
             }
-            self.stats.lazy.selected_edges += selected.len() as u64;
             for &e in &selected {
                 self.evaluate(e)?;
             }
@@ -347,6 +347,7 @@ where
         let record = self.graph.edges[e as usize];
         let slot = record.evaluation as usize;
         if self.graph.evaluations[slot] != Evaluation::Pending {
+            self.stats.lazy.cache_hits += 1;
             return Ok(());
         }
         let (from, to) = (
@@ -471,10 +472,10 @@ where
         &mut self,
         start: u32,
         goal: &mut impl Goal<L::State>,
+        stamp: u64,
         scratch: &mut Scratch,
         path: &mut Vec<u32>,
     ) -> Result<Option<f64>, SearchError<L::State>> {
-        let stamp = self.stats.lazy.iterations as u32;
         scratch.heap.clear();
         let h = self.h(start)?;
         if h == f64::INFINITY {
@@ -546,7 +547,7 @@ where
     }
 
     /// Makes `v`'s inner-search record valid for iteration `stamp`, unreached.
-    fn touch(&self, scratch: &mut Scratch, v: u32, stamp: u32) {
+    fn touch(&self, scratch: &mut Scratch, v: u32, stamp: u64) {
         let n = self.graph.states.len();
         if scratch.stamp.len() < n {
             scratch.stamp.resize(n, 0);

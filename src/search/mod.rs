@@ -463,8 +463,9 @@ pub struct Stats {
 pub struct LazyStats {
     /// Frontier vertices taken off their queue: the events that trigger edge evaluations.
     pub frontier_pops: u64,
-    /// Times the search used an evaluated edge's cached cost instead of its estimate (when it
-    /// generated the edge again).
+    /// Times the search answered from its cache for an edge it had evaluated: [`LraStar`] when
+    /// it generated the edge again (using the cached cost instead of the estimate),
+    /// [`LazySp`] when its selector chose the edge again (instead of evaluating it again).
     pub cache_hits: u64,
     /// Vertices cut from the search tree and re-attached where they find an expanded parent:
     /// below an edge that turned out costlier than its estimate (or cheaper, or blocked), or
@@ -473,12 +474,6 @@ pub struct LazyStats {
     /// Vertices whose count of unevaluated edges was decreased after an edge turned out to cost
     /// its estimate.
     pub updated: u64,
-    /// Lazy shortest paths computed ([`LazySp`]; zero for [`LraStar`]).
-    pub iterations: u64,
-    /// Edges chosen for evaluation by [`LazySp`]'s selector, counting those chosen when already
-    /// evaluated (which it does not evaluate again): the count Dellin & Srinivasa publish.
-    /// Zero for [`LraStar`].
-    pub selected_edges: u64,
     /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
     #[cfg_attr(
         feature = "serde",
