@@ -7,6 +7,7 @@
 //! cargo run --release --example lazy_benchmarks            # everything, figures into out/
 //! cargo run --release --example lazy_benchmarks -- --quick # fewer problems, no 100 µs delay
 //! cargo run --release --example lazy_benchmarks -- --only obstacles   # one part
+//! cargo run --release --example lazy_benchmarks -- --only dellin --seeds 20   # and the s.e. checked
 //! ```
 //!
 //! Every lazy result is checked against A\*'s cost on the same problem; a mismatch is an error.
@@ -24,8 +25,8 @@ use covplan::planner::Algorithm;
 use covplan::render::{Series, line_chart};
 use covplan::scenario::Problem;
 use covplan::search::{
-    AStar, GoalState, Heuristic, INFINITE_LOOKAHEAD, LraStar, Metric, MetricStats, Path as Found,
-    SearchError, Stats, Zero,
+    AStar, GoalState, Heuristic, INFINITE_LOOKAHEAD, LazySp, LraStar, Metric, MetricStats,
+    Path as Found, SearchError, Selector, Stats, Zero,
 };
 use covplan::sweep::families::{
     BoxPlacement, RoadmapCosts, RoadmapGraph, StraightLineTo, in_boxes, part_conn, unit_square,
@@ -51,6 +52,10 @@ struct Args {
     /// Run only these parts (all by default).
     #[arg(long, value_enum, value_delimiter = ',')]
     only: Vec<Part>,
+    /// Also run UnitSquare under seeds 1 to this, and compare the spread of the means with the
+    /// standard errors (0: not).
+    #[arg(long, default_value_t = 0)]
+    seeds: u64,
 }
 
 /// A part of the benchmark.
@@ -78,31 +83,165 @@ fn lookahead_name(alpha: u32) -> String {
 // Explicit graphs with estimates and true costs (UnitSquare, PartConn)
 // ---------------------------------------------------------------------------------------------
 
+/// How a family's problems were drawn, which decides the standard error of their mean.
+#[derive(Clone, Copy, Debug)]
+enum Design {
+    /// Independent problems (PartConn draws a fresh graph for each).
+    Independent,
+    /// Every field with the same `pairs` start/goal pairs, field-major: fields × pairs crossed.
+    Crossed { pairs: usize },
+    /// Each field with `pairs` start/goal pairs of its own, field-major: pairs nested in fields.
+    Nested { pairs: usize },
+}
+
+/// The standard error of the mean of `values`, each counted or not (`counted`), under `design`.
+///
+/// The mean is the ratio `Σ zᵢyᵢ / Σ zᵢ` with `zᵢ` 1 for a counted problem; its variance is
+/// that of the mean of the linearised values `dᵢ = zᵢ (yᵢ − ȳ) / z̄` (the delta method), which
+/// are the centred values themselves when every problem counts.
+///
+/// * Independent problems: the usual `s / √n`. Right for PartConn, whose 1000 graphs are drawn
+///   independently.
+/// * Crossed (UnitSquare: 30 fields × the same 30 start/goal pairs): the value of field `f` and
+///   pair `p` is `μ + a_f + b_p + e_fp`, with field effects `a` (variance `σ²_F`), pair effects
+///   `b` (`σ²_P`) and the rest `e` (`σ²_E`) independent. The grand mean then has variance
+///   `σ²_F / F + σ²_P / P + σ²_E / (F P)`. The components come from the two-way ANOVA mean
+///   squares by the method of moments, `σ²_F = (MS_F − MS_E) / P`, `σ²_P = (MS_P − MS_E) / F`,
+///   `σ²_E = MS_E`, each clipped at 0. The naive `s / √(F P)` treats the 900 problems as
+///   independent, but problems that share a field, or a start and goal, are alike, so it
+///   understates the spread.
+/// * Nested (pairs drawn per field): `σ²_F / F + σ²_E / (F P)`, which is the variance of the
+///   field means over `F`.
+///
+/// References: S. R. Searle, G. Casella, C. E. McCulloch, *Variance Components*, Wiley, 1992,
+/// ch. 4 (ANOVA estimation of variance components, two-way crossed classification); A. B. Owen,
+/// "The pigeonhole bootstrap", *Annals of Applied Statistics* 1(2), 2007 (the variance of the
+/// mean of a crossed random-effects array).
+fn standard_error(values: &[f64], counted: &[bool], design: Design) -> f64 {
+    let n = values.len();
+    let weight = counted.iter().filter(|&&c| c).count() as f64 / n as f64;
+    let mean = mean_of(values, counted);
+    let d: Vec<f64> = values
+        .iter()
+        .zip(counted)
+        .map(|(&y, &c)| if c { (y - mean) / weight } else { 0.0 })
+        .collect();
+    let average = |xs: &[f64]| xs.iter().sum::<f64>() / xs.len() as f64;
+    let grand = average(&d);
+    match design {
+        Design::Independent => {
+            let variance = d.iter().map(|x| (x - grand).powi(2)).sum::<f64>() / (n as f64 - 1.0);
+            (variance / n as f64).sqrt()
+        }
+        Design::Nested { pairs } => {
+            let rows: Vec<f64> = d.chunks(pairs).map(average).collect();
+            let f = rows.len() as f64;
+            let variance = rows.iter().map(|r| (r - grand).powi(2)).sum::<f64>() / (f - 1.0);
+            (variance / f).sqrt()
+        }
+        Design::Crossed { pairs } => {
+            let rows: Vec<f64> = d.chunks(pairs).map(average).collect();
+            let columns: Vec<f64> = (0..pairs)
+                .map(|p| average(&d.iter().skip(p).step_by(pairs).copied().collect::<Vec<_>>()))
+                .collect();
+            let (f, p) = (rows.len() as f64, pairs as f64);
+            let ms_field = p * rows.iter().map(|r| (r - grand).powi(2)).sum::<f64>() / (f - 1.0);
+            let ms_pair = f * columns.iter().map(|c| (c - grand).powi(2)).sum::<f64>() / (p - 1.0);
+            let residual: f64 = d
+                .iter()
+                .enumerate()
+                .map(|(i, x)| (x - rows[i / pairs] - columns[i % pairs] + grand).powi(2))
+                .sum();
+            let ms_error = residual / ((f - 1.0) * (p - 1.0));
+            let field = ((ms_field - ms_error) / p).max(0.0);
+            let pair = ((ms_pair - ms_error) / f).max(0.0);
+            (field / f + pair / p + ms_error / (f * p)).sqrt()
+        }
+    }
+}
+
+/// The mean of the counted `values`.
+fn mean_of(values: &[f64], counted: &[bool]) -> f64 {
+    let (sum, n) = values
+        .iter()
+        .zip(counted)
+        .filter(|&(_, &c)| c)
+        .fold((0.0, 0.0), |(s, n), (y, _)| (s + y, n + 1.0));
+    sum / n
+}
+
 /// Per planner: evaluations, total and evaluation time over a family of problems.
 #[derive(Default, Clone)]
 struct Tally {
+    /// One per problem, in the design's order.
     evaluations: Vec<f64>,
+    /// Whether each problem counts towards the mean.
+    counted: Vec<bool>,
     total: Duration,
     evaluating: Duration,
 }
 
 impl Tally {
-    /// Mean and standard error of the evaluations.
-    fn mean(&self) -> (f64, f64) {
-        let n = self.evaluations.len() as f64;
-        let mean = self.evaluations.iter().sum::<f64>() / n;
-        let variance = self
-            .evaluations
-            .iter()
-            .map(|x| (x - mean).powi(2))
-            .sum::<f64>()
-            / (n - 1.0);
-        (mean, (variance / n).sqrt())
+    fn push(&mut self, evaluations: f64, counted: bool) {
+        self.evaluations.push(evaluations);
+        self.counted.push(counted);
+    }
+
+    /// Mean and standard error of the evaluations, the problems drawn as `design` says.
+    fn mean(&self, design: Design) -> (f64, f64) {
+        (
+            mean_of(&self.evaluations, &self.counted),
+            standard_error(&self.evaluations, &self.counted, design),
+        )
+    }
+
+    /// The standard error as if every problem were independent.
+    fn naive_error(&self) -> f64 {
+        standard_error(&self.evaluations, &self.counted, Design::Independent)
     }
 }
 
-/// Runs A* and LRA* at every lookahead on one problem, checks their costs agree, and adds to
-/// the tallies (A* first).
+/// The LazySP selectors run beside LRA\*, each with its published name.
+const SELECTORS: [(Selector, &str); 4] = [
+    (Selector::Forward, "Forward"),
+    (Selector::Reverse, "Reverse"),
+    (Selector::Alternate, "Alternate"),
+    (Selector::Expand, "Expand"),
+];
+
+/// The planners of the LazySP benchmarks, in tally order.
+fn dellin_planners() -> Vec<String> {
+    let mut names = planners();
+    for (_, name) in &SELECTORS[..3] {
+        names.push(format!("LazySP {name}"));
+    }
+    names.push("LazySP Expand, re-evaluations counted".to_string());
+    names.push("LazySP Expand, distinct edges".to_string());
+    names
+}
+
+/// Dellin & Srinivasa's published means (Dellin's thesis, table 3.2), per planner in tally order:
+/// LRA\* at α = ∞ is LazySP Forward; Expand's figure counts re-evaluations.
+fn published(unit_square: bool) -> Vec<Option<f64>> {
+    let [forward, reverse, alternate, expand] = if unit_square {
+        [27.29, 27.69, 17.82, 69.21]
+    } else {
+        [35.86, 34.84, 22.23, 87.10]
+    };
+    let mut values = vec![None; 1 + LOOKAHEADS.len()];
+    *values.last_mut().unwrap() = Some(forward);
+    values.extend([
+        Some(forward),
+        Some(reverse),
+        Some(alternate),
+        Some(expand),
+        None,
+    ]);
+    values
+}
+
+/// Runs A\*, LRA\* at every lookahead and LazySP with every selector on one problem, checks
+/// their costs agree, and adds to the tallies (in [`dellin_planners`] order).
 fn compare_on<H: Heuristic<u32> + Copy>(
     graph: &RoadmapGraph,
     start: u32,
@@ -113,7 +252,7 @@ fn compare_on<H: Heuristic<u32> + Copy>(
     let costs = graph.costs();
     let (reference, stats) =
         outcome(AStar::new(graph, &costs, heuristic).search(&start, GoalState(goal)))?;
-    record(&mut tallies[0], &costs, &stats);
+    record(&mut tallies[0], &costs, &stats, costs.evaluated());
     for (i, alpha) in LOOKAHEADS.into_iter().enumerate() {
         let costs = graph.costs();
         let (found, stats) = outcome(
@@ -124,7 +263,30 @@ fn compare_on<H: Heuristic<u32> + Copy>(
         if !agree(found, reference) {
             return Err(format!("α = {alpha}: LRA* {found:?}, A* {reference:?}"));
         }
-        record(&mut tallies[i + 1], &costs, &stats);
+        record(&mut tallies[i + 1], &costs, &stats, costs.evaluated());
+    }
+    let first = 1 + LOOKAHEADS.len();
+    for (i, (selector, name)) in SELECTORS.into_iter().enumerate() {
+        let costs = graph.costs();
+        let (found, stats) = outcome(
+            LazySp::new(graph, &costs, heuristic)
+                .selector(selector)
+                .undirected(true)
+                .search(&start, GoalState(goal)),
+        )?;
+        if !agree(found, reference) {
+            return Err(format!("LazySP {name}: {found:?}, A* {reference:?}"));
+        }
+        let selected = (stats.edge_evaluations + stats.lazy.cache_hits) as usize;
+        record(&mut tallies[first + i], &costs, &stats, selected);
+        if selector == Selector::Expand {
+            record(
+                &mut tallies[first + i + 1],
+                &costs,
+                &stats,
+                costs.evaluated(),
+            );
+        }
     }
     Ok(())
 }
@@ -147,8 +309,9 @@ fn agree(a: Option<f64>, b: Option<f64>) -> bool {
     }
 }
 
-fn record(tally: &mut Tally, costs: &RoadmapCosts<'_>, stats: &Stats) {
-    tally.evaluations.push(costs.evaluated() as f64);
+/// Adds one problem's `evaluations` and times to `tally`.
+fn record(tally: &mut Tally, costs: &RoadmapCosts<'_>, stats: &Stats, evaluations: usize) {
+    tally.push(evaluations as f64, true);
     tally.total += stats.elapsed;
     tally.evaluating += costs.time();
 }
@@ -163,14 +326,21 @@ fn planners() -> Vec<String> {
         .collect()
 }
 
-fn print_tallies(title: &str, tallies: &[Tally]) {
+fn print_tallies(title: &str, tallies: &[Tally], design: Design, published: &[Option<f64>]) {
     println!("\n{title}\n");
-    println!("| planner | edge evaluations (mean ± s.e.) | total time (ms) | evaluating (ms) |");
-    println!("|---|---:|---:|---:|");
-    for (name, tally) in planners().iter().zip(tallies) {
-        let (mean, error) = tally.mean();
+    println!(
+        "| planner | edge evaluations (mean ± s.e.) | naive s.e. | published | (ours − published) / s.e. | total time (ms) | evaluating (ms) |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for ((name, tally), published) in dellin_planners().iter().zip(tallies).zip(published) {
+        let (mean, error) = tally.mean(design);
+        let (published, distance) = match published {
+            Some(p) => (format!("{p:.2}"), format!("{:+.2}", (mean - p) / error)),
+            None => ("–".to_string(), "–".to_string()),
+        };
         println!(
-            "| {name} | {mean:.2} ± {error:.2} | {:.1} | {:.1} |",
+            "| {name} | {mean:.2} ± {error:.2} | {:.2} | {published} | {distance} | {:.1} | {:.1} |",
+            tally.naive_error(),
             tally.total.as_secs_f64() * 1e3,
             tally.evaluating.as_secs_f64() * 1e3
         );
@@ -202,10 +372,12 @@ fn start_goal_pairs(
         .collect()
 }
 
-fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, String> {
-    let mut rng = StdRng::seed_from_u64(UNIT_SQUARE_SEED);
+/// Every planner on UnitSquare: `fields` fields of the default box placement, each with the
+/// same `pairs` start/goal pairs.
+fn unit_square_tallies(seed: u64, fields: usize, pairs: usize) -> Result<Vec<Tally>, String> {
+    let mut rng = StdRng::seed_from_u64(seed);
     let pairs = start_goal_pairs(&mut rng, pairs, |_| true);
-    let mut tallies = vec![Tally::default(); 1 + LOOKAHEADS.len()];
+    let mut tallies = vec![Tally::default(); dellin_planners().len()];
     for _ in 0..fields {
         let graph = unit_square(&unit_square_boxes(&mut rng, BoxPlacement::default()));
         for &(start, goal) in &pairs {
@@ -213,14 +385,63 @@ fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, Stri
             compare_on(&graph, start, goal, heuristic, &mut tallies)?;
         }
     }
+    Ok(tallies)
+}
+
+fn unit_square_benchmark(fields: usize, pairs: usize) -> Result<Vec<Tally>, String> {
+    let tallies = unit_square_tallies(UNIT_SQUARE_SEED, fields, pairs)?;
     print_tallies(
         &format!(
-            "UnitSquare: {fields} fields × {} start/goal pairs (seed {UNIT_SQUARE_SEED}); published LazySP-Forward: 27.29",
-            pairs.len()
+            "UnitSquare: {fields} fields (boxes wholly inside the square) × {pairs} start/goal pairs (seed {UNIT_SQUARE_SEED}); s.e. for fields × pairs crossed"
         ),
         &tallies,
+        Design::Crossed { pairs },
+        &published(true),
     );
     Ok(tallies)
+}
+
+/// UnitSquare's LazySP means under `seeds` seeds: their spread is what the crossed standard
+/// error of one seed's mean estimates, with no model.
+fn unit_square_seeds(seeds: u64, fields: usize, pairs: usize) -> Result<(), String> {
+    let planners = dellin_planners();
+    // LazySP Forward, Reverse, Alternate and Expand (re-evaluations counted).
+    let rows: Vec<usize> = (1 + LOOKAHEADS.len()..5 + LOOKAHEADS.len()).collect();
+    let mut means = vec![Vec::new(); rows.len()];
+    let mut crossed = vec![0.0; rows.len()];
+    let mut naive = vec![0.0; rows.len()];
+    for seed in 1..=seeds {
+        let tallies = unit_square_tallies(seed, fields, pairs)?;
+        for (k, &row) in rows.iter().enumerate() {
+            let (mean, error) = tallies[row].mean(Design::Crossed { pairs });
+            means[k].push(mean);
+            crossed[k] += error / seeds as f64;
+            naive[k] += tallies[row].naive_error() / seeds as f64;
+        }
+    }
+    println!(
+        "\nUnitSquare over seeds 1–{seeds} ({fields} fields × {pairs} pairs each): the spread of the means against the standard errors\n"
+    );
+    println!(
+        "| planner | mean of the means | s.d. of the means | mean crossed s.e. | mean naive s.e. | lowest | highest |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for (k, &row) in rows.iter().enumerate() {
+        let m = &means[k];
+        let n = m.len() as f64;
+        let average = m.iter().sum::<f64>() / n;
+        let spread = (m.iter().map(|x| (x - average).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let (low, high) = m
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                (l.min(x), h.max(x))
+            });
+        println!(
+            "| {} | {average:.2} | {spread:.2} | {:.2} | {:.2} | {low:.2} | {high:.2} |",
+            planners[row], crossed[k], naive[k]
+        );
+    }
+    Ok(())
 }
 
 /// A reading of the UnitSquare generator, which the LazySP papers describe only in outline.
@@ -236,7 +457,13 @@ struct Reading {
 
 const READINGS: [Reading; 5] = [
     Reading {
-        name: "box lower corners uniform (the table above)",
+        name: "boxes wholly inside the square (the default, the table above)",
+        placement: BoxPlacement::Inside,
+        free_endpoints: false,
+        solvable_only: false,
+    },
+    Reading {
+        name: "box lower corners uniform",
         placement: BoxPlacement::LowerCorner,
         free_endpoints: false,
         solvable_only: false,
@@ -248,36 +475,34 @@ const READINGS: [Reading; 5] = [
         solvable_only: false,
     },
     Reading {
-        name: "boxes wholly inside the square",
+        name: "boxes inside; start and goal outside every box",
         placement: BoxPlacement::Inside,
-        free_endpoints: false,
-        solvable_only: false,
-    },
-    Reading {
-        name: "start and goal outside every box",
-        placement: BoxPlacement::LowerCorner,
         free_endpoints: true,
         solvable_only: false,
     },
     Reading {
-        name: "solvable problems only",
-        placement: BoxPlacement::LowerCorner,
+        name: "boxes inside; solvable problems only",
+        placement: BoxPlacement::Inside,
         free_endpoints: false,
         solvable_only: true,
     },
 ];
 
-/// LazySP's and A*'s mean evaluations on UnitSquare under each reading of the generator.
+/// LazySP's (Forward and Expand) and A*'s mean evaluations on UnitSquare under each reading of
+/// the generator.
 fn unit_square_readings(fields: usize, pairs: usize) -> Result<(), String> {
     println!(
-        "\nUnitSquare under readings of the generator ({fields} fields × {pairs} pairs, seed {UNIT_SQUARE_SEED}); published LazySP-Forward: 27.29\n"
+        "\nUnitSquare under readings of the generator ({fields} fields × {pairs} pairs, seed {UNIT_SQUARE_SEED}); published LazySP Forward 27.29, Expand 69.21\n"
     );
-    println!("| reading | problems counted | with a path | LazySP (α = ∞) | A* |");
-    println!("|---|---:|---:|---:|---:|");
+    println!(
+        "| reading | problems counted | with a path | LazySP Forward | LazySP Expand (re-evaluations counted) | A* |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
     for reading in &READINGS {
         let mut rng = StdRng::seed_from_u64(UNIT_SQUARE_SEED);
         let fixed = start_goal_pairs(&mut rng, pairs, |_| true);
-        let (mut lazy, mut astar) = (Tally::default(), Tally::default());
+        let (mut forward, mut expand, mut astar) =
+            (Tally::default(), Tally::default(), Tally::default());
         let mut solvable = 0;
         for _ in 0..fields {
             let boxes = unit_square_boxes(&mut rng, reading.placement);
@@ -291,30 +516,44 @@ fn unit_square_readings(fields: usize, pairs: usize) -> Result<(), String> {
             };
             for (start, goal) in problems {
                 let heuristic = StraightLineTo::new(&graph, goal);
-                let (costs_a, costs_l) = (graph.costs(), graph.costs());
+                let (costs_a, costs_f, costs_e) = (graph.costs(), graph.costs(), graph.costs());
                 let (a, _) = outcome(
                     AStar::new(&graph, &costs_a, heuristic).search(&start, GoalState(goal)),
                 )?;
-                let (l, _) = outcome(
-                    LraStar::new(&graph, &costs_l, heuristic)
-                        .lookahead(INFINITE_LOOKAHEAD)
+                let (f, _) = outcome(
+                    LazySp::new(&graph, &costs_f, heuristic)
+                        .undirected(true)
                         .search(&start, GoalState(goal)),
                 )?;
-                if !agree(l, a) {
-                    return Err(format!("{}: LazySP {l:?}, A* {a:?}", reading.name));
+                let (e, stats) = outcome(
+                    LazySp::new(&graph, &costs_e, heuristic)
+                        .selector(Selector::Expand)
+                        .undirected(true)
+                        .search(&start, GoalState(goal)),
+                )?;
+                if !agree(f, a) || !agree(e, a) {
+                    return Err(format!("{}: LazySP {f:?} / {e:?}, A* {a:?}", reading.name));
                 }
                 solvable += usize::from(a.is_some());
-                if a.is_some() || !reading.solvable_only {
-                    lazy.evaluations.push(costs_l.evaluated() as f64);
-                    astar.evaluations.push(costs_a.evaluated() as f64);
-                }
+                let counted = a.is_some() || !reading.solvable_only;
+                forward.push(costs_f.evaluated() as f64, counted);
+                expand.push(
+                    (stats.edge_evaluations + stats.lazy.cache_hits) as f64,
+                    counted,
+                );
+                astar.push(costs_a.evaluated() as f64, counted);
             }
         }
-        let ((lm, le), (am, ae)) = (lazy.mean(), astar.mean());
+        let design = if reading.free_endpoints {
+            Design::Nested { pairs }
+        } else {
+            Design::Crossed { pairs }
+        };
+        let counted = forward.counted.iter().filter(|&&c| c).count();
+        let [(fm, fe), (em, ee), (am, ae)] = [forward, expand, astar].map(|t| t.mean(design));
         println!(
-            "| {} | {} | {solvable} of {} | {lm:.2} ± {le:.2} | {am:.2} ± {ae:.2} |",
+            "| {} | {counted} | {solvable} of {} | {fm:.2} ± {fe:.2} | {em:.2} ± {ee:.2} | {am:.2} ± {ae:.2} |",
             reading.name,
-            lazy.evaluations.len(),
             fields * pairs
         );
     }
@@ -324,16 +563,18 @@ fn unit_square_readings(fields: usize, pairs: usize) -> Result<(), String> {
 fn part_conn_benchmark(graphs: usize) -> Result<Vec<Tally>, String> {
     const SEED: u64 = 42;
     let mut rng = StdRng::seed_from_u64(SEED);
-    let mut tallies = vec![Tally::default(); 1 + LOOKAHEADS.len()];
+    let mut tallies = vec![Tally::default(); dellin_planners().len()];
     for _ in 0..graphs {
         let graph = part_conn(&mut rng);
         compare_on(&graph, 0, 99, Zero, &mut tallies)?;
     }
     print_tallies(
         &format!(
-            "PartConn: {graphs} graphs, start 0, goal 99 (seed {SEED}); published LazySP-Forward: 35.86"
+            "PartConn: {graphs} graphs, start 0, goal 99 (seed {SEED}); independent graphs, so the naive s.e. is the s.e."
         ),
         &tallies,
+        Design::Independent,
+        &published(false),
     );
     Ok(tallies)
 }
@@ -455,13 +696,23 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         };
         let unit = unit_square_benchmark(fields, pairs)?;
         unit_square_readings(fields, pairs)?;
+        if args.seeds > 1 {
+            unit_square_seeds(args.seeds, fields, pairs)?;
+        }
         let part = part_conn_benchmark(graphs)?;
         if let Some(out) = figures {
-            let series =
-                [("UnitSquare", &unit), ("PartConn", &part)].map(|(label, tallies)| Series {
-                    label: label.to_string(),
-                    values: tallies.iter().map(|t| t.mean().0).collect(),
-                });
+            let series = [
+                ("UnitSquare", &unit, Design::Crossed { pairs }),
+                ("PartConn", &part, Design::Independent),
+            ]
+            .map(|(label, tallies, design)| Series {
+                label: label.to_string(),
+                values: tallies.iter().map(|t| t.mean(design).0).collect(),
+            });
+            let categories: Vec<String> = dellin_planners()
+                .iter()
+                .map(|p| p.replace("LRA* α = ", "α = ").replace("LazySP ", ""))
+                .collect();
             line_chart(
                 &out.join("lazy-dellin.svg"),
                 "LazySP benchmarks: mean edge evaluations",

@@ -208,8 +208,8 @@ pub type Box2 = ([f64; 2], [f64; 2]);
 ///
 /// The default is [`Inside`](BoxPlacement::Inside) because Dellin's own instance data says so:
 /// the 60 boxes his thesis repository holds (four distribution samples, the example problem
-/// `prob-box2d00-halton-roots16` and a partition figure's field; C. Dellin, PhD thesis, CMU
-/// 2016, repository `siddhss5/phdthesis-dellin`) all lie wholly inside the unit square. Under
+/// `prob-box2d00-halton-roots16` and a partition figure's field; C. Dellin, doctoral thesis,
+/// CMU 2016, repository `siddhss5/phdthesis-dellin`) all lie wholly inside the unit square. Under
 /// [`LowerCorner`](BoxPlacement::LowerCorner) a box stays inside with probability
 /// `E[1 - side]² = 0.8² = 0.64`, so all 60 would with probability `0.64⁶⁰ ≈ 2e-12`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
