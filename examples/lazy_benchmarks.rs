@@ -711,7 +711,12 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             });
             let categories: Vec<String> = dellin_planners()
                 .iter()
-                .map(|p| p.replace("LRA* α = ", "α = ").replace("LazySP ", ""))
+                .map(|p| {
+                    p.replace("LRA* α = ", "α = ")
+                        .replace("LazySP ", "")
+                        .replace(", re-evaluations counted", " (all)")
+                        .replace(", distinct edges", " (distinct)")
+                })
                 .collect();
             line_chart(
                 &out.join("lazy-dellin.svg"),
