@@ -11,6 +11,7 @@
 //! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
+//! | [`LazySp`] (LazySP with the Forward, Reverse, Alternate or Expand [`Selector`]) | `lazysp.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`], [`astar_fn_consistent`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
 //!
 //! Every algorithm returns [`Path`] (states, cost, [`Stats`]) or a [`SearchError`] which, when the
@@ -19,14 +20,17 @@
 //! # Storage
 //!
 //! A lattice that reports a dense index ([`Lattice::index_count`]) gets its per-state records
-//! kept in a `Vec` indexed by that index; any other lattice gets a fast (Fx) hash map. The first
-//! spares a hash lookup per edge, so index your lattice if you can.
+//! kept by that index: in one `Vec` for the whole lattice (up to 2^22 states), or in pages of 8
+//! states allocated as the search reaches them (beyond that, and in a [`SearchSpace`] that many
+//! queries share, so that each costs what it touches). Any other lattice gets a fast (Fx) hash
+//! map. An index spares a hash lookup per edge, so index your lattice if you can.
 
 mod astar;
 mod cache;
 mod closures;
 mod dijkstra;
 mod error;
+mod lazysp;
 mod lra;
 mod queue;
 mod run;
@@ -42,6 +46,7 @@ pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, astar_fn_consistent, dijkstra_fn};
 pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
+pub use lazysp::{LazySp, Selector};
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
 pub use queue::QueueKind;
 pub use space::SearchSpace;
@@ -448,19 +453,21 @@ pub struct Stats {
     pub elapsed: Duration,
     /// The metric's own counters over this search (all zero for metrics that keep none).
     pub metric: MetricStats,
-    /// What only lazy searches ([`LraStar`]) do; all zero for the others.
+    /// What only lazy searches ([`LraStar`], [`LazySp`]) do; all zero for the others.
     pub lazy: LazyStats,
 }
 
-/// Counters of a lazy search ([`LraStar`]).
+/// Counters of a lazy search ([`LraStar`], [`LazySp`]). Each search fills the counters that
+/// apply to it and leaves the others zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub struct LazyStats {
     /// Frontier vertices taken off their queue: the events that trigger edge evaluations.
     pub frontier_pops: u64,
-    /// Times the search used an evaluated edge's cached cost instead of its estimate (when it
-    /// generated the edge again).
+    /// Times the search answered from its cache for an edge it had evaluated: [`LraStar`] when
+    /// it generated the edge again (using the cached cost instead of the estimate),
+    /// [`LazySp`] when its selector chose the edge again (instead of evaluating it again).
     pub cache_hits: u64,
     /// Vertices cut from the search tree and re-attached where they find an expanded parent:
     /// below an edge that turned out costlier than its estimate (or cheaper, or blocked), or
