@@ -332,7 +332,7 @@ impl<L: Lattice, R: Copy> Store<L, R> for PagedStore<R> {
             self.directory[page] = self.records.len() as u32;
             self.owners.push(page as u32);
             self.records.extend_from_slice(&[self.unseen; PAGE]);
-            self.expanded.0[index / 64] &= !(PAGE_MASK << (index % 64 & !(PAGE - 1)));
+            self.expanded.0[index / 64] &= !(PAGE_MASK << ((index % 64) & !(PAGE - 1)));
         }
         Some(index as Slot)
     }
