@@ -209,10 +209,13 @@ pub(crate) struct HashStore<S, R> {
 impl<S, R: Copy> HashStore<S, R> {
     /// An empty store; `unseen` is the record of an unreached state.
     pub(crate) fn new(unseen: R) -> Self {
+        // Room for a short search from the start: growing from empty rehashes the map five
+        // times before it holds 64 states.
+        const INITIAL: usize = 64;
         Self {
-            slots: FxHashMap::default(),
-            states: Vec::new(),
-            records: Vec::new(),
+            slots: FxHashMap::with_capacity_and_hasher(INITIAL, Default::default()),
+            states: Vec::with_capacity(INITIAL),
+            records: Vec::with_capacity(INITIAL),
             expanded: Bits::with_len(0),
             parents: Vec::new(),
             unseen,
