@@ -514,6 +514,49 @@ fn successors_listed_differently_on_a_second_expansion_are_an_error() {
         2,
         "vertex 1 was not expanded again"
     );
+    assert_eq!(path.stats.lazy.reexpanded, reexpansions(&steady));
+    assert!(path.stats.lazy.reexpanded >= 1);
+}
+
+/// The expansions of `watched`'s vertices beyond the first of each.
+fn reexpansions(watched: &Watched) -> u64 {
+    let listings = watched.listings.borrow();
+    listings
+        .iter()
+        .map(|&k| u64::from(k.saturating_sub(1)))
+        .sum()
+}
+
+#[test]
+fn re_expansions_are_counted() {
+    // Estimates above and below the costs make the tree's costs fall as well as rise, so some
+    // vertices are expanded again; the count equals the listings beyond each vertex's first.
+    let mut rng = StdRng::seed_from_u64(12);
+    let mut total = 0;
+    for _ in 0..30 {
+        let n = 60;
+        let mut graph = Graph::new(n);
+        for _ in 0..240 {
+            let (u, v) = (rng.random_range(0..n as u32), rng.random_range(0..n as u32));
+            let cost = rng.random_range(1.0..5.0);
+            graph.connect(u, v, cost * rng.random_range(0.5..2.0), Some(cost));
+        }
+        for alpha in LOOKAHEADS {
+            let costs = Costs::new(&graph);
+            let watched = Watched::new(graph.clone(), false);
+            let found = LraStar::new(&watched, &costs, Zero)
+                .lookahead(alpha)
+                .search(&0, GoalState(n as u32 - 1));
+            let stats = match found {
+                Ok(path) => path.stats,
+                Err(SearchError::NoPath { stats }) => stats,
+                Err(error) => panic!("{error}"),
+            };
+            assert_eq!(stats.lazy.reexpanded, reexpansions(&watched), "α = {alpha}");
+            total += stats.lazy.reexpanded;
+        }
+    }
+    assert!(total > 0, "no instance expanded a vertex again");
 }
 
 #[test]
@@ -549,6 +592,7 @@ fn costlier_edges_keep_the_expanded_vertices_expanded() {
                 path.stats.expansions,
                 listings.iter().map(|&k| u64::from(k)).sum::<u64>()
             );
+            assert_eq!(path.stats.lazy.reexpanded, 0);
         }
     }
 }

@@ -398,10 +398,10 @@ fn the_ompl_log_has_the_layout_ompl_reads() {
         let head = [
             name,
             "0 common properties".into(),
-            "14 properties for each run".into(),
+            "15 properties for each run".into(),
         ];
         expect(&mut lines, &head);
-        for property in lines.by_ref().take(14) {
+        for property in lines.by_ref().take(15) {
             let kind = property.rsplit(' ').next().unwrap();
             let typed = ["REAL", "INTEGER", "BOOLEAN", "ENUM"].contains(&kind);
             assert!(typed, "{property}");
@@ -410,14 +410,15 @@ fn the_ompl_log_has_the_layout_ompl_reads() {
         for r in mine {
             let line = lines.next().unwrap();
             let fields: Vec<&str> = line.split("; ").collect();
-            assert_eq!((fields.len(), fields[14]), (15, ""), "{line}");
+            assert_eq!((fields.len(), fields[15]), (16, ""), "{line}");
             let time = fields[0].parse::<f64>().map(f64::to_bits);
             assert_eq!(time, Ok(r.time_total.to_bits()), "{line}");
             let status = STATUSES.split('|').position(|s| s == r.status).unwrap();
             let solved = if r.solved { "1" } else { "0" };
             assert_eq!((fields[1], fields[2]), (solved, &*status.to_string()));
-            assert_eq!(fields[13], r.seed.to_string(), "{line}");
-            assert!(!fields[12].is_empty(), "{line}: no memory figure");
+            assert_eq!(fields[14], r.seed.to_string(), "{line}");
+            assert_eq!(fields[12], r.reexpansions.to_string(), "{line}");
+            assert!(!fields[13].is_empty(), "{line}: no memory figure");
             assert_eq!(fields[9], r.collision_checks.to_string(), "{line}");
             if r.solved {
                 assert_eq!(fields[3].parse::<f64>().ok(), r.cost, "{line}");

@@ -476,6 +476,10 @@ pub struct LazyStats {
     /// Vertices whose count of unevaluated edges was decreased after an edge turned out to cost
     /// its estimate.
     pub updated: u64,
+    /// Expansions of a vertex expanded before ([`LraStar`]; part of [`Stats::expansions`]): the
+    /// tree repair keeps an expanded vertex expanded where its costs rise, and expands it again
+    /// only where they fall or its path uses up the lookahead.
+    pub reexpanded: u64,
     /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
     #[cfg_attr(
         feature = "serde",

@@ -1,6 +1,6 @@
 //! Per-state records of a search: a dense `Vec` for indexed lattices, a hash map otherwise.
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxBuildHasher, FxHashMap};
 
 use super::{Lattice, SearchError};
 
@@ -213,7 +213,7 @@ impl<S, R: Copy> HashStore<S, R> {
         // times before it holds 64 states.
         const INITIAL: usize = 64;
         Self {
-            slots: FxHashMap::with_capacity_and_hasher(INITIAL, Default::default()),
+            slots: FxHashMap::with_capacity_and_hasher(INITIAL, FxBuildHasher),
             states: Vec::with_capacity(INITIAL),
             records: Vec::with_capacity(INITIAL),
             expanded: Bits::with_len(0),

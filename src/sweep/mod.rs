@@ -350,6 +350,9 @@ pub struct Record {
     pub cache_hits: u64,
     /// Vertices re-attached in the lazy tree (LRA\*).
     pub rewires: u64,
+    /// Expansions of a vertex expanded before (LRA\*).
+    #[serde(default)]
+    pub reexpansions: u64,
     /// Peak heap bytes allocated during the run (search structures and the node table), when
     /// the [`PeakAllocator`] is installed.
     pub peak_memory_bytes: Option<u64>,
@@ -592,6 +595,7 @@ impl Job {
             collision_checks: outcome.collision_checks,
             cache_hits: outcome.cache_hits,
             rewires: outcome.stats.lazy.rewired,
+            reexpansions: outcome.stats.lazy.reexpanded,
             peak_memory_bytes: PeakAllocator::peak(),
             error: outcome.error,
             machine: machine(),

@@ -112,7 +112,7 @@ pub fn merge(shards: Vec<Vec<Record>>) -> Result<Vec<Record>, String> {
 }
 
 /// The properties of every run in the OMPL log, with their types.
-const PROPERTIES: [&str; 14] = [
+const PROPERTIES: [&str; 15] = [
     "time REAL",
     "solved BOOLEAN",
     "status ENUM",
@@ -125,6 +125,7 @@ const PROPERTIES: [&str; 14] = [
     "collision checks INTEGER",
     "cache hits INTEGER",
     "rewires INTEGER",
+    "reexpansions INTEGER",
     "memory REAL",
     "seed INTEGER",
 ];
@@ -200,6 +201,7 @@ pub fn ompl_log(problem: &str, records: &[Record], time_limit: f64) -> String {
                 r.collision_checks.to_string(),
                 r.cache_hits.to_string(),
                 r.rewires.to_string(),
+                r.reexpansions.to_string(),
                 optional(
                     r.peak_memory_bytes
                         .map(|b| (b as f64 / 1_048_576.0).to_string()),

@@ -67,6 +67,7 @@ where
             let vertex = store.record(u);
             vertex.expanded = true;
             let record = vertex.first_out == NO_EDGE;
+            lazy.stats.lazy.reexpanded += u64::from(!record);
             successors.clear();
             self.lattice.successors(&state, &mut successors);
             lazy.stats.generated += successors.len() as u64;
@@ -83,12 +84,7 @@ where
                 return Err(changed());
             }
             for (index, (next, edge)) in successors.iter().enumerate() {
-                let v = store.slot(self.lattice, next).ok_or_else(|| {
-                    SearchError::UnindexedSuccessor {
-                        from: state.clone(),
-                        to: next.clone(),
-                    }
-                })?;
+                let v = self.successor_slot(store, &state, next)?;
                 let id = vertex.first_out + index as u32;
                 if record {
                     let estimate = self.edge_estimate(lazy, (&state, next, *edge), budget)?;
@@ -150,6 +146,21 @@ where
                 }
             }
         }
+    }
+
+    /// The slot of `next`, a successor of `from`.
+    fn successor_slot<St: Store<L, Vertex>>(
+        &self,
+        store: &mut St,
+        from: &L::State,
+        next: &L::State,
+    ) -> Result<Slot, SearchError<L::State>> {
+        store
+            .slot(self.lattice, next)
+            .ok_or_else(|| SearchError::UnindexedSuccessor {
+                from: from.clone(),
+                to: next.clone(),
+            })
     }
 
     /// The metric's estimate of an edge, checked.
