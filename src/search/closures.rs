@@ -172,12 +172,8 @@ where
     FH: FnMut(&S) -> f64,
     FS: FnMut(&S) -> bool,
 {
-    AStar::new(
-        &FnLattice::new(successors),
-        CarriedCost,
-        FnHeuristic::new(heuristic),
-    )
-    .search(start, success)
+    let heuristic = FnHeuristic::new(heuristic);
+    AStar::new(&FnLattice::new(successors), CarriedCost, heuristic).search(start, success)
 }
 
 /// [`astar_fn`] for a heuristic its caller promises is consistent (`h(u) ≤ cost(u, v) + h(v)`
@@ -231,10 +227,6 @@ where
     FH: FnMut(&S) -> f64,
     FS: FnMut(&S) -> bool,
 {
-    AStar::new(
-        &FnLattice::new(successors),
-        CarriedCost,
-        FnHeuristic::declared(heuristic, Admissibility::Consistent),
-    )
-    .search(start, success)
+    let heuristic = FnHeuristic::declared(heuristic, Admissibility::Consistent);
+    AStar::new(&FnLattice::new(successors), CarriedCost, heuristic).search(start, success)
 }

@@ -77,7 +77,7 @@ where
             None if lattice.index_count() <= Some(DENSE_LIMIT) => {
                 run_on(DenseStore::new(lattice, A::UNSEEN)?, kind, search)
             }
-            None => run_on(PagedStore::new(lattice, A::UNSEEN)?, kind, search),
+            None => run_on(&mut PagedStore::new(lattice, A::UNSEEN)?, kind, search),
         }
     } else {
         let store = HashStore::new(A::UNSEEN);

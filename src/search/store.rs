@@ -297,6 +297,10 @@ impl<R: Copy> PagedStore<R> {
     /// An empty store for searches on `lattice`; `unseen` is the record of an unreached state.
     pub(crate) fn new<L: Lattice>(lattice: &L, unseen: R) -> Result<Self, SearchError<L::State>> {
         let count = dense_count(lattice)?;
+        // Page offsets are `u32`, and the pages (page 0 included) may run past `count`.
+        if count > u32::MAX as usize - 2 * PAGE {
+            return Err(SearchError::LatticeTooLarge { count });
+        }
         Ok(Self {
             // Zeroed allocations: the system hands out untouched pages, so a search that reaches
             // few states pays for few.
@@ -325,13 +329,13 @@ impl<R: Copy> PagedStore<R> {
     }
 }
 
-impl<L: Lattice, R: Copy> Store<L, R> for PagedStore<R> {
+impl<L: Lattice, R: Copy> Store<L, R> for &mut PagedStore<R> {
     #[inline]
     fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
         let index = dense_index(lattice, state, self.count)?;
         let page = index >> PAGE_BITS;
         if self.directory[page] == 0 {
-            // Below `count` < 2^32 - 1 records, page 0 included, so the offset fits.
+            // Fits: `new` leaves room for every page below `count` and page 0.
             self.directory[page] = self.records.len() as u32;
             self.owners.push(page as u32);
             self.records.extend_from_slice(&[self.unseen; PAGE]);
@@ -359,32 +363,5 @@ impl<L: Lattice, R: Copy> Store<L, R> for PagedStore<R> {
     #[inline]
     fn parent(&mut self, slot: Slot) -> &mut Slot {
         dense_parent(&mut self.parents, self.count, slot)
-    }
-}
-
-impl<L: Lattice, R: Copy> Store<L, R> for &mut PagedStore<R> {
-    #[inline]
-    fn slot(&mut self, lattice: &L, state: &L::State) -> Option<Slot> {
-        (**self).slot(lattice, state)
-    }
-
-    #[inline]
-    fn record(&mut self, slot: Slot) -> &mut R {
-        Store::<L, R>::record(&mut **self, slot)
-    }
-
-    #[inline]
-    fn expanded(&mut self) -> &mut Bits {
-        &mut self.expanded
-    }
-
-    #[inline]
-    fn state(&self, lattice: &L, slot: Slot) -> Result<L::State, SearchError<L::State>> {
-        dense_state(lattice, slot)
-    }
-
-    #[inline]
-    fn parent(&mut self, slot: Slot) -> &mut Slot {
-        Store::<L, R>::parent(&mut **self, slot)
     }
 }
