@@ -57,21 +57,7 @@ impl<const D: usize> Case<D> {
             .expect("benchmark grid");
         let start = grid.cell([0; D]).expect("start");
         let goal = grid.cell(dims.map(|n| n - 1)).expect("goal");
-        let mut graph = DiGraph::with_capacity(grid.len(), grid.len() * grid.steps().len());
-        for _ in 0..grid.len() {
-            graph.add_node(());
-        }
-        for i in 0..grid.len() as u32 {
-            for (to, step) in grid.neighbours(Cell(i)) {
-                if let Some(cost) = grid.step_cost(step as usize, to) {
-                    graph.add_edge(
-                        NodeIndex::new(i as usize),
-                        NodeIndex::new(to.0 as usize),
-                        cost,
-                    );
-                }
-            }
-        }
+        let graph = queries::explicit_graph(&grid);
         Self {
             name,
             grid,

@@ -3,6 +3,8 @@
 
 #![cfg(feature = "arm")]
 
+mod common;
+
 use std::cell::RefCell;
 use std::collections::HashSet;
 
@@ -13,82 +15,9 @@ use covplan::search::{
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
+use common::lazy::{Costs, Graph};
+
 const LOOKAHEADS: [u32; 5] = [1, 2, 4, 8, INFINITE_LOOKAHEAD];
-
-/// A directed graph with, per edge, an estimate and a true cost (`None`: blocked).
-#[derive(Clone, Debug, Default)]
-struct Graph {
-    /// `adjacency[u]` = (v, edge id).
-    adjacency: Vec<Vec<(u32, usize)>>,
-    estimates: Vec<f64>,
-    costs: Vec<Option<f64>>,
-}
-
-impl Graph {
-    fn new(vertices: usize) -> Self {
-        Self {
-            adjacency: vec![Vec::new(); vertices],
-            ..Self::default()
-        }
-    }
-
-    /// Adds `u ↔ v` as two directed edges with the same estimate and cost.
-    fn connect(&mut self, u: u32, v: u32, estimate: f64, cost: Option<f64>) {
-        for (a, b) in [(u, v), (v, u)] {
-            self.adjacency[a as usize].push((b, self.estimates.len()));
-            self.estimates.push(estimate);
-            self.costs.push(cost);
-        }
-    }
-}
-
-impl Lattice for Graph {
-    type State = u32;
-    type Edge = usize;
-
-    fn successors(&self, state: &u32, out: &mut Vec<(u32, usize)>) {
-        out.extend_from_slice(&self.adjacency[*state as usize]);
-    }
-    fn index_count(&self) -> Option<usize> {
-        Some(self.adjacency.len())
-    }
-    fn index_of(&self, state: &u32) -> Option<usize> {
-        ((*state as usize) < self.adjacency.len()).then_some(*state as usize)
-    }
-    fn state_at(&self, index: usize) -> Option<u32> {
-        (index < self.adjacency.len()).then_some(index as u32)
-    }
-}
-
-/// The graph's metric, logging every evaluation in order; searches take it by shared
-/// reference, so the log stays readable after them.
-struct Costs<'g> {
-    graph: &'g Graph,
-    log: RefCell<Vec<usize>>,
-}
-
-impl<'g> Costs<'g> {
-    fn new(graph: &'g Graph) -> Self {
-        Self {
-            graph,
-            log: RefCell::new(Vec::new()),
-        }
-    }
-
-    fn evaluations(&self) -> Vec<usize> {
-        self.log.borrow().clone()
-    }
-}
-
-impl Metric<u32, usize> for &Costs<'_> {
-    fn cost(&mut self, _from: &u32, _to: &u32, edge: usize) -> Option<f64> {
-        self.log.borrow_mut().push(edge);
-        self.graph.costs[edge]
-    }
-    fn estimate(&self, _from: &u32, _to: &u32, edge: usize) -> f64 {
-        self.graph.estimates[edge]
-    }
-}
 
 /// PartConn (Dellin & Srinivasa): `n` vertices, each pair an edge with probability `p`; an
 /// edge is blocked with probability 1/2, else costs U[1, 2]; every estimate is 1.
@@ -402,9 +331,7 @@ fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
                             3..7 => Some(estimate),
                             _ => Some(estimate * rng.random_range(1.0..2.0)),
                         };
-                        graph.adjacency[a as usize].push((b, graph.estimates.len()));
-                        graph.estimates.push(estimate);
-                        graph.costs.push(cost);
+                        graph.add(a, b, estimate, cost);
                     }
                 }
             }

@@ -9,12 +9,13 @@
 
 #![cfg(feature = "sweep")]
 
+mod common;
+
 use std::cell::RefCell;
 use std::collections::BTreeSet;
 
 use covplan::search::{
-    Dijkstra, GoalState, INFINITE_LOOKAHEAD, Lattice, LazySp, LraStar, Metric, SearchError,
-    Selector, Zero,
+    Dijkstra, GoalState, INFINITE_LOOKAHEAD, LazySp, LraStar, Metric, SearchError, Selector, Zero,
 };
 use covplan::sweep::families::{
     Box2, BoxPlacement, RoadmapGraph, StraightLineTo, unit_square, unit_square_boxes,
@@ -22,6 +23,8 @@ use covplan::sweep::families::{
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde_json::Value;
+
+use common::lazy::{Costs, Graph};
 
 const SELECTORS: [Selector; 4] = [
     Selector::Forward,
@@ -229,54 +232,10 @@ fn dellins_boxes_all_lie_wholly_inside_the_square() {
     }
 }
 
-/// A directed graph whose edges have their own estimates and costs (`None`: blocked).
-#[derive(Clone, Debug, Default)]
-struct Directed {
-    adjacency: Vec<Vec<(u32, usize)>>,
-    estimates: Vec<f64>,
-    costs: Vec<Option<f64>>,
-}
-
-impl Lattice for Directed {
-    type State = u32;
-    type Edge = usize;
-    fn successors(&self, state: &u32, out: &mut Vec<(u32, usize)>) {
-        out.extend_from_slice(&self.adjacency[*state as usize]);
-    }
-    fn index_count(&self) -> Option<usize> {
-        Some(self.adjacency.len())
-    }
-    fn index_of(&self, state: &u32) -> Option<usize> {
-        ((*state as usize) < self.adjacency.len()).then_some(*state as usize)
-    }
-    fn state_at(&self, index: usize) -> Option<u32> {
-        (index < self.adjacency.len()).then_some(index as u32)
-    }
-}
-
-/// The true costs, logging each evaluation.
-struct Costs<'g> {
-    graph: &'g Directed,
-    log: RefCell<Vec<usize>>,
-}
-
-impl Metric<u32, usize> for &Costs<'_> {
-    fn cost(&mut self, _: &u32, _: &u32, edge: usize) -> Option<f64> {
-        self.log.borrow_mut().push(edge);
-        self.graph.costs[edge]
-    }
-    fn estimate(&self, _: &u32, _: &u32, edge: usize) -> f64 {
-        self.graph.estimates[edge]
-    }
-}
-
 /// `n` vertices, each ordered pair an edge with probability `p`, estimated U[1, 2]; a third
 /// blocked, some at their estimate, the rest up to twice it.
-fn random_directed(n: u32, p: f64, rng: &mut StdRng) -> Directed {
-    let mut graph = Directed {
-        adjacency: vec![Vec::new(); n as usize],
-        ..Directed::default()
-    };
+fn random_directed(n: u32, p: f64, rng: &mut StdRng) -> Graph {
+    let mut graph = Graph::new(n as usize);
     for u in 0..n {
         for v in 0..n {
             if u != v && rng.random_bool(p) {
@@ -286,17 +245,15 @@ fn random_directed(n: u32, p: f64, rng: &mut StdRng) -> Directed {
                     3..7 => Some(estimate),
                     _ => Some(estimate * rng.random_range(1.0..2.0)),
                 };
-                graph.adjacency[u as usize].push((v, graph.estimates.len()));
-                graph.estimates.push(estimate);
-                graph.costs.push(cost);
+                graph.add(u, v, estimate, cost);
             }
         }
     }
     graph
 }
 
-fn dijkstra(graph: &Directed, start: u32, goal: u32) -> Option<f64> {
-    struct True<'g>(&'g Directed);
+fn dijkstra(graph: &Graph, start: u32, goal: u32) -> Option<f64> {
+    struct True<'g>(&'g Graph);
     impl Metric<u32, usize> for True<'_> {
         fn cost(&mut self, _: &u32, _: &u32, edge: usize) -> Option<f64> {
             self.0.costs[edge]
@@ -317,10 +274,7 @@ fn every_selector_finds_dijkstras_cost_on_random_graphs() {
         let expected = dijkstra(&graph, 0, 39);
         solved += usize::from(expected.is_some());
         for selector in SELECTORS {
-            let costs = Costs {
-                graph: &graph,
-                log: RefCell::new(Vec::new()),
-            };
+            let costs = Costs::new(&graph);
             let result = LazySp::new(&graph, &costs, Zero)
                 .selector(selector)
                 .search(&0, GoalState(39));
@@ -367,10 +321,7 @@ fn forward_evaluates_what_lra_star_evaluates_in_its_order() {
     for instance in 0..40 {
         let graph = random_directed(40, 0.1, &mut rng);
         let log = |lazy: bool| {
-            let costs = Costs {
-                graph: &graph,
-                log: RefCell::new(Vec::new()),
-            };
+            let costs = Costs::new(&graph);
             let _ = if lazy {
                 LazySp::new(&graph, &costs, Zero).search(&0, GoalState(39))
             } else {
@@ -434,19 +385,10 @@ fn bad_inputs_are_errors() {
             true
         }
     }
-    let mut graph = Directed {
-        adjacency: vec![Vec::new(); 3],
-        ..Directed::default()
-    };
-    for (u, v, estimate, cost) in [(0, 1, 1.0, Some(1.0)), (1, 2, -1.0, Some(1.0))] {
-        graph.adjacency[u].push((v, graph.estimates.len()));
-        graph.estimates.push(estimate);
-        graph.costs.push(cost);
-    }
-    let costs = Costs {
-        graph: &graph,
-        log: RefCell::new(Vec::new()),
-    };
+    let mut graph = Graph::new(3);
+    graph.add(0, 1, 1.0, Some(1.0));
+    graph.add(1, 2, -1.0, Some(1.0));
+    let costs = Costs::new(&graph);
     assert!(matches!(
         LazySp::new(&graph, &costs, Zero).search(&0, GoalState(2)),
         Err(SearchError::InvalidEstimate { from: 1, to: 2, .. })
@@ -476,10 +418,7 @@ fn bad_inputs_are_errors() {
         .unwrap();
     assert_eq!((trivial.states, trivial.cost), (vec![1], 0.0));
     graph.costs[0] = Some(f64::NAN);
-    let costs = Costs {
-        graph: &graph,
-        log: RefCell::new(Vec::new()),
-    };
+    let costs = Costs::new(&graph);
     assert!(matches!(
         LazySp::new(&graph, &costs, Zero).search(&0, GoalState(1)),
         Err(SearchError::InvalidCost { .. })

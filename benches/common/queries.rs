@@ -9,6 +9,27 @@ use covplan::petgraph::graph::{DiGraph, NodeIndex};
 use covplan::search::{AStar, GoalState, Heuristic, SearchSpace, astar_fn_consistent};
 use ordered_float::OrderedFloat;
 
+/// `grid` as an explicit `petgraph` graph: an edge per move its corner rule allows, costing what
+/// the grid's metric charges.
+pub(crate) fn explicit_graph<const D: usize>(grid: &Grid<D>) -> DiGraph<(), f64, u32> {
+    let mut graph = DiGraph::with_capacity(grid.len(), grid.len() * grid.steps().len());
+    for _ in 0..grid.len() {
+        graph.add_node(());
+    }
+    for i in 0..grid.len() as u32 {
+        for (to, step) in grid.neighbours(Cell(i)) {
+            if let Some(cost) = grid.move_cost(Cell(i), step as usize, to) {
+                graph.add_edge(
+                    NodeIndex::new(i as usize),
+                    NodeIndex::new(to.0 as usize),
+                    cost,
+                );
+            }
+        }
+    }
+    graph
+}
+
 /// A set of queries on one grid.
 pub(crate) struct Queries {
     pub(crate) name: &'static str,
@@ -19,21 +40,7 @@ pub(crate) struct Queries {
 
 impl Queries {
     pub(crate) fn new(name: &'static str, grid: Grid<2>, pairs: Vec<(Cell, Cell)>) -> Self {
-        let mut graph = DiGraph::with_capacity(grid.len(), grid.len() * 8);
-        for _ in 0..grid.len() {
-            graph.add_node(());
-        }
-        for i in 0..grid.len() as u32 {
-            for (to, step) in grid.neighbours(Cell(i)) {
-                if let Some(cost) = grid.move_cost(Cell(i), step as usize, to) {
-                    graph.add_edge(
-                        NodeIndex::new(i as usize),
-                        NodeIndex::new(to.0 as usize),
-                        cost,
-                    );
-                }
-            }
-        }
+        let graph = explicit_graph(&grid);
         Self {
             name,
             grid,

@@ -6,4 +6,5 @@
 pub(crate) mod examples;
 #[cfg(feature = "arm")]
 pub(crate) mod kinematics;
+pub(crate) mod lazy;
 pub(crate) mod search;
