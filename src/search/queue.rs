@@ -486,6 +486,14 @@ impl<K: RadixKey> BucketQueue<K> {
         }
     }
 
+    /// Empties the queue (keeping its allocations) for a search whose bands are `width` wide.
+    pub(crate) fn reset(&mut self, width: f64) {
+        debug_assert!(width > 0.0 && width.is_finite());
+        self.clear();
+        self.bands_per_unit = width.recip();
+        self.banded_below = width * BANDS as f64;
+    }
+
     /// The band of `cost`: non-decreasing in the cost, and equal for two costs only if they are
     /// less than `w` (plus rounding) apart.
     #[inline]
@@ -511,6 +519,13 @@ impl<K: RadixKey> BucketQueue<K> {
         } else {
             self.radix.file(band, entry);
         }
+    }
+}
+
+impl<K> Reusable for BucketQueue<K> {
+    fn clear(&mut self) {
+        self.top.clear();
+        self.radix.clear();
     }
 }
 

@@ -38,8 +38,8 @@ pub(crate) trait BestFirst<L: Lattice> {
 }
 
 /// The most states for which a search without a [`SearchSpace`] allocates a record for every
-/// state up front (24 MiB of A\* records per million states): faster on a long search than
-/// pages allocated on demand (a 3-D Dijkstra took 1.28× as long in pages), and on larger
+/// state up front (24 MiB of A\* records per million states): one `Vec` is faster on a long
+/// search than pages allocated on demand (measured in `docs/results/queries.md`), and on larger
 /// lattices a one-off search pays only for the pages it reaches.
 pub(crate) const DENSE_LIMIT: usize = 1 << 22;
 
@@ -107,8 +107,8 @@ fn run_on<L: Lattice, A: BestFirst<L>, St: Store<L, A::Record>>(
     }
 }
 
-/// [`run_on`] with the store and queue kept in `space` (a bucket queue, whose width is the
-/// search's, is made anew).
+/// [`run_on`] with the store and queue kept in `space` (a bucket queue given the search's band
+/// width).
 fn run_in<L: Lattice, A: BestFirst<L>>(
     space: &mut SearchSpace,
     lattice: &L,
@@ -120,10 +120,12 @@ where
     A::Key: 'static,
 {
     match queue {
-        Queue::Buckets(width) => search.run(
-            space.dense_store(lattice, A::UNSEEN)?,
-            BucketQueue::new(width),
-        ),
+        Queue::Buckets(width) => {
+            let make = || BucketQueue::<A::Key>::new(width);
+            let (store, queue) = space.parts(lattice, A::UNSEEN, make)?;
+            queue.reset(width);
+            search.run(store, queue)
+        }
         Queue::Radix => {
             let (store, queue) = space.parts(lattice, A::UNSEEN, RadixHeap::<A::Key>::new)?;
             search.run(store, queue)

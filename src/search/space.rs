@@ -82,15 +82,6 @@ impl SearchSpace {
         Ok((Self::store(&mut self.stores, lattice, unseen)?, queue))
     }
 
-    /// The store of records `R` for `lattice`, started for a new search.
-    pub(crate) fn dense_store<L: Lattice, R: Copy + 'static>(
-        &mut self,
-        lattice: &L,
-        unseen: R,
-    ) -> Result<&mut PagedStore<R>, SearchError<L::State>> {
-        Self::store(&mut self.stores, lattice, unseen)
-    }
-
     fn store<'s, L: Lattice, R: Copy + 'static>(
         stores: &'s mut Vec<Box<dyn Any>>,
         lattice: &L,
