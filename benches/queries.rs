@@ -1,5 +1,6 @@
 //! Many short queries on one map: covplan's A* with a [`SearchSpace`] kept between queries and
 //! allocating per query, covplan's `astar_fn_consistent` on the closures `pathfinding` is given,
+//! a bare A\* (stamped arrays and a binary heap, no tie rule, statistics or checks) as a floor,
 //! `pathfinding`'s `astar`, and `petgraph`'s `astar` on an explicit graph of the map.
 //!
 //! ```text

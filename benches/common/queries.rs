@@ -1,12 +1,18 @@
 //! The many-query sets of the `queries` and `search` benches: short queries on one map, and a
 //! run of the whole set by each contender (covplan with a kept [`SearchSpace`] and without,
-//! covplan's closure front-end as code ported from `pathfinding` would call it, `pathfinding`'s
-//! `astar`, and `petgraph`'s `astar` on an explicit graph of the map). Each run returns the sum
+//! covplan's closure front-end as code ported from `pathfinding` would call it, a bare A\* as a
+//! floor, `pathfinding`'s `astar`, and `petgraph`'s `astar` on an explicit graph of the map). Each run returns the sum
 //! of the lengths found, which the benches check.
+
+use std::cell::RefCell;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 use covplan::lattice::{Cell, Grid, GridDistance, Neighbourhood, movingai};
 use covplan::petgraph::graph::{DiGraph, NodeIndex};
-use covplan::search::{AStar, GoalState, Heuristic, SearchSpace, astar_fn_consistent};
+use covplan::search::{
+    AStar, GoalState, Heuristic, Lattice, Metric, SearchSpace, astar_fn_consistent,
+};
 use ordered_float::OrderedFloat;
 
 /// `grid` as an explicit `petgraph` graph: an edge per move its corner rule allows, costing what
@@ -36,16 +42,37 @@ pub(crate) struct Queries {
     pub(crate) grid: Grid<2>,
     pub(crate) pairs: Vec<(Cell, Cell)>,
     graph: DiGraph<(), f64, u32>,
+    minimal: RefCell<Minimal>,
+}
+
+/// A bare A\*'s per-cell arrays, kept between queries and stamped with the query that wrote
+/// them: what a short query costs with no tie rule, no statistics and no checks of user values.
+struct Minimal {
+    g: Vec<f64>,
+    closed: Vec<bool>,
+    stamp: Vec<u32>,
+    query: u32,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    successors: Vec<(Cell, u32)>,
 }
 
 impl Queries {
     pub(crate) fn new(name: &'static str, grid: Grid<2>, pairs: Vec<(Cell, Cell)>) -> Self {
         let graph = explicit_graph(&grid);
+        let minimal = RefCell::new(Minimal {
+            g: vec![f64::INFINITY; grid.len()],
+            closed: vec![false; grid.len()],
+            stamp: vec![0; grid.len()],
+            query: 0,
+            heap: BinaryHeap::new(),
+            successors: Vec::new(),
+        });
         Self {
             name,
             grid,
             pairs,
             graph,
+            minimal,
         }
     }
 
@@ -86,6 +113,59 @@ impl Queries {
             )
             .expect("astar_fn_consistent finds a path");
             total += path.cost;
+        }
+        total
+    }
+
+    /// The bare A\* of [`Minimal`] on the grid's successors and metric: a floor for the loop.
+    pub(crate) fn minimal(&self) -> f64 {
+        let grid = &self.grid;
+        let mut metric = grid.metric();
+        let minimal = &mut *self.minimal.borrow_mut();
+        let mut total = 0.0;
+        for &(start, goal) in &self.pairs {
+            minimal.query += 1;
+            let query = minimal.query;
+            minimal.heap.clear();
+            let mut h = GridDistance::new(grid, goal);
+            let s = start.0 as usize;
+            (minimal.stamp[s], minimal.g[s], minimal.closed[s]) = (query, 0.0, false);
+            minimal
+                .heap
+                .push(Reverse((h.estimate(&start).to_bits(), start.0)));
+            while let Some(Reverse((_, u))) = minimal.heap.pop() {
+                let ui = u as usize;
+                if minimal.closed[ui] {
+                    continue;
+                }
+                if u == goal.0 {
+                    total += minimal.g[ui];
+                    break;
+                }
+                minimal.closed[ui] = true;
+                minimal.successors.clear();
+                grid.successors(&Cell(u), &mut minimal.successors);
+                for &(v, step) in &minimal.successors {
+                    let vi = v.0 as usize;
+                    if minimal.stamp[vi] != query {
+                        (minimal.stamp[vi], minimal.g[vi], minimal.closed[vi]) =
+                            (query, f64::INFINITY, false);
+                    }
+                    if minimal.closed[vi] {
+                        continue;
+                    }
+                    let Some(cost) = metric.cost(&Cell(u), &v, step) else {
+                        continue;
+                    };
+                    let g = minimal.g[ui] + cost;
+                    if g < minimal.g[vi] {
+                        minimal.g[vi] = g;
+                        minimal
+                            .heap
+                            .push(Reverse(((g + h.estimate(&v)).to_bits(), v.0)));
+                    }
+                }
+            }
         }
         total
     }
@@ -131,7 +211,14 @@ impl Queries {
 }
 
 /// The contenders' names, in the order of [`Queries::run`].
-pub(crate) const CONTENDERS: [&str; 5] = ["space", "fresh", "closures", "pathfinding", "petgraph"];
+pub(crate) const CONTENDERS: [&str; 6] = [
+    "space",
+    "fresh",
+    "closures",
+    "minimal",
+    "pathfinding",
+    "petgraph",
+];
 
 impl Queries {
     /// Runs the whole set with contender `i` of [`CONTENDERS`] (`space` is the covplan one's).
@@ -140,7 +227,8 @@ impl Queries {
             0 => self.covplan(Some(space)),
             1 => self.covplan(None),
             2 => self.closures(),
-            3 => self.pathfinding(),
+            3 => self.minimal(),
+            4 => self.pathfinding(),
             _ => self.petgraph(),
         }
     }
