@@ -47,9 +47,9 @@ fn main() {
         "\nPaired measurement, {rounds} rounds: median µs per query (median ratio to covplan with a space)\n"
     );
     println!(
-        "| queries | covplan, space | covplan, fresh | covplan, closures | pathfinding | petgraph |"
+        "| queries | covplan, space | covplan, fresh | covplan, closures | bare A* | pathfinding | petgraph |"
     );
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
     for set in &sets {
         let mut space = SearchSpace::new();
         let n = CONTENDERS.len();
