@@ -32,10 +32,8 @@ use super::{Goal, Heuristic, Lattice, Limits, Metric, Path, SearchError, SearchS
 ///
 /// `O((V + E) log V)` time for the `V` states and `E` edges reached (with a consistent
 /// heuristic; re-openings can add more). Space: a record of 24 bytes per state reached and a
-/// queue entry of 16 bytes per improvement, `O(E)` at worst. On a lattice with a dense index the
-/// records are one `Vec` for all its states, allocated per search, up to 2^22 states, and in
-/// pages of 8 states as the search reaches them beyond that or in a
-/// [`SearchSpace`](super::SearchSpace).
+/// queue entry of 16 bytes per improvement, `O(E)` at worst; where the records live is under
+/// [Storage](super#storage).
 ///
 /// # Example
 ///

@@ -33,10 +33,8 @@ use super::{Goal, Lattice, Limits, Metric, Path, SearchError, SearchSpace, Stats
 ///
 /// `O((V + E) log V)` time for `V` states and `E` edges reached (the radix and bucket queues
 /// bound the moves of an entry by the 11 digits of its key instead). Space: 8 bytes of `g` and 4
-/// of parent per state reached, and a queue entry of 16 bytes per improvement, `O(E)` at worst.
-/// On a lattice with a dense index the records are one `Vec` for all its states, allocated per
-/// search, up to 2^22 states, and in pages of 8 states as the search reaches them beyond that
-/// or in a [`SearchSpace`](super::SearchSpace).
+/// of parent per state reached, and a queue entry of 16 bytes per improvement, `O(E)` at worst;
+/// where the records live is under [Storage](super#storage).
 ///
 /// # Example
 ///
