@@ -353,6 +353,134 @@ fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
     }
 }
 
+/// LRA\* rebuilt from scratch after every evaluation, written independently of `LraStar` (no
+/// tree upkeep, no repair): a best-first search on the lazy weights, where a vertex whose path
+/// carries `alpha` unevaluated edges (or a goal) waits on the frontier, runs until the
+/// frontier's best key is no larger than every vertex left to extend; the frontier's best then
+/// has the first unevaluated edge of its path evaluated (a goal's every one in turn, until one
+/// costs other than its estimate). Keys are `(g + h, vertex)`. Returns the evaluated edges in
+/// order.
+fn lra_from_scratch(graph: &Graph, start: u32, goal: u32, alpha: u32, h: &[f64]) -> Vec<usize> {
+    let n = graph.adjacency.len();
+    let mut known: Vec<Option<Option<f64>>> = vec![None; graph.costs.len()];
+    let mut order = Vec::new();
+    loop {
+        let mut g = vec![f64::INFINITY; n];
+        let mut budget = vec![0_u32; n];
+        let mut via = vec![(usize::MAX, u32::MAX); n];
+        let mut expanded = vec![false; n];
+        g[start as usize] = 0.0;
+        let waits = |v: usize, budget: &[u32]| v == goal as usize || budget[v] >= alpha;
+        let best = |wanted: bool, g: &[f64], budget: &[u32], expanded: &[bool]| {
+            (0..n)
+                .filter(|&v| g[v] < f64::INFINITY && h[v] < f64::INFINITY && !expanded[v])
+                .filter(|&v| waits(v, budget) == wanted)
+                .min_by(|&a, &b| (g[a] + h[a]).total_cmp(&(g[b] + h[b])).then(a.cmp(&b)))
+        };
+        loop {
+            let Some(u) = best(false, &g, &budget, &expanded) else {
+                break;
+            };
+            let f = |v: usize| g[v] + h[v];
+            if best(true, &g, &budget, &expanded).is_some_and(|x| f(u) >= f(x)) {
+                break;
+            }
+            expanded[u] = true;
+            for &(v, edge) in &graph.adjacency[u] {
+                let (weight, pending) = match known[edge] {
+                    Some(Some(cost)) => (cost, 0),
+                    Some(None) => continue,
+                    None => (graph.estimates[edge], 1),
+                };
+                let v = v as usize;
+                if g[u] + weight < g[v] && h[v] < f64::INFINITY {
+                    g[v] = g[u] + weight;
+                    budget[v] = budget[u] + pending;
+                    via[v] = (edge, u as u32);
+                    expanded[v] = false;
+                }
+            }
+        }
+        let Some(x) = best(true, &g, &budget, &expanded) else {
+            return order;
+        };
+        let mut pending = Vec::new();
+        let mut v = x;
+        while v != start as usize {
+            let (edge, parent) = via[v];
+            if known[edge].is_none() {
+                pending.push(edge);
+            }
+            v = parent as usize;
+        }
+        if pending.is_empty() {
+            return order;
+        }
+        for &edge in pending.iter().rev() {
+            known[edge] = Some(graph.costs[edge]);
+            order.push(edge);
+            if x != goal as usize || graph.costs[edge] != Some(graph.estimates[edge]) {
+                break;
+            }
+        }
+    }
+}
+
+#[test]
+fn every_lookahead_evaluates_what_lra_rebuilt_from_scratch_evaluates() {
+    // The repair keeps the tree's work across evaluations; rebuilding the tree after each one
+    // must pick the same edges in the same order. Continuous random weights leave no ties; edges
+    // cost their estimate, less, more (up to twenty times, as on the covariant lattice) or are
+    // blocked; the heuristic is zero or a fraction of the distance on the estimates.
+    let mut rng = StdRng::seed_from_u64(11);
+    let mut evaluated = 0;
+    for instance in 0..60 {
+        let n = 30;
+        let goal = n as u32 - 1;
+        let mut graph = Graph::new(n);
+        let rise = if instance % 2 == 0 { 2.0 } else { 20.0 };
+        for u in 0..n as u32 {
+            for v in u + 1..n as u32 {
+                if rng.random_bool(0.15) {
+                    for (a, b) in [(u, v), (v, u)] {
+                        let estimate = rng.random_range(1.0..2.0);
+                        let cost = match rng.random_range(0..10) {
+                            0..2 => None,
+                            2..4 => Some(estimate),
+                            _ => Some(estimate * rng.random_range(0.5..rise)),
+                        };
+                        graph.add(a, b, estimate, cost);
+                    }
+                }
+            }
+        }
+        let to_goal = estimated_distances_to(&graph, goal);
+        let guided: Vec<f64> = to_goal.iter().map(|d| 0.9 * d).collect();
+        let blind: Vec<f64> = to_goal
+            .iter()
+            .map(|d| if d.is_finite() { 0.0 } else { f64::INFINITY })
+            .collect();
+        for h in [&guided, &blind] {
+            let heuristic =
+                FnHeuristic::declared(|v: &u32| h[*v as usize], Admissibility::Consistent);
+            for alpha in [1, 2, 3, 5, INFINITE_LOOKAHEAD] {
+                let costs = Costs::new(&graph);
+                let _ = LraStar::new(&graph, &costs, heuristic)
+                    .lookahead(alpha)
+                    .search(&0, GoalState(goal));
+                let expected = lra_from_scratch(&graph, 0, goal, alpha, h);
+                evaluated += expected.len();
+                assert_eq!(
+                    costs.evaluations(),
+                    expected,
+                    "graph #{instance}, α = {alpha}"
+                );
+            }
+        }
+    }
+    assert!(evaluated > 1000, "only {evaluated} evaluations compared");
+}
+
 /// Each vertex's distance to `goal` on the estimates (infinite where there is no path).
 fn estimated_distances_to(graph: &Graph, goal: u32) -> Vec<f64> {
     let n = graph.adjacency.len();
