@@ -611,6 +611,7 @@ struct Sweep {
     evaluations: u64,
     millis: f64,
     ik_calls: u64,
+    stats: Stats,
 }
 
 fn covariant_sweep<const N: usize>(
@@ -659,6 +660,7 @@ fn covariant_sweep<const N: usize>(
             evaluations: path.stats.edge_evaluations,
             millis: path.stats.elapsed.as_secs_f64() * 1e3,
             ik_calls: nodes.stats().since(&before).ik_calls,
+            stats: path.stats,
         });
     }
     Ok(runs)
@@ -785,6 +787,7 @@ fn covariant_report(
     );
     println!("| arm | delay (µs) | planner | edge evaluations | IK calls | total time (ms) |");
     println!("|---|---:|---|---:|---:|---:|");
+    let mut upkeep = Vec::new();
     for name in ["arm 1", "arm 2", "3-link"] {
         for &delay in delays {
             let runs = sweep_named(name, Duration::from_micros(delay), progress)?;
@@ -797,6 +800,19 @@ fn covariant_report(
                 });
             }
             if delay == 0 {
+                for (planner, run) in planners().iter().zip(&runs) {
+                    let (stats, lazy) = (&run.stats, &run.stats.lazy);
+                    upkeep.push(format!(
+                        "| {name} | {planner} | {} | {} | {} | {} | {} | {:.1} | {:.1} |",
+                        run.evaluations,
+                        stats.expansions,
+                        lazy.reexpanded,
+                        lazy.rewired,
+                        lazy.kept_expanded,
+                        lazy.rewired as f64 / run.evaluations.max(1) as f64,
+                        run.millis
+                    ));
+                }
                 evaluation_series.push(Series {
                     label: name.to_string(),
                     values: runs.iter().map(|r| r.evaluations as f64).collect(),
@@ -810,6 +826,16 @@ fn covariant_report(
             }
         }
     }
+    progress.suspend(|| {
+        println!("\nTree upkeep at 0 µs per evaluation\n");
+        println!(
+            "| arm | planner | edge evaluations | expansions | re-expansions | rewired | kept expanded | rewired per evaluation | time (ms) |"
+        );
+        println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
+        for row in &upkeep {
+            println!("{row}");
+        }
+    });
     if let Some(out) = figures {
         line_chart(
             &out.join("lazy-covariant-evaluations.svg"),

@@ -480,6 +480,10 @@ pub struct LazyStats {
     /// tree repair keeps an expanded vertex expanded where its costs rise, and expands it again
     /// only where they fall or its path uses up the lookahead.
     pub reexpanded: u64,
+    /// Rewired vertices that stayed expanded ([`LraStar`]): the repair offered their recorded
+    /// out-edges again instead of listing their successors. Each costs the repair a pass over
+    /// its out-edges, so this, not the expansions, measures the upkeep of a lookahead.
+    pub kept_expanded: u64,
     /// Time spent in [`Metric::cost`] (the rest of [`Stats::elapsed`] is graph operations).
     #[cfg_attr(
         feature = "serde",

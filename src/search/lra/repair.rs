@@ -97,6 +97,7 @@ where
             let vertex = store.record(w);
             if was_expanded && vertex.budget < self.alpha {
                 vertex.expanded = true;
+                lazy.stats.lazy.kept_expanded += 1;
                 let (first, degree) = (vertex.first_out, vertex.out_degree);
                 for id in first..first + degree {
                     let to = lazy.edges[id as usize].to;
