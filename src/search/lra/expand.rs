@@ -22,7 +22,7 @@ where
     pub(super) fn place<St: Store<L, Vertex>>(
         &self,
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         slot: Slot,
     ) {
         let alpha = self.alpha;
@@ -45,10 +45,23 @@ where
     pub(super) fn extend<St: Store<L, Vertex>>(
         &mut self,
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         budget: &Budget,
     ) -> Result<(), SearchError<L::State>> {
-        let mut successors = Vec::new();
+        let mut successors = std::mem::take(&mut lazy.successors);
+        let grown = self.grow(store, lazy, budget, &mut successors);
+        lazy.successors = successors;
+        grown
+    }
+
+    /// [`Self::extend`]'s loop, listing successors into `successors`.
+    fn grow<St: Store<L, Vertex>>(
+        &mut self,
+        store: &mut St,
+        lazy: &mut Lazy<L::State, L::Edge>,
+        budget: &Budget,
+        successors: &mut Vec<(L::State, L::Edge)>,
+    ) -> Result<(), SearchError<L::State>> {
         loop {
             let Some(best) = Self::peek(store, &mut lazy.extend, Queue::Extend, &mut lazy.stats)
             else {
@@ -69,7 +82,7 @@ where
             let record = vertex.first_out == NO_EDGE;
             lazy.stats.lazy.reexpanded += u64::from(!record);
             successors.clear();
-            self.lattice.successors(&state, &mut successors);
+            self.lattice.successors(&state, successors);
             lazy.stats.generated += successors.len() as u64;
             if record {
                 let vertex = store.record(u);
@@ -130,20 +143,21 @@ where
                 if store.record(v).h == f64::INFINITY {
                     continue;
                 }
-                let cut = if target.in_tree {
+                let mut cut = std::mem::take(&mut lazy.below);
+                cut.clear();
+                if target.in_tree {
                     // A cheaper lazy path to a tree vertex: its descendants' costs are stale and
                     // can only fall, so they are cut, re-attached and expanded again.
                     lazy.stats.reopened += u64::from(target.expanded);
-                    Self::cut(store, v, false)
-                } else {
-                    Vec::new()
-                };
+                    Self::cut(store, v, false, &mut cut);
+                }
                 Self::attach(store, v, u, id, weight, evaluated);
                 self.place(store, lazy, v);
                 if cut.len() > 1 {
                     lazy.stats.lazy.rewired += cut.len() as u64 - 1;
                     self.repair(store, lazy, &cut[1..]);
                 }
+                lazy.below = cut;
             }
         }
     }
@@ -166,7 +180,7 @@ where
     /// The metric's estimate of an edge, checked.
     pub(super) fn edge_estimate(
         &self,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         (from, to, edge): (&L::State, &L::State, L::Edge),
         budget: &Budget,
     ) -> Result<f64, SearchError<L::State>> {
@@ -186,7 +200,7 @@ where
     /// Files the record of an edge out of a vertex expanded for the first time.
     pub(super) fn record_edge<St: Store<L, Vertex>>(
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         from: Slot,
         edge: EdgeRecord<L::Edge>,
     ) {
@@ -211,11 +225,12 @@ where
     pub(super) fn evaluate_path<St: Store<L, Vertex>>(
         &mut self,
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         budget: &Budget,
         x: Slot,
     ) -> Result<(), SearchError<L::State>> {
-        let mut unevaluated = Vec::new();
+        let mut unevaluated = std::mem::take(&mut lazy.unevaluated);
+        unevaluated.clear();
         let mut slot = x;
         while slot != NONE {
             let vertex = *store.record(slot);
@@ -257,6 +272,7 @@ where
                 break;
             }
         }
+        lazy.unevaluated = unevaluated;
         Ok(())
     }
 }

@@ -19,7 +19,7 @@ where
     pub(super) fn check_tree<St: Store<L, Vertex>>(
         &self,
         store: &mut St,
-        lazy: &Lazy<L::Edge>,
+        lazy: &Lazy<L::State, L::Edge>,
         start: Slot,
     ) {
         let mut in_tree = 0_usize;

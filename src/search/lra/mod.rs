@@ -289,7 +289,7 @@ struct Run<'r, L: Lattice, M, H, G> {
 }
 
 /// The search's mutable state beside the per-vertex records.
-struct Lazy<E> {
+struct Lazy<S, E> {
     extend: Heap,
     frontier: Heap,
     /// Every edge out of an expanded vertex, each source's consecutive.
@@ -302,6 +302,12 @@ struct Lazy<E> {
     stats: Stats,
     /// Every slot given a record, for the invariant checks (debug builds).
     touched: Vec<Slot>,
+    /// Scratch lists, kept so that the search's loop does not allocate: the successors of the
+    /// vertex being extended, the vertices below an evaluated edge, and the vertices whose
+    /// parent edge is unevaluated on the path being evaluated.
+    successors: Vec<(S, E)>,
+    below: Vec<Slot>,
+    unevaluated: Vec<Slot>,
 }
 
 impl<L, M, H, G> BestFirst<L> for Run<'_, L, M, H, G>
@@ -355,6 +361,9 @@ where
             overflow: None,
             stats: Stats::default(),
             touched: Vec::new(),
+            successors: Vec::new(),
+            below: Vec::new(),
+            unevaluated: Vec::new(),
         };
         let start =
             store

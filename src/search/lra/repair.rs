@@ -19,10 +19,12 @@ where
     pub(super) fn update<St: Store<L, Vertex>>(
         &self,
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         v: Slot,
     ) {
-        for w in Self::subtree(store, v) {
+        let mut below = std::mem::take(&mut lazy.below);
+        Self::subtree(store, v, &mut below);
+        for &w in &below {
             lazy.stats.lazy.updated += 1;
             let vertex = store.record(w);
             vertex.budget -= 1;
@@ -37,6 +39,7 @@ where
                 self.place(store, lazy, w);
             }
         }
+        lazy.below = below;
     }
 
     /// The edge into `v` costs other than its estimate (or is blocked): cut `v`'s subtree and
@@ -46,13 +49,15 @@ where
     pub(super) fn rewire<St: Store<L, Vertex>>(
         &self,
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         v: Slot,
         rises: bool,
     ) {
-        let cut = Self::cut(store, v, rises);
+        let mut cut = std::mem::take(&mut lazy.below);
+        Self::cut(store, v, rises, &mut cut);
         lazy.stats.lazy.rewired += cut.len() as u64;
         self.repair(store, lazy, &cut);
+        lazy.below = cut;
     }
 
     /// Re-attaches the vertices of `cut` (all out of the tree) in order of their new cost, as a
@@ -64,7 +69,7 @@ where
     pub(super) fn repair<St: Store<L, Vertex>>(
         &self,
         store: &mut St,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         cut: &[Slot],
     ) {
         let mut heap = std::mem::take(&mut lazy.repair);
@@ -122,7 +127,7 @@ where
     pub(super) fn offer<St: Store<L, Vertex>>(
         store: &mut St,
         heap: &mut RepairHeap,
-        lazy: &mut Lazy<L::Edge>,
+        lazy: &mut Lazy<L::State, L::Edge>,
         (from, to): (Slot, Slot),
         id: u32,
     ) {

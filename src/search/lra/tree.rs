@@ -89,33 +89,34 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
         vertex.previous_sibling = NONE;
     }
 
-    /// `v` and its descendants, `v` first, parents before children.
-    pub(super) fn subtree<St: Store<L, Vertex>>(store: &mut St, v: Slot) -> Vec<Slot> {
-        let mut cut = vec![v];
+    /// Fills `out` with `v` and its descendants, `v` first, parents before children.
+    pub(super) fn subtree<St: Store<L, Vertex>>(store: &mut St, v: Slot, out: &mut Vec<Slot>) {
+        out.clear();
+        out.push(v);
         let mut i = 0;
-        while i < cut.len() {
-            let mut child = store.record(cut[i]).first_child;
+        while i < out.len() {
+            let mut child = store.record(out[i]).first_child;
             while child != NONE {
-                cut.push(child);
+                out.push(child);
                 child = store.record(child).next_sibling;
             }
             i += 1;
         }
-        cut
     }
 
-    /// Cuts `v` and its subtree out of the tree and their queues, and returns them, `v` first,
-    /// parents before children. Where the cut's costs can only rise, `keep_expanded` leaves their
-    /// `expanded` flags for the repair to read; else they are cleared (each must be expanded
-    /// again).
+    /// Cuts `v` and its subtree out of the tree and their queues, and fills `cut` with them,
+    /// `v` first, parents before children. Where the cut's costs can only rise, `keep_expanded`
+    /// leaves their `expanded` flags for the repair to read; else they are cleared (each must be
+    /// expanded again).
     pub(super) fn cut<St: Store<L, Vertex>>(
         store: &mut St,
         v: Slot,
         keep_expanded: bool,
-    ) -> Vec<Slot> {
+        cut: &mut Vec<Slot>,
+    ) {
         Self::detach(store, v);
-        let cut = Self::subtree(store, v);
-        for &w in &cut {
+        Self::subtree(store, v, cut);
+        for &w in cut.iter() {
             let vertex = store.record(w);
             vertex.in_tree = false;
             vertex.expanded &= keep_expanded;
@@ -127,6 +128,5 @@ impl<L: Lattice, M, H, G> Run<'_, L, M, H, G> {
             vertex.parent = NONE;
             vertex.g = f64::INFINITY;
         }
-        cut
     }
 }
