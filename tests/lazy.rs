@@ -360,48 +360,52 @@ fn infinite_lookahead_evaluates_the_edges_lazy_sp_evaluates_in_its_order() {
 /// has the first unevaluated edge of its path evaluated (a goal's every one in turn, until one
 /// costs other than its estimate). Keys are `(g + h, vertex)`. Returns the evaluated edges in
 /// order.
-fn lra_from_scratch(graph: &Graph, start: u32, goal: u32, alpha: u32, h: &[f64]) -> Vec<usize> {
-    let n = graph.adjacency.len();
+fn lra_from_scratch(
+    graph: &Graph,
+    start: u32,
+    goal: u32,
+    alpha: u32,
+    heuristic: &[f64],
+) -> Vec<usize> {
+    let count = graph.adjacency.len();
     let mut known: Vec<Option<Option<f64>>> = vec![None; graph.costs.len()];
     let mut order = Vec::new();
     loop {
-        let mut g = vec![f64::INFINITY; n];
-        let mut budget = vec![0_u32; n];
-        let mut via = vec![(usize::MAX, u32::MAX); n];
-        let mut expanded = vec![false; n];
-        g[start as usize] = 0.0;
+        let mut cost = vec![f64::INFINITY; count];
+        let mut budget = vec![0_u32; count];
+        let mut via = vec![(usize::MAX, u32::MAX); count];
+        let mut expanded = vec![false; count];
+        cost[start as usize] = 0.0;
         let waits = |v: usize, budget: &[u32]| v == goal as usize || budget[v] >= alpha;
-        let best = |wanted: bool, g: &[f64], budget: &[u32], expanded: &[bool]| {
-            (0..n)
-                .filter(|&v| g[v] < f64::INFINITY && h[v] < f64::INFINITY && !expanded[v])
-                .filter(|&v| waits(v, budget) == wanted)
-                .min_by(|&a, &b| (g[a] + h[a]).total_cmp(&(g[b] + h[b])).then(a.cmp(&b)))
+        let best = |waiting: bool, cost: &[f64], budget: &[u32], expanded: &[bool]| {
+            let key = |v: usize| cost[v] + heuristic[v];
+            (0..count)
+                .filter(|&v| cost[v] < f64::INFINITY && heuristic[v] < f64::INFINITY)
+                .filter(|&v| !expanded[v] && waits(v, budget) == waiting)
+                .min_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)))
         };
-        loop {
-            let Some(u) = best(false, &g, &budget, &expanded) else {
-                break;
-            };
-            let f = |v: usize| g[v] + h[v];
-            if best(true, &g, &budget, &expanded).is_some_and(|x| f(u) >= f(x)) {
+        while let Some(u) = best(false, &cost, &budget, &expanded) {
+            let key = |v: usize| cost[v] + heuristic[v];
+            if best(true, &cost, &budget, &expanded).is_some_and(|x| key(u) >= key(x)) {
                 break;
             }
             expanded[u] = true;
             for &(v, edge) in &graph.adjacency[u] {
                 let (weight, pending) = match known[edge] {
-                    Some(Some(cost)) => (cost, 0),
+                    Some(Some(evaluated)) => (evaluated, 0),
                     Some(None) => continue,
                     None => (graph.estimates[edge], 1),
                 };
                 let v = v as usize;
-                if g[u] + weight < g[v] && h[v] < f64::INFINITY {
-                    g[v] = g[u] + weight;
+                if cost[u] + weight < cost[v] && heuristic[v] < f64::INFINITY {
+                    cost[v] = cost[u] + weight;
                     budget[v] = budget[u] + pending;
                     via[v] = (edge, u as u32);
                     expanded[v] = false;
                 }
             }
         }
-        let Some(x) = best(true, &g, &budget, &expanded) else {
+        let Some(x) = best(true, &cost, &budget, &expanded) else {
             return order;
         };
         let mut pending = Vec::new();
@@ -460,15 +464,15 @@ fn every_lookahead_evaluates_what_lra_rebuilt_from_scratch_evaluates() {
             .iter()
             .map(|d| if d.is_finite() { 0.0 } else { f64::INFINITY })
             .collect();
-        for h in [&guided, &blind] {
+        for values in [&guided, &blind] {
             let heuristic =
-                FnHeuristic::declared(|v: &u32| h[*v as usize], Admissibility::Consistent);
+                FnHeuristic::declared(|v: &u32| values[*v as usize], Admissibility::Consistent);
             for alpha in [1, 2, 3, 5, INFINITE_LOOKAHEAD] {
                 let costs = Costs::new(&graph);
                 let _ = LraStar::new(&graph, &costs, heuristic)
                     .lookahead(alpha)
                     .search(&0, GoalState(goal));
-                let expected = lra_from_scratch(&graph, 0, goal, alpha, h);
+                let expected = lra_from_scratch(&graph, 0, goal, alpha, values);
                 evaluated += expected.len();
                 assert_eq!(
                     costs.evaluations(),

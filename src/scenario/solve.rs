@@ -52,6 +52,10 @@ pub(super) fn check_covariance(entries: &[f64], n: usize) -> Result<(), String> 
 /// [`Status`](crate::planner::Status)).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "returned once per problem, and boxing would break `SolveError::Plan(PlanError::..)` patterns"
+)]
 pub enum SolveError {
     /// The arm, Σ, the lattice, the start or goal cannot be planned (out of reach, colliding,
     /// ...), or the settings do not fit together (LRA\* with the seeded policy, ...).
