@@ -154,6 +154,16 @@ pub enum KinematicsError {
         /// The angle given.
         value: f64,
     },
+    /// The pose is within reach, but no configuration within the joint limits puts the end
+    /// effector there.
+    #[error(
+        "no configuration within the joint limits reaches pose {pose:.6}: widen the limits or \
+         move the goal"
+    )]
+    NoConfigurationWithinLimits {
+        /// The pose.
+        pose: Pose,
+    },
     /// The pose cannot be a node: see the reason.
     #[error("pose {pose:.6} is not usable: {reason}")]
     Unusable {

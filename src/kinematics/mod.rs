@@ -21,6 +21,7 @@ mod covariance;
 mod error;
 mod ik;
 mod pose;
+mod self_motion;
 mod trig;
 
 pub(crate) use arm::link_directions;
@@ -32,6 +33,7 @@ pub(crate) use ik::{Reference, adjugate};
 pub(crate) use trig::sin_cos;
 
 pub use pose::{Pose, shown, wrap_angle};
+pub use self_motion::LeastMotion;
 
 use nalgebra::{SMatrix, SVector};
 

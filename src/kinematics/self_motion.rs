@@ -1,0 +1,442 @@
+//! The self-motion set of a pose (every configuration whose end effector is there) and the least
+//! Σ-length of a joint motion into it: the yardstick a planner's executed motion is measured
+//! against.
+
+use std::f64::consts::{PI, TAU};
+
+use super::{Covariance, Joints, KinematicsError, PlanarArm, Pose, wrap_angle};
+
+/// The least Σ-length of a joint motion from a configuration to a pose, found by
+/// [`PlanarArm::least_motion`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct LeastMotion<const N: usize> {
+    /// The Σ-length `sqrt(ΔqᵀΣΔq)` of the straight joint motion `Δq = end − start`.
+    pub length: f64,
+    /// Where the motion ends: `start + Δq`, not wrapped, so a joint may end more than half a turn
+    /// from where it began only if turning that way is shorter in Σ.
+    pub end: Joints<N>,
+    /// Configurations of the self-motion set measured on the way.
+    pub configurations: usize,
+}
+
+/// Samples per free joint of the coarse pass, by the number of free joints (`N − 3`), for about
+/// 2¹² to 2¹⁷ configurations in all; each is then refined.
+const COARSE: [usize; 6] = [1, 4096, 360, 48, 18, 10];
+
+/// The coarse pass's best distinct samples that are refined: a coarse grid can rank two basins
+/// wrongly, so more than one is followed.
+const REFINED: usize = 8;
+
+/// Rounding can put a reachable straight or folded elbow a hair beyond it (in the cosine).
+const ROUNDING: f64 = 1e-12;
+
+/// The refinement stops when its step is this small (radians).
+const NARROWEST: f64 = 1e-13;
+
+impl<const N: usize> PlanarArm<N> {
+    /// The configurations whose end effector is at `pose` and whose first `N − 3` joints are
+    /// `free`: the last three links in closed form, with the second-to-last joint bent one way
+    /// and the other.
+    ///
+    /// # Returns
+    ///
+    /// Two configurations, joints wrapped to (−π, π], or `None` in their place where the last
+    /// three links cannot reach (both `None` also when `free` does not hold `N − 3` angles).
+    /// Where that joint is straight or folded the two are one, returned once. Joint limits are
+    /// not applied.
+    ///
+    /// # Complexity
+    ///
+    /// `O(N)`, no allocation.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use covplan::kinematics::{Joints, PlanarArm};
+    ///
+    /// let arm = PlanarArm::new([1.0, 0.8, 0.6, 0.4])?;
+    /// let pose = arm.pose(&Joints::from([0.3, -0.4, 0.9, 0.2]));
+    /// let [up, down] = arm.complete(&pose, &[0.3]);
+    /// for q in [up.unwrap(), down.unwrap()] {
+    ///     let reached = arm.pose(&q);
+    ///     assert!((reached.x - pose.x).abs() < 1e-12 && (reached.y - pose.y).abs() < 1e-12);
+    /// }
+    /// # Ok::<(), covplan::kinematics::KinematicsError>(())
+    /// ```
+    pub fn complete(&self, pose: &Pose, free: &[f64]) -> [Option<Joints<N>>; 2] {
+        if N < 3 || free.len() != N - 3 {
+            return [None, None];
+        }
+        let links = self.links();
+        // Where the free links end (the base of link N − 3) and their heading.
+        let (mut heading, mut base_x, mut base_y) = (0.0, 0.0, 0.0);
+        for (angle, length) in free.iter().zip(links) {
+            heading += angle;
+            base_x += length * heading.cos();
+            base_y += length * heading.sin();
+        }
+        let (a, b, last) = (links[N - 3], links[N - 2], links[N - 1]);
+        // From there to the wrist (the start of the last link).
+        let (dx, dy) = (
+            pose.x - last * pose.phi.cos() - base_x,
+            pose.y - last * pose.phi.sin() - base_y,
+        );
+        // The bend's cosine, and its sine from the factors 1 ∓ cos computed from the distance
+        // itself: acos near ±1 would lose half the digits.
+        let squared = dx * dx + dy * dy;
+        let cosine = (squared - a * a - b * b) / (2.0 * a * b);
+        let below_one = ((a + b) * (a + b) - squared) / (2.0 * a * b);
+        let above_minus_one = (squared - (a - b) * (a - b)) / (2.0 * a * b);
+        if !(below_one >= -ROUNDING && above_minus_one >= -ROUNDING) {
+            return [None, None];
+        }
+        let sine = (below_one.max(0.0) * above_minus_one.max(0.0)).sqrt();
+        let bend = sine.atan2(cosine);
+        let toward = dy.atan2(dx);
+        let solve = |bend: f64| {
+            let first = toward - (b * bend.sin()).atan2(a + b * bend.cos()) - heading;
+            let mut joints = Joints::<N>::zeros();
+            for (joint, angle) in free.iter().enumerate() {
+                joints[joint] = wrap_angle(*angle);
+            }
+            joints[N - 3] = wrap_angle(first);
+            joints[N - 2] = wrap_angle(bend);
+            joints[N - 1] = wrap_angle(pose.phi - heading - first - bend);
+            joints
+        };
+        let one = solve(bend);
+        let other = (bend > 0.0 && bend < PI).then(|| solve(-bend));
+        [Some(one), other]
+    }
+
+    /// The least Σ-length of any joint motion from `start` to a configuration whose end
+    /// effector is at `goal`, with no obstacles: the bound no planner's executed motion can beat.
+    ///
+    /// Joints without limits may turn either way round; a joint with limits moves within them
+    /// (its range is an interval, so the straight motion between two allowed angles is allowed).
+    /// The motion is then a straight line in joint space, and the least length is the least
+    /// Σ-distance from `start` to the goal's self-motion set, each joint's turns chosen by an
+    /// exact closest-vector search in the Σ-norm.
+    ///
+    /// # Arguments
+    ///
+    /// * `sigma`: the joint covariance `Σ` that weighs the motion.
+    /// * `start`: where the arm is; it must be within the limits.
+    /// * `goal`: the pose to reach.
+    ///
+    /// # Returns
+    ///
+    /// The least length, the configuration that attains it and the configurations measured.
+    /// For 3 links the self-motion set is at most two configurations and the result is exact.
+    /// For `N > 3` it is a manifold of `N − 3` dimensions, parametrised by the first `N − 3`
+    /// joints ([`complete`](Self::complete)): a grid over those joints finds the basins, and the
+    /// best of them are narrowed to 1e-13 rad by a compass search. The length found is
+    /// attained, so it is never below the true bound; it can exceed it only if a basin narrower
+    /// than the grid's spacing (2π/4096 for 4 links) holds the minimum.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::TooFewLinksToPlan`] for fewer than 3 links,
+    /// [`KinematicsError::NonFiniteJoints`] or [`KinematicsError::NonFinitePose`] for NaN or
+    /// infinite inputs, [`KinematicsError::Unusable`] for a start outside the limits or a goal
+    /// out of reach, [`KinematicsError::NoConfigurationWithinLimits`] for a goal that only
+    /// configurations outside the limits reach.
+    ///
+    /// # Complexity
+    ///
+    /// `O(1)` for 3 links; about 2¹⁷ configurations for more.
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use covplan::kinematics::{Covariance, Joints, PlanarArm, Pose};
+    ///
+    /// let arm = PlanarArm::new([1.0, 1.0, 1.0])?;
+    /// let sigma = Covariance::diagonal([1.0, 1.0, 1.0]).unwrap();
+    /// let start = Joints::from([0.0, 0.0, 0.0]);
+    /// // Straight up: the same shape turned a quarter turn at the base.
+    /// let least = arm.least_motion(&sigma, &start, &Pose::new(0.0, 3.0, std::f64::consts::FRAC_PI_2))?;
+    /// assert!((least.length - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    /// # Ok::<(), covplan::kinematics::KinematicsError>(())
+    /// ```
+    pub fn least_motion(
+        &self,
+        sigma: &Covariance<N>,
+        start: &Joints<N>,
+        goal: &Pose,
+    ) -> Result<LeastMotion<N>, KinematicsError> {
+        if N < 3 {
+            return Err(KinematicsError::TooFewLinksToPlan { links: N });
+        }
+        if let Some((joint, &value)) = start.iter().enumerate().find(|(_, q)| !q.is_finite()) {
+            return Err(KinematicsError::NonFiniteJoints { joint, value });
+        }
+        if !goal.is_finite() {
+            return Err(KinematicsError::NonFinitePose { pose: *goal });
+        }
+        self.reachability(goal)
+            .map_err(|reason| KinematicsError::Unusable {
+                pose: *goal,
+                reason,
+            })?;
+        if let Some(limits) = self.limits() {
+            limits
+                .check(start)
+                .map_err(|reason| KinematicsError::Unusable {
+                    pose: self.pose(start),
+                    reason,
+                })?;
+        }
+        let measure = Measure::new(self, sigma, start);
+        let mut search = Search {
+            arm: self,
+            goal,
+            measure: &measure,
+            configurations: 0,
+        };
+        let best = search.least();
+        match best {
+            Some((length, end)) => Ok(LeastMotion {
+                length,
+                end,
+                configurations: search.configurations,
+            }),
+            None => Err(KinematicsError::NoConfigurationWithinLimits { pose: *goal }),
+        }
+    }
+}
+
+/// The search over the self-motion set's parameters (the first `N − 3` joints).
+struct Search<'a, const N: usize> {
+    arm: &'a PlanarArm<N>,
+    goal: &'a Pose,
+    measure: &'a Measure<N>,
+    configurations: usize,
+}
+
+impl<const N: usize> Search<'_, N> {
+    /// The least length over the self-motion set and its end, `None` if no configuration within
+    /// the limits reaches the goal.
+    fn least(&mut self) -> Option<(f64, Joints<N>)> {
+        let dims = N - 3;
+        if dims == 0 {
+            return self.at(&[]);
+        }
+        let ranges: Vec<(f64, f64)> = (0..dims).map(|joint| self.range(joint)).collect();
+        let samples = COARSE[dims.min(COARSE.len() - 1)];
+        // The feasible samples' lengths and where their free joints start in `points`.
+        let mut coarse: Vec<(f64, usize)> = Vec::new();
+        let mut points: Vec<f64> = Vec::new();
+        let mut free = vec![0.0; dims];
+        let mut index = vec![0_usize; dims];
+        'grid: loop {
+            for joint in 0..dims {
+                let (lower, upper) = ranges[joint];
+                free[joint] = lower + (upper - lower) * index[joint] as f64 / samples as f64;
+            }
+            if let Some((length, _)) = self.at(&free) {
+                coarse.push((length, points.len()));
+                points.extend_from_slice(&free);
+            }
+            for count in &mut index {
+                *count += 1;
+                if *count < samples {
+                    continue 'grid;
+                }
+                *count = 0;
+            }
+            break;
+        }
+        coarse.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let spacing: Vec<f64> = ranges
+            .iter()
+            .map(|(lower, upper)| (upper - lower) / samples as f64)
+            .collect();
+        let mut followed: Vec<&[f64]> = Vec::new();
+        let mut best: Option<(f64, Joints<N>)> = None;
+        for &(_, at) in &coarse {
+            if followed.len() == REFINED {
+                break;
+            }
+            let free = &points[at..at + dims];
+            // Samples next to one already followed lie in its basin.
+            let near = |other: &&[f64]| {
+                (0..dims).all(|j| wrap_angle(other[j] - free[j]).abs() <= 1.5 * spacing[j])
+            };
+            if followed.iter().any(near) {
+                continue;
+            }
+            followed.push(free);
+            if let Some(refined) = self.refine(free, &spacing, &ranges)
+                && best.is_none_or(|(length, _)| refined.0 < length)
+            {
+                best = Some(refined);
+            }
+        }
+        best
+    }
+
+    /// The range the free joint `joint` sweeps: its limits, or a whole turn.
+    fn range(&self, joint: usize) -> (f64, f64) {
+        match self.arm.limits() {
+            Some(limits) if !self.measure.turns[joint] => {
+                (limits.lower()[joint], limits.upper()[joint])
+            }
+            _ => (-PI, PI),
+        }
+    }
+
+    /// Narrows a basin around `free` by a compass search: a step up or down each free joint
+    /// while that shortens the motion, the step halved when neither does, down to
+    /// [`NARROWEST`].
+    fn refine(
+        &mut self,
+        free: &[f64],
+        spacing: &[f64],
+        ranges: &[(f64, f64)],
+    ) -> Option<(f64, Joints<N>)> {
+        let mut centre = free.to_vec();
+        let mut best = self.at(&centre)?;
+        let mut step = spacing.iter().copied().fold(0.0, f64::max);
+        let mut candidate = centre.clone();
+        while step > NARROWEST {
+            let mut moved = false;
+            for joint in 0..centre.len() {
+                for direction in [1.0, -1.0] {
+                    candidate.copy_from_slice(&centre);
+                    let value = centre[joint] + direction * step;
+                    let (lower, upper) = ranges[joint];
+                    candidate[joint] = if self.measure.turns[joint] {
+                        value
+                    } else {
+                        value.clamp(lower, upper)
+                    };
+                    if let Some(found) = self.at(&candidate)
+                        && found.0 < best.0
+                    {
+                        best = found;
+                        centre.copy_from_slice(&candidate);
+                        moved = true;
+                        break;
+                    }
+                }
+            }
+            if !moved {
+                step /= 2.0;
+            }
+        }
+        Some(best)
+    }
+
+    /// The least length to the configurations with these free joints, if any is allowed.
+    fn at(&mut self, free: &[f64]) -> Option<(f64, Joints<N>)> {
+        let mut best: Option<(f64, Joints<N>)> = None;
+        for q in self.arm.complete(self.goal, free).into_iter().flatten() {
+            self.configurations += 1;
+            if let Some(found) = self.measure.to(&q)
+                && best.is_none_or(|(length, _)| found.0 < length)
+            {
+                best = Some(found);
+            }
+        }
+        best
+    }
+}
+
+/// Σ-distances from one start, with each joint's turns chosen best.
+struct Measure<const N: usize> {
+    sigma: Covariance<N>,
+    start: Joints<N>,
+    /// Whether a joint may turn past ±π (it has no limits, or limits of a whole turn).
+    turns: [bool; N],
+    limits: Option<([f64; N], [f64; N])>,
+    /// `Lᵀ` of `Σ = L Lᵀ`: `‖Lᵀ Δ‖² = ΔᵀΣΔ`, upper triangular.
+    upper: nalgebra::SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Measure<N> {
+    fn new(arm: &PlanarArm<N>, sigma: &Covariance<N>, start: &Joints<N>) -> Self {
+        let mut turns = [true; N];
+        let limits = arm
+            .limits()
+            .map(|limits| (*limits.lower(), *limits.upper()));
+        if let Some((lower, upper)) = &limits {
+            for joint in 0..N {
+                turns[joint] = lower[joint] <= -PI && upper[joint] >= PI;
+            }
+        }
+        Self {
+            sigma: *sigma,
+            start: *start,
+            turns,
+            limits,
+            upper: sigma.cholesky().transpose(),
+        }
+    }
+
+    /// The least Σ-length from the start to `q` (joints wrapped) and where that motion ends;
+    /// `None` if `q` is outside the limits.
+    fn to(&self, q: &Joints<N>) -> Option<(f64, Joints<N>)> {
+        let mut delta = Joints::<N>::zeros();
+        for joint in 0..N {
+            let (from, to) = (wrap_angle(self.start[joint]), wrap_angle(q[joint]));
+            if let Some((lower, upper)) = &self.limits
+                && !self.turns[joint]
+                && !(to >= lower[joint] && to <= upper[joint])
+            {
+                return None;
+            }
+            delta[joint] = if self.turns[joint] {
+                wrap_angle(to - from)
+            } else {
+                to - from
+            };
+        }
+        let mut best = (self.sigma.norm_squared(&delta), delta);
+        let mut x = delta;
+        self.closest(N, 0.0, &delta, &mut x, &mut best);
+        Some((best.0.max(0.0).sqrt(), self.start + best.1))
+    }
+
+    /// Fincke–Pohst enumeration of the turns `k` (of the joints that turn) minimising
+    /// `‖Lᵀ(Δ + 2πk)‖²`, coordinates fixed from the last down: `level` is the number still free,
+    /// `partial` the sum of the fixed rows' squares.
+    fn closest(
+        &self,
+        level: usize,
+        partial: f64,
+        delta: &Joints<N>,
+        x: &mut Joints<N>,
+        best: &mut (f64, Joints<N>),
+    ) {
+        if level == 0 {
+            if partial < best.0 {
+                *best = (partial, *x);
+            }
+            return;
+        }
+        let i = level - 1;
+        let diagonal = self.upper[(i, i)];
+        let rest: f64 = (i + 1..N).map(|j| self.upper[(i, j)] * x[j]).sum();
+        let room = best.0 - partial;
+        if room < 0.0 {
+            return;
+        }
+        let (low, high) = if self.turns[i] {
+            let centre = -(rest / diagonal + delta[i]) / TAU;
+            let radius = room.sqrt() / (TAU * diagonal);
+            ((centre - radius).ceil(), (centre + radius).floor())
+        } else {
+            (0.0, 0.0)
+        };
+        let mut k = low;
+        while k <= high {
+            x[i] = delta[i] + TAU * k;
+            let row = diagonal * x[i] + rest;
+            self.closest(level - 1, partial + row * row, delta, x, best);
+            k += 1.0;
+        }
+        x[i] = delta[i];
+    }
+}
