@@ -254,13 +254,13 @@ fn draw_uncertainty(scenario: &Scenario<3>, file: &Path) -> Result<(), Box<dyn s
 
 fn print_table(rows: &[Row]) {
     println!(
-        "| scenario | planner | own cost | covariant cost | Euclidean length | executed Σ-length | heading changes | turning (°) | direction changes | expansions | edge evaluations | IK calls | time (ms) |"
+        "| scenario | planner | own cost | covariant cost | Euclidean length | executed Σ-length | ÷ least | heading changes | turning (°) | direction changes | expansions | edge evaluations | IK calls | time (ms) |"
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for row in rows {
         let m = &row.measures;
         println!(
-            "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {} | {:.0} | {} | {} | {} | {} | {:.1} |",
+            "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {} | {} | {:.0} | {} | {} | {} | {} | {:.1} |",
             row.scenario,
             row.planner.label(),
             row.own_cost,
@@ -268,6 +268,8 @@ fn print_table(rows: &[Row]) {
                 .map_or("not traversable".to_string(), |c| format!("{c:.4}")),
             m.euclidean_length,
             m.executed_sigma_length,
+            m.sigma_length_ratio()
+                .map_or("–".to_string(), |r| format!("{r:.3}")),
             m.heading_changes,
             m.total_turning.to_degrees(),
             m.direction_changes,
@@ -291,6 +293,8 @@ fn json(rows: &[Row], notes: &[String], seconds: f64) -> String {
                 "covariant_cost": m.covariant_cost,
                 "euclidean_length": m.euclidean_length,
                 "executed_sigma_length": m.executed_sigma_length,
+                "least_sigma_length": m.least_sigma_length,
+                "sigma_length_ratio": m.sigma_length_ratio(),
                 "heading_changes": m.heading_changes,
                 "total_turning_degrees": m.total_turning.to_degrees(),
                 "direction_changes": m.direction_changes,

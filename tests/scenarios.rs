@@ -106,6 +106,7 @@ fn check_path(problem: &Problem, solution: &Solution) {
 fn every_scenario_file_plans_to_a_lattice_path() {
     let files = scenario_files();
     assert!(files.len() >= 5, "{files:?}");
+    let mut checked_against_numpy = 0;
     for path in files {
         let mut problem = Problem::load(&path).unwrap_or_else(|e| panic!("{e}"));
         problem.planning = PlannerSettings::default();
@@ -130,6 +131,57 @@ fn every_scenario_file_plans_to_a_lattice_path() {
         let obstacles = problem.workspace().obstacles().len();
         assert_eq!(settings["algorithm"], "astar", "{name}: {settings}");
         assert_eq!(settings["obstacles"], obstacles, "{name}: {settings}");
+        check_sigma_lengths(&problem, &solution, &json, &mut checked_against_numpy);
+    }
+    assert_eq!(checked_against_numpy, 3);
+}
+
+/// The executed Σ-length, recomputed from the waypoints' configurations, and the least one: no
+/// larger, both in the JSON. Where an independent minimisation over the goal's self-motion set
+/// (numpy, in the issue that asked for the bound) gave the least motion, it agrees.
+fn check_sigma_lengths(
+    problem: &Problem,
+    solution: &Solution,
+    json: &serde_json::Value,
+    checked_against_numpy: &mut usize,
+) {
+    let name = problem.name();
+    let n = problem.links().len();
+    let sigma = problem.sigma();
+    let mut executed = 0.0;
+    for pair in solution.plan.path.windows(2) {
+        let delta: Vec<f64> = (0..n)
+            .map(|j| covplan::kinematics::wrap_angle(pair[1].q[j] - pair[0].q[j]))
+            .collect();
+        let quadratic: f64 = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| delta[i] * sigma[i * n + j] * delta[j])
+            .sum();
+        executed += quadratic.sqrt();
+    }
+    let reported = solution.plan.executed_sigma_length.unwrap();
+    assert!(
+        (reported - executed).abs() < 1e-9,
+        "{name}: {reported} vs {executed}"
+    );
+    let least = solution.plan.least_sigma_length.unwrap();
+    assert!(
+        least > 0.0 && least <= executed + 1e-9,
+        "{name}: {least} vs {executed}"
+    );
+    assert_eq!(json["least_sigma_length"].as_f64(), Some(least), "{name}");
+    let independent = match problem.name() {
+        "3-link arm" => Some(2.575),
+        "arm 1 (equal links)" => Some(1.77),
+        "arm 2 (varying links)" => Some(2.457),
+        _ => None,
+    };
+    *checked_against_numpy += usize::from(independent.is_some());
+    if let Some(expected) = independent {
+        assert!(
+            (least - expected).abs() < 0.01,
+            "{name}: {least} vs {expected}"
+        );
     }
 }
 

@@ -195,6 +195,16 @@ fn a_sweep_over_every_planner_agrees_on_the_optimal_cost() {
         let found = (r.cost.is_some(), r.path_edges.is_some());
         assert_eq!(found, (r.solved, r.solved), "{r:?}");
         assert!(r.error.is_none(), "{r:?}");
+        // Arm problems measure the motion against the least there is; the others have none.
+        let lengths = (r.executed_sigma_length, r.least_sigma_length);
+        if r.problem == "three-link-coarse" {
+            let (Some(executed), Some(least)) = lengths else {
+                panic!("{r:?}")
+            };
+            assert!(least > 0.0 && least <= executed + 1e-9, "{r:?}");
+        } else {
+            assert_eq!(lengths, (None, None), "{r:?}");
+        }
         groups.entry((&r.problem, r.seed)).or_default().push(r);
     }
     let mut solved = BTreeSet::new();

@@ -20,7 +20,9 @@ pub use settings::{
     SettingsError, SettingsFile, parse_lookahead, time_limit,
 };
 
-use crate::kinematics::{CovarianceError, Joints, KinematicsError, Pose, Unusable, wrap_joints};
+use crate::kinematics::{
+    Covariance, CovarianceError, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_joints,
+};
 use crate::lattice::{Se2Cell, Se2Error};
 use crate::metric::{
     ArmMetric, ArmNodes, ArmStats, CertifiedBound, JointDistance, MetricError, Node, QueryError,
@@ -134,6 +136,35 @@ pub struct ArmPlan<const N: usize> {
     /// Set when the goal asked for is not a lattice point and the plan ends at the nearest one
     /// (by [`ArmPlanner`]; [`plan_with`] takes lattice points only).
     pub snapped_goal: Option<SnappedGoal>,
+}
+
+impl<const N: usize> ArmPlan<N> {
+    /// Σ-length of the joint path the arm executes, joints moving in straight lines between the
+    /// plan's configurations, each the shorter way round: `Σ sqrt(ΔqᵀΣΔq)`.
+    pub fn executed_sigma_length(&self, sigma: &Covariance<N>) -> f64 {
+        sigma_length(sigma, &self.joints)
+    }
+
+    /// The least Σ-length of any joint motion from the plan's first configuration to the pose
+    /// of its last cell, obstacles ignored and joint limits kept
+    /// ([`PlanarArm::least_motion`]): no executed motion can be shorter, so
+    /// `executed_sigma_length / least_sigma_length ≥ 1` says how far the plan is from the best
+    /// motion there is. `None` for an empty plan, or if the last pose is out of reach within
+    /// the limits (which a plan of configurations within them does not allow).
+    pub fn least_sigma_length(&self, arm: &PlanarArm<N>, sigma: &Covariance<N>) -> Option<f64> {
+        let (start, goal) = (self.joints.first()?, self.poses.last()?);
+        arm.least_motion(sigma, start, goal)
+            .ok()
+            .map(|least| least.length)
+    }
+}
+
+/// Σ-length of the straight joint motions through `joints`, each step the shorter way round.
+fn sigma_length<const N: usize>(sigma: &Covariance<N>, joints: &[Joints<N>]) -> f64 {
+    joints
+        .windows(2)
+        .map(|pair| sigma.norm(&wrap_joints(&(pair[1] - pair[0]))))
+        .sum()
 }
 
 /// The plan as a person reads it: cost, notice of a snapped goal, the path's poses (headings in
@@ -282,9 +313,11 @@ pub struct PathMeasures {
     pub covariant_cost: Option<f64>,
     /// Task-space length `Σ sqrt(Δx² + Δy² + Δφ²)` (heading scale 1 m/rad).
     pub euclidean_length: f64,
-    /// Σ-length of the joint path the arm executes, joints moving in straight lines between the
-    /// plan's configurations: `Σ sqrt(Δqᵀ Σ Δq)`.
+    /// Σ-length of the joint path the arm executes ([`ArmPlan::executed_sigma_length`]).
     pub executed_sigma_length: f64,
+    /// The least Σ-length of any joint motion to the plan's last pose
+    /// ([`ArmPlan::least_sigma_length`]), `None` where it cannot be computed.
+    pub least_sigma_length: Option<f64>,
     /// Edges that change the heading.
     pub heading_changes: usize,
     /// The sum of the heading changes' magnitudes, radians.
@@ -306,6 +339,7 @@ impl PathMeasures {
             covariant_cost: None,
             euclidean_length: 0.0,
             executed_sigma_length: 0.0,
+            least_sigma_length: plan.least_sigma_length(nodes.arm(), nodes.sigma()),
             heading_changes: 0,
             total_turning: 0.0,
             direction_changes: 0,
@@ -322,9 +356,6 @@ impl PathMeasures {
         for (i, pair) in plan.cells[..len].windows(2).enumerate() {
             let d = plan.poses[i].difference(&plan.poses[i + 1]);
             measures.euclidean_length += weighted_length(&d, 1.0);
-            measures.executed_sigma_length += nodes
-                .sigma()
-                .norm(&wrap_joints(&(plan.joints[i + 1] - plan.joints[i])));
             let step = lattice.move_between(pair[0], pair[1]);
             covariant_cost = covariant_cost.and_then(|total| {
                 step.and_then(|step| reference.cost(&pair[0], &pair[1], step))
@@ -345,6 +376,13 @@ impl PathMeasures {
             }
         }
         measures.covariant_cost = covariant_cost;
+        measures.executed_sigma_length = sigma_length(nodes.sigma(), &plan.joints[..len]);
         measures
+    }
+
+    /// The executed Σ-length over the least one: 1 for the best motion there is.
+    pub fn sigma_length_ratio(&self) -> Option<f64> {
+        self.least_sigma_length
+            .map(|least| self.executed_sigma_length / least)
     }
 }

@@ -111,6 +111,11 @@ pub struct PlanReport {
     /// The node table's work during the search, as [`ArmPlan::arm_stats`](super::ArmPlan):
     /// nodes solved, IK calls, collision checks.
     pub arm_stats: ArmStats,
+    /// Σ-length of the joint path executed ([`ArmPlan::executed_sigma_length`](super::ArmPlan::executed_sigma_length)), when solved.
+    pub executed_sigma_length: Option<f64>,
+    /// The least Σ-length of any joint motion to the goal, obstacles ignored
+    /// ([`ArmPlan::least_sigma_length`](super::ArmPlan::least_sigma_length)), when solved.
+    pub least_sigma_length: Option<f64>,
 }
 
 impl<const N: usize> PreparedQuery<N> {
@@ -122,8 +127,11 @@ impl<const N: usize> PreparedQuery<N> {
     /// Any other [`PlanError`] of [`plan`](Self::plan).
     pub fn plan_report(&self) -> Result<PlanReport, PlanError> {
         let nodes = &self.nodes;
+        let (mut executed_sigma_length, mut least_sigma_length) = (None, None);
         let (status, cost, path, stats, arm_stats) = match self.plan_counted() {
             Ok(plan) => {
+                executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
+                least_sigma_length = plan.least_sigma_length(nodes.arm(), nodes.sigma());
                 let path = plan
                     .cells
                     .iter()
@@ -161,6 +169,8 @@ impl<const N: usize> PreparedQuery<N> {
             path,
             stats,
             arm_stats,
+            executed_sigma_length,
+            least_sigma_length,
         })
     }
 }
@@ -206,6 +216,15 @@ impl fmt::Display for PlanReport {
         }
         if let Some(snapped) = &self.snapped_goal {
             writeln!(f, "note: {snapped}")?;
+        }
+        if let (Some(executed), Some(least)) = (self.executed_sigma_length, self.least_sigma_length)
+        {
+            writeln!(
+                f,
+                "executed Σ-length {executed:.4}: {:.3}× the least joint motion to the goal \
+                 ({least:.4}, obstacles ignored)",
+                executed / least
+            )?;
         }
         write_path(f, self.path.iter().map(|w| (w.pose(), w.q.as_slice())))?;
         write_work(f, &self.stats, &self.arm_stats)

@@ -353,6 +353,14 @@ pub struct Record {
     /// Expansions of a vertex expanded before (LRA\*).
     #[serde(default)]
     pub reexpansions: u64,
+    /// Σ-length of the joint path executed (arm problems, when solved).
+    #[serde(default)]
+    pub executed_sigma_length: Option<f64>,
+    /// The least Σ-length of any joint motion to the goal, obstacles ignored (arm problems,
+    /// when solved): `executed_sigma_length` over it says how far the plan is from the best
+    /// motion there is.
+    #[serde(default)]
+    pub least_sigma_length: Option<f64>,
     /// Peak heap bytes allocated during the run (search structures and the node table), when
     /// the [`PeakAllocator`] is installed.
     pub peak_memory_bytes: Option<u64>,
@@ -375,6 +383,8 @@ struct Outcome {
     cache_hits: u64,
     /// Configurations tested for collision (arm problems; 0 elsewhere).
     collision_checks: u64,
+    /// The executed and the least Σ-length (arm problems, when solved).
+    sigma_lengths: (Option<f64>, Option<f64>),
     error: Option<String>,
 }
 
@@ -412,6 +422,7 @@ impl Outcome {
             evaluating,
             cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits,
             collision_checks: 0,
+            sigma_lengths: (None, None),
             stats,
             error,
         }
@@ -534,6 +545,10 @@ impl Job {
                     evaluating: m.evaluation_time + arm.collision_time,
                     cache_hits: solution.plan.stats.lazy.cache_hits + m.edge_cache_hits,
                     collision_checks: arm.collision_checks,
+                    sigma_lengths: (
+                        solution.plan.executed_sigma_length,
+                        solution.plan.least_sigma_length,
+                    ),
                     stats: solution.plan.stats,
                     error: None,
                 }
@@ -596,6 +611,8 @@ impl Job {
             cache_hits: outcome.cache_hits,
             rewires: outcome.stats.lazy.rewired,
             reexpansions: outcome.stats.lazy.reexpanded,
+            executed_sigma_length: outcome.sigma_lengths.0,
+            least_sigma_length: outcome.sigma_lengths.1,
             peak_memory_bytes: PeakAllocator::peak(),
             error: outcome.error,
             machine: machine(),
@@ -614,6 +631,7 @@ fn failed(error: String) -> Outcome {
         evaluating: Duration::ZERO,
         cache_hits: 0,
         collision_checks: 0,
+        sigma_lengths: (None, None),
         error: Some(error),
     }
 }
