@@ -257,6 +257,22 @@ fn with_limits_joints_move_within_them() {
 }
 
 #[test]
+fn a_nearly_singular_sigma_ends_with_a_motion_no_longer_than_the_wrapped_one() {
+    // A joint whose motion costs almost nothing: the turns' search is bounded, not endless.
+    let arm = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+    let mut matrix = nalgebra::Matrix3::new(1.0, 0.5, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1e-14);
+    matrix[(0, 1)] = 0.999_999;
+    matrix[(1, 0)] = 0.999_999;
+    let sigma = Covariance::new(matrix).unwrap();
+    let start = Joints::from([0.1, -0.2, 0.3]);
+    let known = Joints::from([2.9, 1.0, -2.0]);
+    let goal = arm.pose(&known);
+    let least = arm.least_motion(&sigma, &start, &goal).unwrap();
+    check_result(&arm, &sigma, &start, &goal, &least);
+    assert!(least.length <= sigma.norm(&wrap_joints(&(known - start))) + 1e-12);
+}
+
+#[test]
 fn bad_inputs_are_refused() {
     let arm = PlanarArm::new([1.0, 1.0, 1.0]).unwrap();
     let sigma = Covariance::diagonal([1.0, 1.0, 1.0]).unwrap();

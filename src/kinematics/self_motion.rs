@@ -28,6 +28,12 @@ const COARSE: [usize; 6] = [1, 4096, 360, 48, 18, 10];
 /// wrongly, so more than one is followed.
 const REFINED: usize = 8;
 
+/// The closest-vector search tries turns within this many of each joint's best real-valued
+/// choice. Its radius is at most `sqrt(κN)/2` for the condition number `κ` of `Σ`, so this
+/// bounds nothing unless `κN > 1024`, and keeps a nearly singular `Σ` from enumerating without
+/// end.
+const MOST_TURNS: f64 = 16.0;
+
 /// Rounding can put a reachable straight or folded elbow a hair beyond it (in the cosine).
 const ROUNDING: f64 = 1e-12;
 
@@ -117,7 +123,8 @@ impl<const N: usize> PlanarArm<N> {
     /// (its range is an interval, so the straight motion between two allowed angles is allowed).
     /// The motion is then a straight line in joint space, and the least length is the least
     /// Σ-distance from `start` to the goal's self-motion set, each joint's turns chosen by an
-    /// exact closest-vector search in the Σ-norm.
+    /// exact closest-vector search in the Σ-norm (exact while the condition number of `Σ` times
+    /// `N` is at most 1024; beyond, turns are tried within 16 of their real-valued best).
     ///
     /// # Arguments
     ///
@@ -425,7 +432,7 @@ impl<const N: usize> Measure<N> {
         }
         let (low, high) = if self.turns[i] {
             let centre = -(rest / diagonal + delta[i]) / TAU;
-            let radius = room.sqrt() / (TAU * diagonal);
+            let radius = (room.sqrt() / (TAU * diagonal)).min(MOST_TURNS);
             ((centre - radius).ceil(), (centre + radius).floor())
         } else {
             (0.0, 0.0)
