@@ -1,7 +1,8 @@
 //! Plans a scenario file: `cargo run --release --example plan -- scenarios/narrow-passage.toml`.
 //!
 //! Options override the file's `[planner]` table. `--json` prints one JSON object (`solved`,
-//! `cost`, `path`, `stats`, `settings`, ...); `--svg FILE` draws the workspace, the obstacles,
+//! `cost`, `path`, `executed_sigma_length`, `least_sigma_length`, `stats`, `settings`, ...);
+//! `--svg FILE` draws the workspace, the obstacles,
 //! the path and the arm along it; `--export-edges FILE` writes every edge whose true cost the
 //! search evaluated as CSV.
 //!
