@@ -12,6 +12,7 @@
 //! | conditioning `σ_min(J)` | [`smallest_singular_value`] |
 //! | inverse kinematics, seeded and canonical | [`PlanarArm::solve_seeded`], [`PlanarArm::solve_canonical`] |
 //! | is a pose a usable lattice node? | [`PlanarArm::configure`] |
+//! | the self-motion set, the least Σ-length of a motion to a pose ("The least motion") | [`PlanarArm::complete`], [`PlanarArm::least_motion`] |
 //!
 //! Sizes are compile-time constants: an arm of `N` links is a `PlanarArm<N>`, its Jacobian a
 //! `3 × N` [`nalgebra`] matrix on the stack, so nothing on the inverse-kinematics path allocates.
