@@ -608,10 +608,18 @@ impl<M: Metric<Se2Cell, u8>> Metric<Se2Cell, u8> for Delayed<M> {
 
 /// One planner's run on the covariant lattice.
 struct Sweep {
-    evaluations: u64,
-    millis: f64,
     ik_calls: u64,
     stats: Stats,
+}
+
+impl Sweep {
+    fn evaluations(&self) -> u64 {
+        self.stats.edge_evaluations
+    }
+
+    fn millis(&self) -> f64 {
+        self.stats.elapsed.as_secs_f64() * 1e3
+    }
 }
 
 fn covariant_sweep<const N: usize>(
@@ -657,8 +665,6 @@ fn covariant_sweep<const N: usize>(
         }
         progress.inc(1);
         runs.push(Sweep {
-            evaluations: path.stats.edge_evaluations,
-            millis: path.stats.elapsed.as_secs_f64() * 1e3,
             ik_calls: nodes.stats().since(&before).ik_calls,
             stats: path.stats,
         });
@@ -795,7 +801,9 @@ fn covariant_report(
                 progress.suspend(|| {
                     println!(
                         "| {name} | {delay} | {planner} | {} | {} | {:.1} |",
-                        run.evaluations, run.ik_calls, run.millis
+                        run.evaluations(),
+                        run.ik_calls,
+                        run.millis()
                     );
                 });
             }
@@ -804,24 +812,24 @@ fn covariant_report(
                     let (stats, lazy) = (&run.stats, &run.stats.lazy);
                     upkeep.push(format!(
                         "| {name} | {planner} | {} | {} | {} | {} | {} | {:.1} | {:.1} |",
-                        run.evaluations,
+                        run.evaluations(),
                         stats.expansions,
                         lazy.reexpanded,
                         lazy.rewired,
                         lazy.kept_expanded,
-                        lazy.rewired as f64 / run.evaluations.max(1) as f64,
-                        run.millis
+                        lazy.rewired as f64 / run.evaluations().max(1) as f64,
+                        run.millis()
                     ));
                 }
                 evaluation_series.push(Series {
                     label: name.to_string(),
-                    values: runs.iter().map(|r| r.evaluations as f64).collect(),
+                    values: runs.iter().map(|r| r.evaluations() as f64).collect(),
                 });
             }
             if name == "arm 1" {
                 time_series.push(Series {
                     label: format!("arm 1, {delay} µs per evaluation"),
-                    values: runs.iter().map(|r| r.millis).collect(),
+                    values: runs.iter().map(Sweep::millis).collect(),
                 });
             }
         }

@@ -273,6 +273,30 @@ fn a_nearly_singular_sigma_ends_with_a_motion_no_longer_than_the_wrapped_one() {
 }
 
 #[test]
+fn on_arm_1_the_least_motion_turns_the_base_back_onto_the_other_elbow_branch() {
+    // What the paper's results page says of arm 1's least motion.
+    let scenario = covplan::paper::Scenario::arm1(false).unwrap();
+    let start = scenario.start_joints().unwrap();
+    let least = scenario
+        .arm
+        .least_motion(&scenario.sigma, &start, &scenario.goal)
+        .unwrap();
+    assert!((least.length - 1.768).abs() < 5e-4, "{}", least.length);
+    assert!(
+        (least.end[0] - start[0] + 1.30).abs() < 0.01,
+        "{:?}",
+        least.end
+    );
+    for joint in 1..4 {
+        assert!(
+            start[joint] * least.end[joint] < 0.0,
+            "joint {joint}: {:?}",
+            least.end
+        );
+    }
+}
+
+#[test]
 fn bad_inputs_are_refused() {
     let arm = PlanarArm::new([1.0, 1.0, 1.0]).unwrap();
     let sigma = Covariance::diagonal([1.0, 1.0, 1.0]).unwrap();

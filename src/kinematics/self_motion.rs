@@ -4,7 +4,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::{Covariance, Joints, KinematicsError, PlanarArm, Pose, wrap_angle};
+use super::{Covariance, Joints, KinematicsError, PlanarArm, Pose, sin_cos, wrap_angle};
 
 /// The least Σ-length of a joint motion from a configuration to a pose, found by
 /// [`PlanarArm::least_motion`].
@@ -79,15 +79,14 @@ impl<const N: usize> PlanarArm<N> {
         let (mut heading, mut base_x, mut base_y) = (0.0, 0.0, 0.0);
         for (angle, length) in free.iter().zip(links) {
             heading += angle;
-            base_x += length * heading.cos();
-            base_y += length * heading.sin();
+            let (sin, cos) = sin_cos(heading);
+            base_x += length * cos;
+            base_y += length * sin;
         }
         let (a, b, last) = (links[N - 3], links[N - 2], links[N - 1]);
         // From there to the wrist (the start of the last link).
-        let (dx, dy) = (
-            pose.x - last * pose.phi.cos() - base_x,
-            pose.y - last * pose.phi.sin() - base_y,
-        );
+        let (sin, cos) = sin_cos(pose.phi);
+        let (dx, dy) = (pose.x - last * cos - base_x, pose.y - last * sin - base_y);
         // The bend's cosine, and its sine from the factors 1 ∓ cos computed from the distance
         // itself: acos near ±1 would lose half the digits.
         let squared = dx * dx + dy * dy;
@@ -100,8 +99,9 @@ impl<const N: usize> PlanarArm<N> {
         let sine = (below_one.max(0.0) * above_minus_one.max(0.0)).sqrt();
         let bend = sine.atan2(cosine);
         let toward = dy.atan2(dx);
-        let solve = |bend: f64| {
-            let first = toward - (b * bend.sin()).atan2(a + b * bend.cos()) - heading;
+        // `sine` is the bend's sine: the bend's sign, the other way, flips it.
+        let solve = |bend: f64, sine: f64| {
+            let first = toward - (b * sine).atan2(a + b * cosine) - heading;
             let mut joints = Joints::<N>::zeros();
             for (joint, angle) in free.iter().enumerate() {
                 joints[joint] = wrap_angle(*angle);
@@ -111,8 +111,8 @@ impl<const N: usize> PlanarArm<N> {
             joints[N - 1] = wrap_angle(pose.phi - heading - first - bend);
             joints
         };
-        let one = solve(bend);
-        let other = (bend > 0.0 && bend < PI).then(|| solve(-bend));
+        let one = solve(bend, sine);
+        let other = (bend > 0.0 && bend < PI).then(|| solve(-bend, -sine));
         [Some(one), other]
     }
 
