@@ -16,6 +16,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("kinematics", 2),
     ("collision", 3),
     ("lattice::se2", 3),
+    ("lattice::joint", 3),
     ("metric", 4),
     ("planner", 5),
     ("uncertainty", 6),

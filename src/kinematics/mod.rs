@@ -35,6 +35,7 @@ pub(crate) use trig::sin_cos;
 
 pub use pose::{Pose, shown, wrap_angle};
 pub use self_motion::LeastMotion;
+pub(crate) use self_motion::Turns;
 
 use nalgebra::{SMatrix, SVector};
 

@@ -287,7 +287,7 @@ impl<const N: usize> Search<'_, N> {
     /// The range the free joint `joint` sweeps: its limits, or a whole turn.
     fn range(&self, joint: usize) -> (f64, f64) {
         match self.arm.limits() {
-            Some(limits) if !self.measure.turns[joint] => {
+            Some(limits) if !self.measure.turns.turning[joint] => {
                 (limits.lower()[joint], limits.upper()[joint])
             }
             _ => (-PI, PI),
@@ -314,7 +314,7 @@ impl<const N: usize> Search<'_, N> {
                     candidate.copy_from_slice(&centre);
                     let value = centre[joint] + direction * step;
                     let (lower, upper) = ranges[joint];
-                    candidate[joint] = if self.measure.turns[joint] {
+                    candidate[joint] = if self.measure.turns.turning[joint] {
                         value
                     } else {
                         value.clamp(lower, upper)
@@ -353,13 +353,9 @@ impl<const N: usize> Search<'_, N> {
 
 /// Σ-distances from one start, with each joint's turns chosen best.
 struct Measure<const N: usize> {
-    sigma: Covariance<N>,
     start: Joints<N>,
-    /// Whether a joint may turn past ±π (it has no limits, or limits of a whole turn).
-    turns: [bool; N],
     limits: Option<([f64; N], [f64; N])>,
-    /// `Lᵀ` of `Σ = L Lᵀ`: `‖Lᵀ Δ‖² = ΔᵀΣΔ`, upper triangular.
-    upper: nalgebra::SMatrix<f64, N, N>,
+    turns: Turns<N>,
 }
 
 impl<const N: usize> Measure<N> {
@@ -374,11 +370,9 @@ impl<const N: usize> Measure<N> {
             }
         }
         Self {
-            sigma: *sigma,
             start: *start,
-            turns,
             limits,
-            upper: sigma.cholesky().transpose(),
+            turns: Turns::new(sigma, turns),
         }
     }
 
@@ -389,21 +383,54 @@ impl<const N: usize> Measure<N> {
         for joint in 0..N {
             let (from, to) = (wrap_angle(self.start[joint]), wrap_angle(q[joint]));
             if let Some((lower, upper)) = &self.limits
-                && !self.turns[joint]
+                && !self.turns.turning[joint]
                 && !(to >= lower[joint] && to <= upper[joint])
             {
                 return None;
             }
-            delta[joint] = if self.turns[joint] {
+            delta[joint] = if self.turns.turning[joint] {
                 wrap_angle(to - from)
             } else {
                 to - from
             };
         }
-        let mut best = (self.sigma.norm_squared(&delta), delta);
-        let mut x = delta;
-        self.closest(N, 0.0, &delta, &mut x, &mut best);
-        Some((best.0.max(0.0).sqrt(), self.start + best.1))
+        let (squared, step) = self.turns.least(&delta);
+        Some((squared.max(0.0).sqrt(), self.start + step))
+    }
+}
+
+/// The least Σ-norm of a joint difference over the whole turns its turning joints may add.
+#[derive(Clone, Debug)]
+pub(crate) struct Turns<const N: usize> {
+    sigma: Covariance<N>,
+    /// Whether a joint may turn past ±π (it has no limits, or limits of a whole turn).
+    turning: [bool; N],
+    /// `Lᵀ` of `Σ = L Lᵀ`: `‖Lᵀ Δ‖² = ΔᵀΣΔ`, upper triangular.
+    upper: nalgebra::SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Turns<N> {
+    /// The search for `sigma`, the joints marked in `turns` free to turn.
+    pub(crate) fn new(sigma: &Covariance<N>, turns: [bool; N]) -> Self {
+        Self {
+            sigma: *sigma,
+            turning: turns,
+            upper: sigma.cholesky().transpose(),
+        }
+    }
+
+    /// `min_k ‖Δ + 2πk‖²_Σ` over integer `k` (zero for joints that do not turn), and the
+    /// difference that attains it. `delta`'s turning joints should be wrapped already: the
+    /// search starts from there.
+    pub(crate) fn least(&self, delta: &Joints<N>) -> (f64, Joints<N>) {
+        let mut best = (self.sigma.norm_squared(delta), *delta);
+        if self.sigma.is_diagonal() {
+            // Each joint's turns are then independent, and wrapping chose them.
+            return best;
+        }
+        let mut x = *delta;
+        self.closest(N, 0.0, delta, &mut x, &mut best);
+        best
     }
 
     /// Fincke–Pohst enumeration of the turns `k` (of the joints that turn) minimising
@@ -430,7 +457,7 @@ impl<const N: usize> Measure<N> {
         if room < 0.0 {
             return;
         }
-        let (low, high) = if self.turns[i] {
+        let (low, high) = if self.turning[i] {
             let centre = -(rest / diagonal + delta[i]) / TAU;
             let radius = (room.sqrt() / (TAU * diagonal)).min(MOST_TURNS);
             ((centre - radius).ceil(), (centre + radius).floor())

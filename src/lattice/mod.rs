@@ -5,11 +5,14 @@
 //! | --- | --- | --- | --- | --- |
 //! | [`Grid`] (4/8-connected 2-D, 6/26-connected 3-D, any D; blocked cells, a corner rule; MovingAI maps by [`movingai`]) | [`Cell`] | step number | [`GridCost`] | [`GridDistance`] |
 //! | `Se2Lattice` (the paper's: positions × headings, 26 successors; feature `arm`) | `Se2Cell` | move number | `metric::ArmMetric` | `metric::*` |
+//! | `JointLattice` (a grid on the torus of joint angles, clipped by joint limits, `3ᴺ − 1` successors; feature `arm`) | `JointCell` | move number | `metric::JointMetric` | `metric::SelfMotionDistance` |
 //! | `GraphLattice` over `&Graph`, `&StableGraph`, ... (feature `petgraph`) | `NodeIndex` | edge reference | `EdgeWeights` | your own |
 
 #[cfg(feature = "petgraph")]
 mod graph;
 mod grid;
+#[cfg(feature = "arm")]
+mod joint;
 pub mod movingai;
 #[cfg(feature = "arm")]
 mod se2;
@@ -17,5 +20,7 @@ mod se2;
 #[cfg(feature = "petgraph")]
 pub use graph::{EdgeWeights, GraphLattice};
 pub use grid::{Cell, CornerRule, Grid, GridCost, GridDistance, GridError, Neighbourhood, Step};
+#[cfg(feature = "arm")]
+pub use joint::{JointCell, JointLattice, JointLatticeError, JointStep};
 #[cfg(feature = "arm")]
 pub use se2::{Se2Cell, Se2Error, Se2Lattice, Se2Move};

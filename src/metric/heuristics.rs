@@ -3,7 +3,7 @@
 use std::f64::consts::TAU;
 
 use super::{ArmMetric, ArmNodes, CostRule, EdgeCost, MetricError, Tensor, tensor_length};
-use crate::kinematics::{Joints, Pose, wrap_angle, wrap_joints};
+use crate::kinematics::{Covariance, Joints, PlanarArm, Pose, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::search::{Admissibility, Heuristic};
 
@@ -87,7 +87,7 @@ impl<'n, const N: usize> JointDistance<'n, N> {
             3 => (vec![nodes.node(goal).map_err(unusable)?.q], 0.0),
             4 => {
                 nodes.node(goal).map_err(unusable)?;
-                self_motion(nodes, &pose)
+                self_motion(nodes.arm(), nodes.sigma(), &pose)
             }
             links => return Err(MetricError::UnsupportedLinks { links }),
         };
@@ -125,10 +125,13 @@ impl<'n, const N: usize> JointDistance<'n, N> {
 /// elbows meet there). A point of the curve lies within half an arc of a sample; taking a whole
 /// chord allows for arcs up to twice their chords (near the folds), so the sampled minimum less
 /// the margin does not overestimate.
-fn self_motion<const N: usize>(nodes: &ArmNodes<N>, pose: &Pose) -> (Vec<Joints<N>>, f64) {
-    let links = nodes.arm().links();
+pub(super) fn self_motion<const N: usize>(
+    arm: &PlanarArm<N>,
+    sigma: &Covariance<N>,
+    pose: &Pose,
+) -> (Vec<Joints<N>>, f64) {
+    let links = arm.links();
     let (l1, l2, l3, l4) = (links[0], links[1], links[2], links[3]);
-    let sigma = nodes.sigma();
     let (sin, cos) = pose.phi.sin_cos();
     let (px, py) = (pose.x - l4 * cos, pose.y - l4 * sin);
     let mut targets = Vec::with_capacity(2 * SELF_MOTION_SAMPLES);

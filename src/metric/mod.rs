@@ -12,15 +12,18 @@
 //! | [`ArmNodes`] | per-node inverse kinematics, Jacobian and tensors, computed on first use and cached; the [`IkPolicy`] |
 //! | [`ArmMetric`] | the [`Metric`](crate::search::Metric) of the lattice: covariant or Euclidean costs |
 //! | [`CertifiedBound`], [`JointDistance`], [`StraightLine`] | heuristics (and `search::Zero`) |
+//! | [`JointQuery`], [`JointMetric`], [`SelfMotionDistance`] | planning in joint space: the query on a [`JointLattice`](crate::lattice::JointLattice) that ends on the goal's self-motion set, exact Σ-lengths with lazy collision tests, the distance to the goal set |
 //!
 //! Where the maths comes from, and the test oracles: `docs/background.md` in the repository, "Planar arms" to "Heuristics".
 
 mod arm_metric;
 mod heuristics;
+mod joint_space;
 mod nodes;
 
 pub use arm_metric::{ArmMetric, EdgeCost};
 pub use heuristics::{CertifiedBound, JointDistance, StraightLine};
+pub use joint_space::{JointEdge, JointMetric, JointNode, JointQuery, SelfMotionDistance};
 pub use nodes::{ArmNodes, ArmStats, Endpoint, EvaluatedEdge, IkPolicy, Node, QueryError};
 
 use nalgebra::Matrix3;

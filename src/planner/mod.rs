@@ -8,12 +8,14 @@
 //! can be compared on one scale.
 
 mod builder;
+mod joint;
 mod report;
 mod settings;
 
 use std::fmt;
 
 pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
+pub use joint::{JointPlan, plan_joint_space};
 pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
     Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
@@ -23,10 +25,10 @@ pub use settings::{
 use crate::kinematics::{
     Covariance, CovarianceError, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_joints,
 };
-use crate::lattice::{Se2Cell, Se2Error};
+use crate::lattice::{JointLatticeError, Se2Cell, Se2Error};
 use crate::metric::{
-    ArmMetric, ArmNodes, ArmStats, CertifiedBound, JointDistance, MetricError, Node, QueryError,
-    StraightLine, weighted_length,
+    ArmMetric, ArmNodes, ArmStats, CertifiedBound, JointDistance, JointNode, MetricError, Node,
+    QueryError, StraightLine, weighted_length,
 };
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
@@ -94,6 +96,12 @@ pub enum PlanError {
     /// The search found no path (its statistics are in the error).
     #[error(transparent)]
     Search(#[from] SearchError<Se2Cell>),
+    /// The joint lattice cannot be built.
+    #[error("the joint lattice: {0}")]
+    JointLattice(#[from] JointLatticeError),
+    /// The joint-space search found no path (its statistics are in the error).
+    #[error(transparent)]
+    JointSearch(#[from] SearchError<JointNode>),
     /// A node of the path found could not be solved again for its configuration (a seeded
     /// replay that diverged from the search's).
     #[error("node {cell:?} of the path could not be solved again: {reason}")]

@@ -1,0 +1,157 @@
+//! Planning in joint space: A\*, Dijkstra or LRA\* on a [`JointLattice`] anchored at the start
+//! configuration, to the goal pose's self-motion set.
+
+use std::fmt;
+
+use super::{Algorithm, HeuristicKind, PlanError, PlannerSettings, report, sigma_length};
+use crate::collision::Workspace;
+use crate::kinematics::{Covariance, Joints, PlanarArm, Pose, Unusable, wrap_joints};
+use crate::lattice::{JointCell, JointLattice};
+use crate::metric::{ArmStats, JointMetric, JointNode, JointQuery, SelfMotionDistance};
+use crate::search::{
+    AStar, Dijkstra, GoalState, Heuristic, LraStar, Path, SearchError, Stats, Zero,
+};
+
+/// A joint-space plan: the configurations the arm moves through in straight joint steps, from
+/// the start to a configuration at the goal pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointPlan<const N: usize> {
+    /// The configurations, from the start to the goal; consecutive ones differ by a lattice step
+    /// (the last by the connection), not wrapped, so a joint that turns past ±π keeps counting.
+    pub joints: Vec<Joints<N>>,
+    /// The end effector's pose at each.
+    pub poses: Vec<Pose>,
+    /// The path's cost: its Σ-length, `Σ sqrt(ΔqᵀΣΔq)`.
+    pub cost: f64,
+    /// The search's statistics.
+    pub stats: Stats,
+    /// Collision tests and connections (counted as IK calls) during the search.
+    pub arm_stats: ArmStats,
+}
+
+impl<const N: usize> JointPlan<N> {
+    /// The Σ-length of the motion, recomputed from the configurations (the cost, to rounding).
+    pub fn executed_sigma_length(&self, sigma: &Covariance<N>) -> f64 {
+        sigma_length(sigma, &self.joints)
+    }
+}
+
+/// The plan as a person reads it, as [`ArmPlan`](super::ArmPlan)'s display writes it.
+impl<const N: usize> fmt::Display for JointPlan<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "cost {:.6} over {} joint steps",
+            self.cost,
+            self.joints.len().saturating_sub(1)
+        )?;
+        let path = self.poses.iter().zip(&self.joints);
+        report::write_path(f, path.map(|(pose, q)| (*pose, q.as_slice())))?;
+        report::write_work(f, &self.stats, &self.arm_stats)
+    }
+}
+
+/// Plans `arm` from the configuration `start` to the pose `goal` in joint space, on a lattice of
+/// `steps` angles a turn per joint, among `workspace`'s obstacles, with the search `settings`
+/// name.
+///
+/// # Arguments
+///
+/// * `steps`: the lattice's resolution `K` (a step is `2π/K` in every joint).
+/// * `settings`: the algorithm, A\*'s weight, the limits; the heuristic is
+///   [`SelfMotionDistance`] unless it is `none` (Dijkstra uses none). The metric, cost rule
+///   and IK policy do not apply: joint steps cost their exact Σ-length.
+///
+/// # Returns
+///
+/// The plan: optimal on the lattice for Dijkstra, A\* and LRA\* (unweighted), its last
+/// configuration at the goal pose to rounding.
+///
+/// # Complexity
+///
+/// A search over up to `K^N` cells with `3ᴺ − 1` successors each: `N ≤ 4` at `K ≈ 64` is the
+/// intended size.
+///
+/// # Errors
+///
+/// [`PlanError`]: a start that is not finite, outside the limits or in collision, a goal out
+/// of reach, a lattice that cannot be built, or a search without a path (its statistics are in
+/// the error).
+pub fn plan_joint_space<const N: usize>(
+    arm: &PlanarArm<N>,
+    sigma: &Covariance<N>,
+    workspace: &Workspace,
+    start: Joints<N>,
+    goal: &Pose,
+    steps: u32,
+    settings: &PlannerSettings,
+) -> Result<JointPlan<N>, PlanError> {
+    settings.check(N)?;
+    let lattice = JointLattice::new(steps, start, arm.limits())?;
+    if let Some(contact) = workspace.collision(arm, &start) {
+        return Err(PlanError::Start {
+            pose: arm.pose(&start),
+            reason: Unusable::Collision { contact },
+        });
+    }
+    let query = JointQuery::new(&lattice, arm, sigma, *goal)?;
+    let mut metric = JointMetric::new(query, workspace);
+    let path = match (settings.algorithm, settings.heuristic) {
+        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
+            search(&query, &mut metric, Zero, settings, lattice.anchor())
+        }
+        _ => search(
+            &query,
+            &mut metric,
+            SelfMotionDistance::new(query),
+            settings,
+            lattice.anchor(),
+        ),
+    }?;
+    let mut joints: Vec<Joints<N>> = Vec::with_capacity(path.states.len());
+    for pair in path.states.windows(2) {
+        let JointNode::Cell(cell) = pair[0] else {
+            break;
+        };
+        let here = lattice.joints(cell);
+        let previous = joints.last().copied();
+        joints.push(previous.map_or(start, |before| before + wrap_joints(&(here - before))));
+        // The search reached the goal by this cell's connection, which is a function of the cell.
+        if let (JointNode::Goal, Some(end)) = (pair[1], query.connection(cell)) {
+            let before = joints[joints.len() - 1];
+            joints.push(before + (end - here));
+        }
+    }
+    Ok(JointPlan {
+        poses: joints.iter().map(|q| arm.pose(q)).collect(),
+        joints,
+        cost: path.cost,
+        stats: path.stats,
+        arm_stats: metric.arm_stats(),
+    })
+}
+
+/// The search `settings` name on `query`, with `heuristic` (Dijkstra ignores it).
+fn search<const N: usize, H: Heuristic<JointNode>>(
+    query: &JointQuery<'_, N>,
+    metric: &mut JointMetric<'_, N>,
+    heuristic: H,
+    settings: &PlannerSettings,
+    start: JointCell,
+) -> Result<Path<JointNode>, SearchError<JointNode>> {
+    let start = JointNode::Cell(start);
+    let goal = GoalState(JointNode::Goal);
+    match settings.algorithm {
+        Algorithm::Dijkstra => Dijkstra::new(query, metric)
+            .limits(settings.limits)
+            .search(&start, goal),
+        Algorithm::Lra(lookahead) => LraStar::new(query, metric, heuristic)
+            .lookahead(lookahead)
+            .limits(settings.limits)
+            .search(&start, goal),
+        Algorithm::AStar => AStar::new(query, metric, heuristic)
+            .weight(settings.weight)
+            .limits(settings.limits)
+            .search(&start, goal),
+    }
+}
