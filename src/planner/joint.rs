@@ -23,6 +23,9 @@ pub struct JointPlan<const N: usize> {
     pub poses: Vec<Pose>,
     /// The path's cost: its Σ-length, `Σ sqrt(ΔqᵀΣΔq)`.
     pub cost: f64,
+    /// The cost of the lattice path the search found, before the [shortcuts](shortcut) (equal
+    /// to `cost` without them).
+    pub lattice_cost: f64,
     /// The search's statistics.
     pub stats: Stats,
     /// Collision tests and connections (counted as IK calls) during the search.
@@ -58,14 +61,15 @@ impl<const N: usize> fmt::Display for JointPlan<N> {
 /// # Arguments
 ///
 /// * `steps`: the lattice's resolution `K` (a step is `2π/K` in every joint).
+/// * `shortcuts`: whether the lattice path is then shortened by [`shortcut`].
 /// * `settings`: the algorithm, A\*'s weight, the limits; the heuristic is
 ///   [`SelfMotionDistance`] unless it is `none` (Dijkstra uses none). The metric, cost rule
 ///   and IK policy do not apply: joint steps cost their exact Σ-length.
 ///
 /// # Returns
 ///
-/// The plan: optimal on the lattice for Dijkstra, A\* and LRA\* (unweighted), its last
-/// configuration at the goal pose to rounding.
+/// The plan: its lattice path optimal for Dijkstra, A\* and LRA\* (unweighted), then
+/// shortened if asked; its last configuration at the goal pose to rounding.
 ///
 /// # Complexity
 ///
@@ -84,6 +88,7 @@ pub fn plan_joint_space<const N: usize>(
     start: Joints<N>,
     goal: &Pose,
     steps: u32,
+    shortcuts: bool,
     settings: &PlannerSettings,
 ) -> Result<JointPlan<N>, PlanError> {
     settings.check(N)?;
@@ -122,12 +127,17 @@ pub fn plan_joint_space<const N: usize>(
             joints.push(before + (end - here));
         }
     }
+    let mut arm_stats = metric.arm_stats();
+    if shortcuts {
+        joints = shortcut(arm, sigma, workspace, goal, &joints, &mut arm_stats);
+    }
     Ok(JointPlan {
         poses: joints.iter().map(|q| arm.pose(q)).collect(),
+        cost: sigma_length(sigma, &joints),
         joints,
-        cost: path.cost,
+        lattice_cost: path.cost,
         stats: path.stats,
-        arm_stats: metric.arm_stats(),
+        arm_stats,
     })
 }
 
@@ -154,4 +164,84 @@ fn search<const N: usize, H: Heuristic<JointNode>>(
             .limits(settings.limits)
             .search(&start, goal),
     }
+}
+
+/// Largest joint motion a shortcut may make, radians: below a half turn, so that the straight
+/// motion is the one the collision test checks (it takes each joint the shorter way round).
+const LONGEST_SHORTCUT: f64 = 0.999 * std::f64::consts::PI;
+
+/// Shortens a path of joint configurations that ends at the `goal` pose, never lengthening it
+/// and never making it collide:
+///
+/// 1. **Shortcuts**: from each kept configuration, the straight motion to the farthest later one
+///    that is free of collision replaces the configurations between.
+/// 2. **A better end**: from each kept configuration, the straight motion to the nearest
+///    configuration of the goal's self-motion set ([`PlanarArm::least_motion`], obstacles
+///    ignored), if it is free of collision and makes the whole path shorter.
+///
+/// A lattice path turns only by multiples of 45° in each pair of joints, so it is longer than
+/// the straight motions it follows by a few per cent; this removes most of that, as a path
+/// simplifier does after a sampling planner. Collision tests are counted in `stats`.
+pub fn shortcut<const N: usize>(
+    arm: &PlanarArm<N>,
+    sigma: &Covariance<N>,
+    workspace: &Workspace,
+    goal: &Pose,
+    joints: &[Joints<N>],
+    stats: &mut ArmStats,
+) -> Vec<Joints<N>> {
+    let Some(&first) = joints.first() else {
+        return Vec::new();
+    };
+    let mut free = |from: &Joints<N>, to: &Joints<N>, test_end: bool| {
+        if (to - from).iter().any(|d| d.abs() > LONGEST_SHORTCUT) {
+            return false;
+        }
+        if !workspace.can_collide() {
+            return true;
+        }
+        if test_end {
+            stats.collision_checks += 1;
+            if workspace.collision(arm, to).is_some() {
+                return false;
+            }
+        }
+        let (contact, checked) = workspace.motion_collision(arm, from, to);
+        stats.collision_checks += u64::from(checked);
+        contact.is_none()
+    };
+    let mut kept = vec![first];
+    let mut at = 0;
+    while at + 1 < joints.len() {
+        let next = (at + 2..joints.len())
+            .rev()
+            .find(|&later| free(&joints[at], &joints[later], false))
+            .unwrap_or(at + 1);
+        kept.push(joints[next]);
+        at = next;
+    }
+    // The cost to each kept configuration, and the best end reachable from one of them.
+    let mut prefix = 0.0;
+    let mut best: Option<(f64, usize, Joints<N>)> = None;
+    let total = sigma_length(sigma, &kept);
+    for (index, q) in kept.iter().enumerate() {
+        if index > 0 {
+            prefix += sigma.norm(&(q - kept[index - 1]));
+        }
+        if prefix >= best.map_or(total, |(cost, ..)| cost) {
+            break;
+        }
+        stats.ik_calls += 1;
+        if let Ok(least) = arm.least_motion(sigma, q, goal)
+            && prefix + least.length < best.map_or(total, |(cost, ..)| cost) - 1e-12
+            && free(q, &least.end, true)
+        {
+            best = Some((prefix + least.length, index, least.end));
+        }
+    }
+    if let Some((_, index, end)) = best {
+        kept.truncate(index + 1);
+        kept.push(end);
+    }
+    kept
 }

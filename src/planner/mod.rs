@@ -15,7 +15,7 @@ mod settings;
 use std::fmt;
 
 pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
-pub use joint::{JointPlan, plan_joint_space};
+pub use joint::{JointPlan, plan_joint_space, shortcut};
 pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
     Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
