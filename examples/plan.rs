@@ -53,6 +53,15 @@ struct Args {
     /// The heuristic: certified | joint-distance | straight-line | none [default: certified]
     #[arg(long)]
     heuristic: Option<String>,
+    /// Where to search: task (the SE(2) lattice) | joint (the joint lattice) [default: task]
+    #[arg(long)]
+    space: Option<String>,
+    /// The joint lattice's angles a turn per joint, 4 to 4096 [default: 64]
+    #[arg(long)]
+    joint_steps: Option<i64>,
+    /// Keep a joint-space path as the lattice search found it: no shortcuts.
+    #[arg(long)]
+    no_shortcut: bool,
     /// Stop after this many expansions, >= 1 [default: no limit]
     #[arg(long)]
     max_expansions: Option<i64>,
@@ -90,6 +99,9 @@ impl Args {
             heuristic: self.heuristic.clone(),
             max_expansions: self.max_expansions,
             time_limit: self.time_limit,
+            space: self.space.clone(),
+            joint_steps: self.joint_steps,
+            shortcut: self.no_shortcut.then_some(false),
         }
     }
 }

@@ -316,6 +316,15 @@ impl Se2Lattice {
         ))
     }
 
+    /// The cell nearest `pose` with its position clamped to the bounds first: a cell for any
+    /// finite pose, as for labelling configurations that are not on the lattice; `None` for a
+    /// pose that is not finite.
+    pub fn nearest_clamped(&self, pose: &Pose) -> Option<Se2Cell> {
+        let (x, y) = self.bounds();
+        let clamped = Pose::new(pose.x.clamp(x[0], x[1]), pose.y.clamp(y[0], y[1]), pose.phi);
+        self.nearest(&clamped).ok()
+    }
+
     /// The cell at `pose`, which must be a lattice point (to a relative 1e-9 of the resolution,
     /// and 1e-9 rad).
     ///

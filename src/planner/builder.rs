@@ -2,7 +2,9 @@
 
 use std::fmt;
 
-use super::{ArmPlan, PlanError, PlanReport, PlannerSettings, plan_counted};
+use super::{
+    ArmPlan, JointPlan, PlanError, PlanReport, PlannerSettings, plan_counted, plan_joint_counted,
+};
 use crate::collision::Workspace;
 use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose, shown};
 use crate::lattice::Se2Lattice;
@@ -219,6 +221,7 @@ impl<const N: usize> ArmPlanner<N> {
         Ok(PreparedQuery {
             nodes,
             settings: self.settings,
+            start_joints: start_q,
             start,
             goal,
             planned_goal,
@@ -233,6 +236,8 @@ pub struct PreparedQuery<const N: usize> {
     pub nodes: ArmNodes<N>,
     /// The settings the query is planned with.
     pub settings: PlannerSettings,
+    /// The start configuration: canonical inverse kinematics from the reference posture.
+    pub start_joints: Joints<N>,
     /// The start pose, a lattice point.
     pub start: Pose,
     /// The goal as given.
@@ -255,6 +260,31 @@ impl<const N: usize> PreparedQuery<N> {
     /// as given and as planned to.
     pub fn plan(&self) -> Result<ArmPlan<N>, PlanError> {
         self.plan_counted().map_err(|(error, _)| error)
+    }
+
+    /// Plans the query in joint space ([`plan_joint_space`]), from the start configuration to
+    /// the goal as given (a joint-space plan reaches it exactly: no lattice point to snap to),
+    /// among the table's obstacles.
+    ///
+    /// # Errors
+    ///
+    /// As [`plan_joint_space`].
+    pub fn plan_joint_space(&self) -> Result<JointPlan<N>, PlanError> {
+        self.plan_joint_counted().map_err(|(error, _)| error)
+    }
+
+    /// [`plan_joint_space`](Self::plan_joint_space), with the collision tests done during the
+    /// search beside an error.
+    pub(super) fn plan_joint_counted(&self) -> Result<JointPlan<N>, (PlanError, ArmStats)> {
+        let empty = Workspace::empty();
+        plan_joint_counted(
+            self.nodes.arm(),
+            self.nodes.sigma(),
+            self.nodes.workspace().unwrap_or(&empty),
+            self.start_joints,
+            &self.goal,
+            &self.settings,
+        )
     }
 
     /// [`plan`](Self::plan), with the table's work during the search beside an error.

@@ -54,17 +54,16 @@ impl<const N: usize> fmt::Display for JointPlan<N> {
     }
 }
 
-/// Plans `arm` from the configuration `start` to the pose `goal` in joint space, on a lattice of
-/// `steps` angles a turn per joint, among `workspace`'s obstacles, with the search `settings`
-/// name.
+/// Plans `arm` from the configuration `start` to the pose `goal` in joint space, among
+/// `workspace`'s obstacles, as `settings` say.
 ///
 /// # Arguments
 ///
-/// * `steps`: the lattice's resolution `K` (a step is `2π/K` in every joint).
-/// * `shortcuts`: whether the lattice path is then shortened by [`shortcut`].
-/// * `settings`: the algorithm, A\*'s weight, the limits; the heuristic is
-///   [`SelfMotionDistance`] unless it is `none` (Dijkstra uses none). The metric, cost rule
-///   and IK policy do not apply: joint steps cost their exact Σ-length.
+/// * `settings`: the lattice's resolution [`joint_steps`](PlannerSettings::joint_steps) `K` (a
+///   step is `2π/K` in every joint), whether the path is then [shortened](shortcut), the
+///   algorithm, A\*'s weight and the limits; the heuristic is [`SelfMotionDistance`] unless it
+///   is `none` (Dijkstra uses none). The metric, cost rule and IK policy do not apply: joint
+///   steps cost their exact Σ-length.
 ///
 /// # Returns
 ///
@@ -87,19 +86,32 @@ pub fn plan_joint_space<const N: usize>(
     workspace: &Workspace,
     start: Joints<N>,
     goal: &Pose,
-    steps: u32,
-    shortcuts: bool,
     settings: &PlannerSettings,
 ) -> Result<JointPlan<N>, PlanError> {
-    settings.check(N)?;
-    let lattice = JointLattice::new(steps, start, arm.limits())?;
+    plan_joint_counted(arm, sigma, workspace, start, goal, settings).map_err(|(error, _)| error)
+}
+
+/// [`plan_joint_space`], with the collision tests done during the search beside an error (zero
+/// when the search did not start), so that a search without a path still reports them.
+pub(crate) fn plan_joint_counted<const N: usize>(
+    arm: &PlanarArm<N>,
+    sigma: &Covariance<N>,
+    workspace: &Workspace,
+    start: Joints<N>,
+    goal: &Pose,
+    settings: &PlannerSettings,
+) -> Result<JointPlan<N>, (PlanError, ArmStats)> {
+    let unsearched = |error: PlanError| (error, ArmStats::default());
+    settings.check(N).map_err(|e| unsearched(e.into()))?;
+    let lattice = JointLattice::new(settings.joint_steps, start, arm.limits())
+        .map_err(|e| unsearched(e.into()))?;
     if let Some(contact) = workspace.collision(arm, &start) {
-        return Err(PlanError::Start {
+        return Err(unsearched(PlanError::Start {
             pose: arm.pose(&start),
             reason: Unusable::Collision { contact },
-        });
+        }));
     }
-    let query = JointQuery::new(&lattice, arm, sigma, *goal)?;
+    let query = JointQuery::new(&lattice, arm, sigma, *goal).map_err(|e| unsearched(e.into()))?;
     let mut metric = JointMetric::new(query, workspace);
     let path = match (settings.algorithm, settings.heuristic) {
         (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
@@ -112,7 +124,8 @@ pub fn plan_joint_space<const N: usize>(
             settings,
             lattice.anchor(),
         ),
-    }?;
+    }
+    .map_err(|error| (error.into(), metric.arm_stats()))?;
     let mut joints: Vec<Joints<N>> = Vec::with_capacity(path.states.len());
     for pair in path.states.windows(2) {
         let JointNode::Cell(cell) = pair[0] else {
@@ -128,7 +141,7 @@ pub fn plan_joint_space<const N: usize>(
         }
     }
     let mut arm_stats = metric.arm_stats();
-    if shortcuts {
+    if settings.shortcut {
         joints = shortcut(arm, sigma, workspace, goal, &joints, &mut arm_stats);
     }
     Ok(JointPlan {

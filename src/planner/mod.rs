@@ -15,11 +15,12 @@ mod settings;
 use std::fmt;
 
 pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
+use joint::plan_joint_counted;
 pub use joint::{JointPlan, plan_joint_space, shortcut};
 pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
     Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
-    SettingsError, SettingsFile, parse_lookahead, time_limit,
+    SettingsError, SettingsFile, Space, parse_lookahead, time_limit,
 };
 
 use crate::kinematics::{

@@ -5,7 +5,7 @@
 
 use std::fmt;
 
-use super::{PlanError, PreparedQuery, SnappedGoal};
+use super::{PlanError, PreparedQuery, SnappedGoal, Space};
 use crate::kinematics::{Joints, Pose};
 use crate::lattice::Se2Cell;
 use crate::metric::{ArmNodes, ArmStats};
@@ -58,7 +58,8 @@ pub struct Waypoint {
     pub y: f64,
     /// Heading, radians.
     pub phi: f64,
-    /// The lattice cell `[i, j, k]`.
+    /// The lattice cell `[i, j, k]`. A joint-space plan's configurations are not on the task
+    /// lattice: theirs is the cell nearest the pose (clamped to the lattice's bounds).
     pub cell: [u32; 3],
     /// The arm's configuration, radians.
     pub q: Vec<f64>,
@@ -78,6 +79,23 @@ impl Waypoint {
             cell: nodes.lattice().coords(cell),
             q: q.iter().copied().collect(),
             joints: nodes.arm().joint_positions(q),
+        }
+    }
+
+    /// The waypoint of the configuration `q`, off the lattice: at its pose, labelled with the
+    /// nearest cell ([`Se2Lattice::nearest_clamped`](crate::lattice::Se2Lattice::nearest_clamped)).
+    pub fn at<const N: usize>(nodes: &ArmNodes<N>, q: &Joints<N>) -> Self {
+        let (arm, lattice) = (nodes.arm(), nodes.lattice());
+        let pose = arm.pose(q);
+        Self {
+            x: pose.x,
+            y: pose.y,
+            phi: pose.phi,
+            cell: lattice
+                .nearest_clamped(&pose)
+                .map_or([0; 3], |cell| lattice.coords(cell)),
+            q: q.iter().copied().collect(),
+            joints: arm.joint_positions(q),
         }
     }
 
@@ -128,36 +146,52 @@ impl<const N: usize> PreparedQuery<N> {
     pub fn plan_report(&self) -> Result<PlanReport, PlanError> {
         let nodes = &self.nodes;
         let (mut executed_sigma_length, mut least_sigma_length) = (None, None);
-        let (status, cost, path, stats, arm_stats) = match self.plan_counted() {
-            Ok(plan) => {
-                executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
-                least_sigma_length = plan.least_sigma_length(nodes.arm(), nodes.sigma());
-                let path = plan
-                    .cells
-                    .iter()
-                    .zip(&plan.joints)
-                    .map(|(&cell, q)| Waypoint::of(nodes, cell, q))
-                    .collect();
-                (
-                    Status::Solved,
-                    Some(plan.cost),
-                    path,
-                    plan.stats,
-                    plan.arm_stats,
-                )
+        let unsolved = |status, stats| (status, None, Vec::new(), stats);
+        let outcome = if self.settings.space == Space::Joint {
+            match self.plan_joint_counted() {
+                Ok(plan) => {
+                    executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
+                    least_sigma_length = nodes
+                        .arm()
+                        .least_motion(nodes.sigma(), &self.start_joints, &self.goal)
+                        .ok()
+                        .map(|least| least.length);
+                    let path = plan.joints.iter().map(|q| Waypoint::at(nodes, q));
+                    let solved = (Status::Solved, Some(plan.cost), path.collect(), plan.stats);
+                    Ok((solved, plan.arm_stats))
+                }
+                Err((PlanError::JointSearch(error), arm_stats)) => {
+                    let stats = error.stats().copied().unwrap_or_default();
+                    let status = ended(&error).ok_or(PlanError::JointSearch(error))?;
+                    Ok((unsolved(status, stats), arm_stats))
+                }
+                Err((error, _)) => Err(error),
             }
-            Err((PlanError::Search(error), arm_stats)) => {
-                let status = match &error {
-                    SearchError::NoPath { .. } => Status::NoPath,
-                    SearchError::ExpansionLimit { .. } => Status::ExpansionLimit,
-                    SearchError::TimeLimit { .. } => Status::TimeLimit,
-                    _ => return Err(PlanError::Search(error)),
-                };
-                let stats = error.stats().copied().unwrap_or_default();
-                (status, None, Vec::new(), stats, arm_stats)
+        } else {
+            match self.plan_counted() {
+                Ok(plan) => {
+                    executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
+                    least_sigma_length = plan.least_sigma_length(nodes.arm(), nodes.sigma());
+                    let path = plan
+                        .cells
+                        .iter()
+                        .zip(&plan.joints)
+                        .map(|(&cell, q)| Waypoint::of(nodes, cell, q))
+                        .collect();
+                    Ok((
+                        (Status::Solved, Some(plan.cost), path, plan.stats),
+                        plan.arm_stats,
+                    ))
+                }
+                Err((PlanError::Search(error), arm_stats)) => {
+                    let stats = error.stats().copied().unwrap_or_default();
+                    let status = ended(&error).ok_or(PlanError::Search(error))?;
+                    Ok((unsolved(status, stats), arm_stats))
+                }
+                Err((error, _)) => Err(error),
             }
-            Err((error, _)) => return Err(error),
         };
+        let ((status, cost, path, stats), arm_stats) = outcome?;
         let lattice = nodes.lattice();
         Ok(PlanReport {
             solved: status == Status::Solved,
@@ -165,13 +199,26 @@ impl<const N: usize> PreparedQuery<N> {
             cost,
             start_cell: lattice.coords(lattice.cell_at(&self.start)?),
             goal_cell: lattice.coords(lattice.cell_at(&self.planned_goal)?),
-            snapped_goal: self.snapped_goal(),
+            snapped_goal: match self.settings.space {
+                Space::Task => self.snapped_goal(),
+                Space::Joint => None,
+            },
             path,
             stats,
             arm_stats,
             executed_sigma_length,
             least_sigma_length,
         })
+    }
+}
+
+/// How a search that found no path ended, or `None` for an error that is not an ending.
+fn ended<S>(error: &SearchError<S>) -> Option<Status> {
+    match error {
+        SearchError::NoPath { .. } => Some(Status::NoPath),
+        SearchError::ExpansionLimit { .. } => Some(Status::ExpansionLimit),
+        SearchError::TimeLimit { .. } => Some(Status::TimeLimit),
+        _ => None,
     }
 }
 

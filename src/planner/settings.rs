@@ -256,6 +256,24 @@ impl Choice for PolicyKind {
         &[("canonical", Self::Canonical), ("seeded", Self::Seeded)];
 }
 
+/// Where the search runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Space {
+    /// The paper's SE(2) lattice of end-effector poses, with the chosen metric and IK policy.
+    #[default]
+    Task,
+    /// A [`JointLattice`](crate::lattice::JointLattice) of joint angles
+    /// ([`PlannerSettings::joint_steps`] a turn), steps costing their exact Σ-length, to the
+    /// goal pose's self-motion set ([`plan_joint_space`](super::plan_joint_space)).
+    Joint,
+}
+
+impl Choice for Space {
+    const CHOICES: &'static [(&'static str, Self)] =
+        &[("task", Self::Task), ("joint", Self::Joint)];
+}
+
 /// Everything a planner is told besides the arm, the lattice and the query.
 ///
 /// Serialised (feature `serde`) as a scenario file's `[planner]` table writes it: choices by
@@ -299,6 +317,13 @@ pub struct PlannerSettings {
     pub heuristic: HeuristicKind,
     /// When the search gives up.
     pub limits: Limits,
+    /// Where the search runs: the task lattice or the joint lattice. In joint space the metric,
+    /// cost rule, heading scale and IK policy do not apply (a step costs its exact Σ-length).
+    pub space: Space,
+    /// The joint lattice's angles a turn per joint, `K ≥ 4` (a step is `2π/K`).
+    pub joint_steps: u32,
+    /// Whether a joint-space path is shortened after the search ([`shortcut`](super::shortcut)).
+    pub shortcut: bool,
 }
 
 impl Default for PlannerSettings {
@@ -312,6 +337,9 @@ impl Default for PlannerSettings {
             ik: PolicyKind::default(),
             heuristic: HeuristicKind::default(),
             limits: Limits::default(),
+            space: Space::default(),
+            joint_steps: 64,
+            shortcut: true,
         }
     }
 }
@@ -367,10 +395,10 @@ impl PlannerSettings {
         }
     }
 
-    /// Whether the plan is optimal on the lattice: a route-independent metric and an admissible
-    /// heuristic (or none), unweighted.
+    /// Whether the plan is optimal on the lattice: a route-independent metric (the joint
+    /// lattice's always is) and an admissible heuristic (or none), unweighted.
     pub fn is_optimal(&self) -> bool {
-        self.ik == PolicyKind::Canonical
+        (self.space == Space::Joint || self.ik == PolicyKind::Canonical)
             && self.weight <= 1.0
             && (self.algorithm == Algorithm::Dijkstra || self.heuristic.is_admissible())
     }
@@ -429,6 +457,22 @@ impl PlannerSettings {
             }
             next.heading_scale = scale;
         }
+        if let Some(name) = &file.space {
+            next.space = Space::parse(name).map_err(|m| invalid("space", m))?;
+        }
+        if let Some(steps) = file.joint_steps {
+            next.joint_steps = u32::try_from(steps)
+                .ok()
+                .filter(|&k| (4..=MOST_JOINT_STEPS).contains(&k))
+                .ok_or_else(|| SettingsError::OutOfRange {
+                    key: "joint_steps",
+                    value: steps.to_string(),
+                    allowed: "an integer from 4 to 4096 (angles a turn per joint)",
+                })?;
+        }
+        if let Some(shortcut) = file.shortcut {
+            next.shortcut = shortcut;
+        }
         if let Some(max) = file.max_expansions {
             next.limits.max_expansions =
                 Some(u64::try_from(max).ok().filter(|&m| m >= 1).ok_or_else(|| {
@@ -478,6 +522,27 @@ impl PlannerSettings {
                 format!("{}: finite and > 0", shown(self.heading_scale)),
             );
         }
+        if !(4..=MOST_JOINT_STEPS).contains(&self.joint_steps) {
+            return invalid(
+                "joint_steps",
+                format!("{}: an integer from 4 to 4096", self.joint_steps),
+            );
+        }
+        if self.space == Space::Joint
+            && !matches!(
+                self.heuristic,
+                HeuristicKind::CertifiedBound | HeuristicKind::Zero
+            )
+        {
+            return invalid(
+                "heuristic",
+                format!(
+                    "in joint space the heuristic is \"certified\" (the lattice distance to the \
+                     goal's cells) or \"none\", not \"{}\"",
+                    self.heuristic.name()
+                ),
+            );
+        }
         Ok(())
     }
 
@@ -491,7 +556,10 @@ impl PlannerSettings {
     /// that is not 3 or 4 links.
     pub fn check(&self, links: usize) -> Result<(), SettingsError> {
         self.check_combination()?;
-        if self.heuristic == HeuristicKind::JointDistance && !(3..=4).contains(&links) {
+        if self.space == Space::Task
+            && self.heuristic == HeuristicKind::JointDistance
+            && !(3..=4).contains(&links)
+        {
             return Err(SettingsError::Invalid {
                 key: "heuristic",
                 message: format!(
@@ -502,6 +570,9 @@ impl PlannerSettings {
         Ok(())
     }
 }
+
+/// Most angles a turn a joint lattice takes.
+const MOST_JOINT_STEPS: u32 = 4096;
 
 /// The lookahead `written` gives LRA\* (refused for any other algorithm).
 fn lookahead_for(algorithm: Algorithm, written: &Lookahead) -> Result<u32, SettingsError> {
@@ -556,6 +627,9 @@ impl From<PlannerSettings> for SettingsFile {
                 .max_expansions
                 .map(|m| i64::try_from(m).unwrap_or(i64::MAX)),
             time_limit: settings.limits.time_limit.map(|t| t.as_secs_f64()),
+            space: Some(settings.space.name().into()),
+            joint_steps: Some(i64::from(settings.joint_steps)),
+            shortcut: Some(settings.shortcut),
         }
     }
 }
@@ -567,12 +641,17 @@ impl fmt::Display for PlannerSettings {
         if self.weight > 1.0 {
             write!(f, " (weight {})", self.weight)?;
         }
-        write!(f, ", metric {}", self.metric.name())?;
-        match self.metric {
-            MetricKind::Euclidean => write!(f, " ({} m/rad)", self.heading_scale)?,
-            _ => write!(f, " ({} rule)", self.rule.name())?,
+        if self.space == Space::Joint {
+            write!(f, ", joint space ({} steps a turn", self.joint_steps)?;
+            f.write_str(if self.shortcut { ", shortcuts)" } else { ")" })?;
+        } else {
+            write!(f, ", metric {}", self.metric.name())?;
+            match self.metric {
+                MetricKind::Euclidean => write!(f, " ({} m/rad)", self.heading_scale)?,
+                _ => write!(f, " ({} rule)", self.rule.name())?,
+            }
+            write!(f, ", IK {}", self.ik.name())?;
         }
-        write!(f, ", IK {}", self.ik.name())?;
         if self.algorithm != Algorithm::Dijkstra {
             write!(f, ", heuristic {}", self.heuristic.name())?;
         }
@@ -620,6 +699,15 @@ pub struct SettingsFile {
     /// Stop after this many seconds, > 0.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub time_limit: Option<f64>,
+    /// `task | joint`.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub space: Option<String>,
+    /// The joint lattice's angles a turn, 4 to 4096.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub joint_steps: Option<i64>,
+    /// Whether joint-space paths are shortened after the search.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub shortcut: Option<bool>,
 }
 
 /// A lookahead as written: a count, or a word (`"inf"`).
