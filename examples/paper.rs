@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use clap::{Parser, ValueEnum};
 use covplan::kinematics::{IkSettings, Joints};
-use covplan::metric::{inverse_pullback, pushforward};
+use covplan::metric::{inverse_pullback, pushforward, weighted_length};
 use covplan::paper::{Comparison, Planner, Scenario, compare};
 use covplan::render::{Trace, UncertaintyFigure, paths_figure, uncertainty_figure};
 use nalgebra::Matrix2;
@@ -58,13 +58,26 @@ enum ArmChoice {
 /// One row of the table.
 struct Row {
     scenario: &'static str,
-    planner: Planner,
+    planner: &'static str,
     own_cost: f64,
-    measures: covplan::planner::PathMeasures,
+    /// The measures of a task-space plan; a joint-space plan's configurations are off the task
+    /// lattice, and only its Σ-lengths and its sampled task-space length are measured.
+    measures: Option<covplan::planner::PathMeasures>,
+    euclidean_length: f64,
+    executed_sigma_length: f64,
+    least_sigma_length: Option<f64>,
     expansions: u64,
     edge_evaluations: u64,
     ik_calls: u64,
     millis: f64,
+}
+
+impl Row {
+    /// The executed Σ-length over the least one.
+    fn ratio(&self) -> Option<f64> {
+        self.least_sigma_length
+            .map(|least| self.executed_sigma_length / least)
+    }
 }
 
 fn main() -> ExitCode {
@@ -167,9 +180,12 @@ fn report<const N: usize>(
     for (planner, plan, measures) in &comparison.results {
         rows.push(Row {
             scenario: scenario.name,
-            planner: *planner,
+            planner: planner.label(),
             own_cost: plan.cost,
-            measures: *measures,
+            measures: Some(*measures),
+            euclidean_length: measures.euclidean_length,
+            executed_sigma_length: measures.executed_sigma_length,
+            least_sigma_length: measures.least_sigma_length,
             expansions: plan.stats.expansions,
             edge_evaluations: plan.stats.edge_evaluations,
             ik_calls: plan.arm_stats.ik_calls,
@@ -181,6 +197,7 @@ fn report<const N: usize>(
                 Planner::Covariant => (200, 30, 30),
                 Planner::Replica => (230, 150, 0),
                 Planner::Euclidean => (30, 80, 200),
+                Planner::EuclideanSeeded => (40, 150, 60),
             },
             poses: plan.poses.clone(),
             arms: spaced(&plan.joints, 8)
@@ -188,11 +205,51 @@ fn report<const N: usize>(
                 .collect(),
         });
     }
+    let joint = &comparison.joint_space;
+    // The end effector along the joint motion: its straight steps are curves in the plane.
+    let poses: Vec<_> = joint
+        .joints
+        .windows(2)
+        .flat_map(|pair| {
+            (0..MOTION_SAMPLES)
+                .map(move |i| pair[0] + (pair[1] - pair[0]) * (i as f64 / MOTION_SAMPLES as f64))
+        })
+        .chain(joint.joints.last().copied())
+        .map(|q| scenario.arm.pose(&q))
+        .collect();
+    let euclidean_length = poses
+        .windows(2)
+        .map(|pair| weighted_length(&pair[0].difference(&pair[1]), 1.0))
+        .sum();
+    rows.push(Row {
+        scenario: scenario.name,
+        planner: "joint space, LRA* (K = 64)",
+        own_cost: joint.cost,
+        measures: None,
+        euclidean_length,
+        executed_sigma_length: joint.executed_sigma_length(&scenario.sigma),
+        least_sigma_length: Some(comparison.least_sigma_length),
+        expansions: joint.stats.expansions,
+        edge_evaluations: joint.stats.edge_evaluations,
+        ik_calls: joint.arm_stats.ik_calls,
+        millis: joint.stats.elapsed.as_secs_f64() * 1e3,
+    });
+    traces.push(Trace {
+        label: "joint space".into(),
+        colour: (120, 60, 170),
+        poses,
+        arms: spaced(&joint.joints, 8)
+            .map(|q| scenario.arm.joint_positions(q))
+            .collect(),
+    });
     if let Some(file) = file {
         paths_figure(&file, scenario.name, scenario.arm.reach(), &traces)?;
     }
     Ok(())
 }
+
+/// Points drawn and measured along each straight joint step of a joint-space plan.
+const MOTION_SAMPLES: usize = 32;
 
 /// `count` items of `items`, evenly spaced from the first to the last.
 fn spaced<T>(items: &[T], count: usize) -> impl Iterator<Item = &T> {
@@ -258,21 +315,24 @@ fn print_table(rows: &[Row]) {
     );
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for row in rows {
-        let m = &row.measures;
+        let m = row.measures.as_ref();
+        let lattice = |f: &dyn Fn(&covplan::planner::PathMeasures) -> String| {
+            m.map_or_else(|| "–".to_string(), f)
+        };
         println!(
-            "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {} | {} | {:.0} | {} | {} | {} | {} | {:.1} |",
+            "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {:.1} |",
             row.scenario,
-            row.planner.label(),
+            row.planner,
             row.own_cost,
-            m.covariant_cost
-                .map_or("not traversable".to_string(), |c| format!("{c:.4}")),
-            m.euclidean_length,
-            m.executed_sigma_length,
-            m.sigma_length_ratio()
-                .map_or("–".to_string(), |r| format!("{r:.3}")),
-            m.heading_changes,
-            m.total_turning.to_degrees(),
-            m.direction_changes,
+            lattice(&|m| m
+                .covariant_cost
+                .map_or("not traversable".to_string(), |c| format!("{c:.4}"))),
+            row.euclidean_length,
+            row.executed_sigma_length,
+            row.ratio().map_or("–".to_string(), |r| format!("{r:.3}")),
+            lattice(&|m| m.heading_changes.to_string()),
+            lattice(&|m| format!("{:.0}", m.total_turning.to_degrees())),
+            lattice(&|m| m.direction_changes.to_string()),
             row.expansions,
             row.edge_evaluations,
             row.ik_calls,
@@ -285,20 +345,20 @@ fn json(rows: &[Row], notes: &[String], seconds: f64) -> String {
     let rows: Vec<_> = rows
         .iter()
         .map(|row| {
-            let m = &row.measures;
+            let m = row.measures.as_ref();
             serde_json::json!({
                 "scenario": row.scenario,
-                "planner": row.planner.label(),
+                "planner": row.planner,
                 "own_cost": row.own_cost,
-                "covariant_cost": m.covariant_cost,
-                "euclidean_length": m.euclidean_length,
-                "executed_sigma_length": m.executed_sigma_length,
-                "least_sigma_length": m.least_sigma_length,
-                "sigma_length_ratio": m.sigma_length_ratio(),
-                "heading_changes": m.heading_changes,
-                "total_turning_degrees": m.total_turning.to_degrees(),
-                "direction_changes": m.direction_changes,
-                "edges": m.edges,
+                "covariant_cost": m.and_then(|m| m.covariant_cost),
+                "euclidean_length": row.euclidean_length,
+                "executed_sigma_length": row.executed_sigma_length,
+                "least_sigma_length": row.least_sigma_length,
+                "sigma_length_ratio": row.ratio(),
+                "heading_changes": m.map(|m| m.heading_changes),
+                "total_turning_degrees": m.map(|m| m.total_turning.to_degrees()),
+                "direction_changes": m.map(|m| m.direction_changes),
+                "edges": m.map(|m| m.edges),
                 "expansions": row.expansions,
                 "edge_evaluations": row.edge_evaluations,
                 "ik_calls": row.ik_calls,

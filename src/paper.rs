@@ -3,11 +3,13 @@
 //! *Kinematic Path Planning Under Uncertainty* plans two 4-link arms with Covariant A\* and with
 //! Euclidean A\* between two poses. [`Scenario`] holds one arm and query ([`Scenario::arm1`],
 //! [`Scenario::arm2`], and [`Scenario::three_link`], where an exact oracle exists), and
-//! [`compare`] plans it with the three [`Planner`]s and measures every path on one scale
-//! ([`PathMeasures`]). The `paper` example prints and draws what this computes.
+//! [`compare`] plans it with the task-space [`Planner`]s, measures every path on one scale
+//! ([`PathMeasures`]), and plans it in joint space too ([`joint_space_settings`]), against the
+//! least motion. The `paper` example prints and draws what this computes.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
+use crate::collision::Workspace;
 use crate::kinematics::{
     Covariance, CovarianceError, IkSettings, JointLimits, Joints, KinematicsError, PlanarArm, Pose,
     Unusable, wrap_joints,
@@ -15,8 +17,8 @@ use crate::kinematics::{
 use crate::lattice::{Se2Error, Se2Lattice};
 use crate::metric::{ArmMetric, ArmNodes, CostRule, EdgeCost, IkPolicy, MetricError};
 use crate::planner::{
-    ArmPlan, HeuristicKind, MetricKind, PathMeasures, PlanError, PlannerSettings, PolicyKind,
-    plan_with,
+    Algorithm, ArmPlan, HeuristicKind, JointPlan, MetricKind, PathMeasures, PlanError,
+    PlannerSettings, PolicyKind, Space, plan_joint_space, plan_with,
 };
 
 /// One of the planners the paper compares (and its replica).
@@ -31,11 +33,20 @@ pub enum Planner {
     /// Euclidean A\*: task-space length with heading scale 1 m/rad, canonical IK for node
     /// validity, the exact straight-line heuristic.
     Euclidean,
+    /// Euclidean A\* with the paper's IK: each node's configuration seeded from its parent's,
+    /// so the arm follows the route continuously instead of one posture per cell.
+    EuclideanSeeded,
 }
 
 impl Planner {
-    /// All three, in the order of the paper's figures.
-    pub const ALL: [Self; 3] = [Self::Covariant, Self::Replica, Self::Euclidean];
+    /// All four task-space planners: the paper's three in the order of its figures, then the
+    /// seeded Euclidean baseline.
+    pub const ALL: [Self; 4] = [
+        Self::Covariant,
+        Self::Replica,
+        Self::Euclidean,
+        Self::EuclideanSeeded,
+    ];
 
     /// The name printed in tables and legends.
     pub const fn label(self) -> &'static str {
@@ -43,6 +54,7 @@ impl Planner {
             Self::Covariant => "Covariant A*",
             Self::Replica => "paper replica",
             Self::Euclidean => "Euclidean A*",
+            Self::EuclideanSeeded => "Euclidean A* (seeded IK)",
         }
     }
 
@@ -65,6 +77,12 @@ impl Planner {
                 MetricKind::Euclidean,
                 CostRule::Trapezoid,
                 PolicyKind::Canonical,
+                HeuristicKind::CertifiedBound,
+            ),
+            Self::EuclideanSeeded => (
+                MetricKind::Euclidean,
+                CostRule::Trapezoid,
+                PolicyKind::Seeded,
                 HeuristicKind::CertifiedBound,
             ),
         };
@@ -247,7 +265,7 @@ impl<const N: usize> Scenario<N> {
     }
 }
 
-/// The three planners' paths for one scenario, measured on one scale.
+/// The planners' paths for one scenario, measured on one scale.
 #[derive(Clone, Debug)]
 pub struct Comparison<const N: usize> {
     /// The start configuration (canonical IK of the start from the scenario's posture).
@@ -255,10 +273,27 @@ pub struct Comparison<const N: usize> {
     /// The goal actually planned to: the lattice point nearest the scenario's goal.
     pub goal: Pose,
     /// Per planner, in the order of [`Planner::ALL`]: its plan and the plan's measures, the
-    /// covariant cost taken on a canonical table under the trapezoid rule for all three.
+    /// covariant cost taken on a canonical table under the trapezoid rule for all of them.
     pub results: Vec<(Planner, ArmPlan<N>, PathMeasures)>,
     /// For 3 links: the joint-space geodesic from the start to the goal configuration.
     pub geodesic: Option<f64>,
+    /// The joint-space planner's plan to the same goal ([`joint_space_settings`]), and the
+    /// least motion to it ([`PlanarArm::least_motion`]), which no plan can beat.
+    pub joint_space: JointPlan<N>,
+    /// The least Σ-length of any joint motion from the start configuration to the goal.
+    pub least_sigma_length: f64,
+}
+
+/// The joint-space planner of the comparison: LRA\* (α = 1) on a joint lattice of 64 angles a
+/// turn, its path shortened.
+pub fn joint_space_settings() -> PlannerSettings {
+    PlannerSettings {
+        algorithm: Algorithm::Lra(1),
+        space: Space::Joint,
+        joint_steps: 64,
+        shortcut: true,
+        ..PlannerSettings::default()
+    }
 }
 
 /// Plans `scenario` with each planner (each on a table of its own, so that the IK work counted
@@ -300,6 +335,22 @@ pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, 
         let measures = PathMeasures::of(&found, &mut reference);
         results.push((planner, found, measures));
     }
+    let joint_space = plan_joint_space(
+        &scenario.arm,
+        &scenario.sigma,
+        &Workspace::empty(),
+        start_joints,
+        &goal,
+        &joint_space_settings(),
+    )
+    .map_err(|error| PaperError::Plan {
+        planner: "joint space",
+        error,
+    })?;
+    let least_sigma_length = scenario
+        .arm
+        .least_motion(&scenario.sigma, &start_joints, &goal)?
+        .length;
     let geodesic = if N == 3 {
         let q_goal = measuring
             .node(lattice.cell_at(&goal)?)
@@ -314,5 +365,7 @@ pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, 
         goal,
         results,
         geodesic,
+        joint_space,
+        least_sigma_length,
     })
 }

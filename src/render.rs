@@ -391,6 +391,8 @@ pub fn line_chart(
         RGBColor(40, 150, 60),
         RGBColor(120, 60, 170),
         RGBColor(90, 90, 90),
+        RGBColor(0, 160, 170),
+        RGBColor(200, 90, 150),
     ];
     let root = SVGBackend::new(file, (760, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.into()))?;

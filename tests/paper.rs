@@ -46,17 +46,52 @@ fn check<const N: usize>(scenario: &Scenario<N>) -> Comparison<N> {
     comparison
 }
 
+/// Checks the joint-space plan: it starts at the start configuration, ends at the goal pose,
+/// and without obstacles its shortened motion is the least motion, below every task-space
+/// planner's executed motion.
+fn check_joint_space<const N: usize>(scenario: &Scenario<N>, comparison: &Comparison<N>) {
+    let plan = &comparison.joint_space;
+    assert_eq!(plan.joints[0], comparison.start_joints);
+    let end = scenario.arm.pose(plan.joints.last().unwrap());
+    let goal = comparison.goal;
+    assert!(
+        (end.x - goal.x).hypot(end.y - goal.y) < 1e-9,
+        "{}",
+        scenario.name
+    );
+    let executed = plan.executed_sigma_length(&scenario.sigma);
+    assert!(
+        (executed - comparison.least_sigma_length).abs() < 1e-9,
+        "{}: {executed} against the least {}",
+        scenario.name,
+        comparison.least_sigma_length
+    );
+    for (planner, _, measures) in &comparison.results {
+        assert!(
+            executed <= measures.executed_sigma_length + 1e-9,
+            "{}: {}",
+            scenario.name,
+            planner.label()
+        );
+    }
+}
+
 #[test]
 fn covariant_astar_is_cheapest_under_its_own_measure_on_the_papers_arms() {
     for limited in [false, true] {
-        check(&Scenario::arm1(limited).unwrap());
-        check(&Scenario::arm2(limited).unwrap());
+        for scenario in [Scenario::arm1(limited), Scenario::arm2(limited)] {
+            let scenario = scenario.unwrap();
+            let comparison = check(&scenario);
+            check_joint_space(&scenario, &comparison);
+        }
     }
 }
 
 #[test]
 fn three_link_lattice_cost_lies_between_the_geodesic_and_ten_percent_above() {
-    let comparison = check(&Scenario::three_link().unwrap());
+    let scenario = Scenario::three_link().unwrap();
+    let comparison = check(&scenario);
+    check_joint_space(&scenario, &comparison);
     let geodesic = comparison.geodesic.unwrap();
     let lattice = comparison.results[0].2.covariant_cost.unwrap();
     assert!(
@@ -83,12 +118,13 @@ fn joint_limits_bind_only_the_replica_on_arm_one() {
             })
             .collect::<Vec<_>>()
     };
-    // Without limits the replica's seeded configurations bend a joint past 160°; the canonical
-    // planners' do not, so the limits change only the replica's path.
+    // Without limits the seeded configurations (the replica's, the seeded Euclidean baseline's)
+    // bend a joint past 160°; the canonical planners' do not, so the limits change only the
+    // seeded paths.
     for (planner, degrees) in widest(false) {
         assert_eq!(
             degrees > 160.0,
-            planner == Planner::Replica,
+            matches!(planner, Planner::Replica | Planner::EuclideanSeeded),
             "{planner:?}: {degrees:.1}°"
         );
     }

@@ -116,6 +116,10 @@ pub struct PlanReport {
     pub status: Status,
     /// The path's cost, when solved.
     pub cost: Option<f64>,
+    /// For a joint-space plan, the cost of the lattice path the search found, before the
+    /// shortcuts ([`JointPlan::lattice_cost`](super::JointPlan::lattice_cost)).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub lattice_cost: Option<f64>,
     /// The start's cell.
     pub start_cell: [u32; 3],
     /// The cell planned to: the lattice point nearest the goal given.
@@ -146,11 +150,13 @@ impl<const N: usize> PreparedQuery<N> {
     pub fn plan_report(&self) -> Result<PlanReport, PlanError> {
         let nodes = &self.nodes;
         let (mut executed_sigma_length, mut least_sigma_length) = (None, None);
+        let mut lattice_cost = None;
         let unsolved = |status, stats| (status, None, Vec::new(), stats);
         let outcome = if self.settings.space == Space::Joint {
             match self.plan_joint_counted() {
                 Ok(plan) => {
                     executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
+                    lattice_cost = Some(plan.lattice_cost);
                     least_sigma_length = nodes
                         .arm()
                         .least_motion(nodes.sigma(), &self.start_joints, &self.goal)
@@ -197,6 +203,7 @@ impl<const N: usize> PreparedQuery<N> {
             solved: status == Status::Solved,
             status,
             cost,
+            lattice_cost,
             start_cell: lattice.coords(lattice.cell_at(&self.start)?),
             goal_cell: lattice.coords(lattice.cell_at(&self.planned_goal)?),
             snapped_goal: match self.settings.space {
