@@ -22,7 +22,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use covplan::planner::Algorithm;
+use covplan::planner::{Algorithm, Choice, Space};
 use covplan::sweep::{
     Job, PeakAllocator, ProblemSpec, Record, jobs, parse_shard, records, shard, summary,
 };
@@ -47,6 +47,10 @@ struct Args {
     /// Planners: dijkstra, astar, lra:N, lra:inf (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Algorithm::parse)]
     planners: Vec<Algorithm>,
+    /// Plan each scenario file in these spaces (comma-separated: task, joint) instead of the
+    /// space its `[planner]` table names; a joint-space problem is recorded as `NAME@joint`.
+    #[arg(long, value_delimiter = ',', value_parser = Space::parse)]
+    spaces: Vec<Space>,
     /// Seeds per problem (instances of a family; scenario files are the same for every seed).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     seeds: u64,
@@ -96,7 +100,7 @@ fn run(args: &Args) -> Result<bool, String> {
         .transpose()?;
     let records = if args.merge.is_empty() {
         let mut problems = match &args.scenarios {
-            Some(folder) => ProblemSpec::scenarios(folder)?,
+            Some(folder) => in_spaces(ProblemSpec::scenarios(folder)?, &args.spaces),
             None => Vec::new(),
         };
         problems.extend(args.families.iter().cloned());
@@ -137,6 +141,29 @@ fn run(args: &Args) -> Result<bool, String> {
         eprintln!("planners disagree: {line}");
     }
     Ok(disagreements.is_empty())
+}
+
+/// Each scenario file's problem once per space of `spaces` (as the files say when empty).
+fn in_spaces(problems: Vec<ProblemSpec>, spaces: &[Space]) -> Vec<ProblemSpec> {
+    if spaces.is_empty() {
+        return problems;
+    }
+    problems
+        .into_iter()
+        .flat_map(|spec| {
+            spaces.iter().map(move |&space| match &spec {
+                ProblemSpec::Scenario { file, problem } => {
+                    let mut problem = problem.clone();
+                    problem.planning.space = space;
+                    ProblemSpec::Scenario {
+                        file: file.clone(),
+                        problem,
+                    }
+                }
+                other => other.clone(),
+            })
+        })
+        .collect()
 }
 
 /// Runs the jobs in parallel with a progress bar; records come back in job order.

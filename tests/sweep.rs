@@ -263,6 +263,34 @@ fn collision_checks_are_recorded_and_summarised_where_there_are_obstacles() {
     assert!(!markdown(&free).contains("configurations checked"));
 }
 
+/// A scenario planned in joint space is its own problem (`NAME@joint`): the optimal planners
+/// agree on its lattice cost, recorded as the cost, and its shortened motion is no longer and
+/// no shorter than the least motion.
+#[test]
+fn joint_space_scenarios_are_recorded_as_their_own_problem() {
+    let (_dir, mut problems) = coarse_scenario("narrow-passage", 0.2);
+    if let Some(ProblemSpec::Scenario { problem, .. }) = problems.first_mut() {
+        problem.planning.space = covplan::planner::Space::Joint;
+        problem.planning.joint_steps = 32;
+    }
+    let records = sweep(&problems, "dijkstra,astar,lra:1,lra:inf", 1);
+    assert!(disagreements(&records).is_empty(), "{records:?}");
+    for record in &records {
+        assert_eq!(record.problem, "narrow-passage-coarse@joint");
+        assert!(record.solved && record.optimal, "{record:?}");
+        let (cost, executed, least) = (
+            record.cost.unwrap(),
+            record.executed_sigma_length.unwrap(),
+            record.least_sigma_length.unwrap(),
+        );
+        assert!(
+            least - 1e-9 <= executed && executed <= cost + 1e-9,
+            "{record:?}"
+        );
+        assert!(record.collision_checks > 0);
+    }
+}
+
 /// Sweeps to shard: 2 problems × 3 seeds × 2 planners × 2 runs, 24 jobs, which 1 to 4 shards
 /// split equally, and 23, which no shards do.
 fn matrices() -> [Vec<Job>; 2] {

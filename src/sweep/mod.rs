@@ -40,7 +40,7 @@ use serde::{Deserialize, Serialize};
 pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood, movingai};
-use crate::planner::Algorithm;
+use crate::planner::{Algorithm, Space};
 use crate::scenario::Problem;
 use crate::search::{
     AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
@@ -205,10 +205,17 @@ impl ProblemSpec {
     /// The name records carry.
     pub fn name(&self) -> String {
         match self {
-            Self::Scenario { file, .. } => file.file_stem().map_or_else(
-                || file.display().to_string(),
-                |s| s.to_string_lossy().into(),
-            ),
+            Self::Scenario { file, problem } => {
+                let stem = file.file_stem().map_or_else(
+                    || file.display().to_string(),
+                    |s| s.to_string_lossy().into(),
+                );
+                // Plans in joint space solve another problem: their costs are not comparable.
+                match problem.planning.space {
+                    Space::Joint => format!("{stem}@joint"),
+                    _ => stem,
+                }
+            }
             Self::Grid { side } => format!("grid:{side}"),
             Self::UnitSquare => "unitsquare".into(),
             Self::PartConn => "partconn".into(),
@@ -323,7 +330,9 @@ pub struct Record {
     pub status: String,
     /// Whether a path was found.
     pub solved: bool,
-    /// The path's cost.
+    /// The path's cost as the search found it: for a joint-space plan the lattice path's,
+    /// before shortcuts (what optimal planners agree on; the shortened motion's length is
+    /// `executed_sigma_length`).
     pub cost: Option<f64>,
     /// The path's length in edges.
     pub path_edges: Option<u64>,
@@ -536,7 +545,7 @@ impl Job {
                 let arm = &solution.plan.arm_stats;
                 Outcome {
                     status: solution.plan.status.name(),
-                    cost: solution.plan.cost,
+                    cost: solution.plan.lattice_cost.or(solution.plan.cost),
                     optimal: problem.planning.is_optimal(),
                     path_edges: solution
                         .plan
