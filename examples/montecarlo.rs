@@ -1,14 +1,16 @@
 //! Does the covariant path leave the end effector less uncertain? Monte Carlo execution of the
-//! Covariant A\* and Euclidean A\* paths of the paper's scenarios under the four noise models,
-//! with ratios and 95 % bootstrap intervals, and the scatter of arm 1's final errors.
+//! paths of the paper's scenarios under the four noise models, each against Euclidean A\*'s:
+//! Covariant A\*, Euclidean A\* with seeded IK, and the joint-space planner's motion; ratios
+//! with 95 % bootstrap intervals, and the scatter of arm 1's final errors.
 //!
 //! ```text
 //! cargo run --release --example montecarlo                 # 20 000 trials, figure into out/
 //! cargo run --release --example montecarlo -- --trials 2000 --no-figures
 //! ```
 //!
-//! Both paths start from the same configuration; κ is set per model so that the Euclidean path's
-//! predicted RMS position error is 1 cm (the small-noise regime); G and A use 200 ticks.
+//! Every path starts from the same configuration; κ is set per model so that the Euclidean
+//! path's predicted RMS position error is 1 cm (the small-noise regime); G and A use 200 ticks,
+//! S ticks of at most 0.01 rad a joint.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -45,13 +47,20 @@ struct Args {
     no_figures: bool,
 }
 
-const MODELS: [NoiseModel; 4] = [
+/// The paths run against Euclidean A\*'s, by label.
+const COMPARED: [&str; 3] = ["Covariant A*", "Euclidean A* (seeded IK)", "joint space"];
+
+const MODELS: [NoiseModel; 5] = [
     NoiseModel::RateIndependent { kappa: 1.0 },
     NoiseModel::JointGain {
         kappa: 1.0,
         ticks: 200,
     },
     NoiseModel::TravelDiffusion { kappa: 1.0 },
+    NoiseModel::SpeedLimited {
+        kappa: 1.0,
+        tick: 0.01,
+    },
     NoiseModel::Jitter {
         kappa: 1.0,
         ticks: 200,
@@ -76,10 +85,10 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         args.trials, args.resamples, args.seed
     );
     println!(
-        "| scenario | model | covariant / Euclidean position trace [95 % CI] | heading variance [95 % CI] | final position trace of `J_f Σ J_fᵀ` (m²), covariant, Euclidean | final heading variance (rad²), covariant, Euclidean | simulated / predicted trace, covariant, Euclidean |"
+        "| scenario | model | path | path / Euclidean position trace [95 % CI] | heading variance [95 % CI] | final position trace of `J_f Σ J_fᵀ` (m²), path, Euclidean | final heading variance (rad²), path, Euclidean | simulated / predicted trace, path, Euclidean |"
     );
-    println!("|---|---|---|---|---|---|---|");
-    let progress = ProgressBar::new(5 * MODELS.len() as u64).with_style(
+    println!("|---|---|---|---|---|---|---|---|");
+    let progress = ProgressBar::new((5 * MODELS.len() * COMPARED.len()) as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} comparisons, {elapsed} (ETA {eta})")?,
     );
     for limited in [false, true] {
@@ -99,8 +108,8 @@ fn interval(ratio: &Ratio) -> String {
     format!("{:.3} [{:.3}, {:.3}]", ratio.value, ratio.low, ratio.high)
 }
 
-/// Compares the scenario's covariant and Euclidean paths under every model; returns the
-/// comparison under model R for the figure.
+/// Compares each of the scenario's paths in [`COMPARED`] with the Euclidean path under every
+/// model; returns Covariant A\*'s comparison under model R for the figure.
 fn report<const N: usize>(
     scenario: &Scenario<N>,
     args: &Args,
@@ -116,40 +125,58 @@ fn report<const N: usize>(
             .ok_or("planner missing from the comparison")?;
         Ok(joint_path(plan, &lattice)?)
     };
-    let (covariant, euclidean) = (path(Planner::Covariant)?, path(Planner::Euclidean)?);
+    let euclidean = path(Planner::Euclidean)?;
+    let compared = [
+        path(Planner::Covariant)?,
+        path(Planner::EuclideanSeeded)?,
+        comparison.joint_space.joints.clone(),
+    ];
     let mut first = None;
     for model in MODELS {
         let unit = predicted_covariance(&scenario.arm, &scenario.sigma, &euclidean, model)?;
         let model = model.with_kappa(1e-4 / (unit[(0, 0)] + unit[(1, 1)]));
-        let result = compare_paths(
-            &scenario.arm,
-            &scenario.sigma,
-            &covariant,
-            &euclidean,
-            model,
-            args.trials,
-            args.resamples,
-            args.seed,
-        )?;
-        progress.inc(1);
-        progress.suspend(|| {
-            println!(
-                "| {} | {} | {} | {} | {:.3}, {:.3} | {:.3}, {:.3} | {:.3}, {:.3} |",
-                scenario.name,
-                model.letter(),
-                interval(&result.position_trace),
-                interval(&result.heading_variance),
-                result.final_spread[0].position_trace,
-                result.final_spread[1].position_trace,
-                result.final_spread[0].heading_variance,
-                result.final_spread[1].heading_variance,
-                result.a.simulated.position_trace() / result.a.predicted.position_trace(),
-                result.b.simulated.position_trace() / result.b.predicted.position_trace()
-            );
-        });
-        first.get_or_insert(result);
+        for (label, joints) in COMPARED.iter().zip(&compared) {
+            let result = compare_paths(
+                &scenario.arm,
+                &scenario.sigma,
+                joints,
+                &euclidean,
+                model,
+                args.trials,
+                args.resamples,
+                args.seed,
+            )?;
+            progress.inc(1);
+            row(scenario.name, model, label, &result, progress);
+            first.get_or_insert(result);
+        }
     }
     first.ok_or_else(|| "no model".into())
+}
+
+/// One line of the table.
+fn row(
+    scenario: &str,
+    model: NoiseModel,
+    label: &str,
+    result: &PathComparison,
+    progress: &ProgressBar,
+) {
+    progress.suspend(|| {
+        println!(
+            "| {} | {} | {label} | {} | {} | {:.3}, {:.3} | {:.3}, {:.3} | {:.3}, {:.3} |",
+            scenario,
+            model.letter(),
+            interval(&result.position_trace),
+            interval(&result.heading_variance),
+            result.final_spread[0].position_trace,
+            result.final_spread[1].position_trace,
+            result.final_spread[0].heading_variance,
+            result.final_spread[1].heading_variance,
+            result.a.simulated.position_trace() / result.a.predicted.position_trace(),
+            result.b.simulated.position_trace() / result.b.predicted.position_trace()
+        );
+    });
 }
 
 /// The final end-effector errors of both paths under model R, with their covariance ellipses.

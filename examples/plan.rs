@@ -53,15 +53,15 @@ struct Args {
     /// The heuristic: certified | joint-distance | straight-line | none [default: certified]
     #[arg(long)]
     heuristic: Option<String>,
-    /// Where to search: task (the SE(2) lattice) | joint (the joint lattice) [default: task]
+    /// Where to search: task | joint (the SE(2) lattice, or the joint lattice) [default: task]
     #[arg(long)]
     space: Option<String>,
     /// The joint lattice's angles a turn per joint, 4 to 4096 [default: 64]
     #[arg(long)]
     joint_steps: Option<i64>,
-    /// Keep a joint-space path as the lattice search found it: no shortcuts.
+    /// Whether a joint-space path is shortened after the search: true | false [default: true]
     #[arg(long)]
-    no_shortcut: bool,
+    shortcut: Option<bool>,
     /// Stop after this many expansions, >= 1 [default: no limit]
     #[arg(long)]
     max_expansions: Option<i64>,
@@ -101,7 +101,7 @@ impl Args {
             time_limit: self.time_limit,
             space: self.space.clone(),
             joint_steps: self.joint_steps,
-            shortcut: self.no_shortcut.then_some(false),
+            shortcut: self.shortcut,
         }
     }
 }

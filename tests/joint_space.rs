@@ -362,6 +362,27 @@ fn bad_queries_say_what_is_wrong() {
     };
     let refused = plan_joint_space(&arm, &sigma, &Workspace::empty(), stretched, &goal, &coarse);
     assert!(refused.unwrap_err().to_string().contains("joint_steps"));
+    let two = PlanarArm::new([1.0, 1.0]).unwrap();
+    let sigma2 = Covariance::from_std_devs([1.0, 0.5]).unwrap();
+    let short = plan_joint_space(
+        &two,
+        &sigma2,
+        &Workspace::empty(),
+        Joints::from([0.0, 0.5]),
+        &Pose::new(0.0, 1.5, 1.0),
+        &chosen,
+    );
+    assert!(matches!(short, Err(PlanError::Kinematics(_))), "{short:?}");
+    let nan = Joints::from([0.0, f64::NAN, 0.0]);
+    let refused = plan_joint_space(&arm, &sigma, &Workspace::empty(), nan, &goal, &chosen);
+    assert!(refused.unwrap_err().to_string().contains("joint 2"));
+    let limited = arm.with_limits(JointLimits::symmetric([3.2, 0.5, 3.2]).unwrap());
+    let bent = Joints::from([0.0, 1.0, 0.0]);
+    let outside = plan_joint_space(&limited, &sigma, &Workspace::empty(), bent, &goal, &chosen);
+    assert!(
+        matches!(outside, Err(PlanError::Start { .. })),
+        "{outside:?}"
+    );
 }
 
 #[test]

@@ -11,7 +11,7 @@ mod common;
 use covplan::metric::CostRule;
 use covplan::planner::{
     Algorithm, Choice, HeuristicKind, MetricKind, PlannerSettings, PolicyKind, SettingsError,
-    SettingsFile,
+    SettingsFile, Space,
 };
 use covplan::scenario::Problem;
 use covplan::search::{INFINITE_LOOKAHEAD, Limits};
@@ -37,6 +37,13 @@ fn samples() -> Vec<PlannerSettings> {
             heading_scale: 0.25,
             ik: PolicyKind::Seeded,
             heuristic: HeuristicKind::StraightLine,
+            ..default
+        },
+        PlannerSettings {
+            algorithm: Algorithm::Lra(2),
+            space: Space::Joint,
+            joint_steps: 48,
+            shortcut: false,
             ..default
         },
         PlannerSettings {
@@ -207,6 +214,7 @@ fn the_plan_help_lists_every_setting_with_its_default() {
         CostRule::names(),
         PolicyKind::names(),
         HeuristicKind::names(),
+        Space::names(),
     ] {
         assert!(help.contains(&names), "{names} missing from\n{help}");
     }

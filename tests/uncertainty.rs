@@ -26,7 +26,7 @@ fn covariant_path<const N: usize>(scenario: &Scenario<N>) -> Vec<Joints<N>> {
         .joints
 }
 
-/// The four models with `κ` set so that the predicted RMS position error is 1 cm (the
+/// The five models with `κ` set so that the predicted RMS position error is 1 cm (the
 /// small-noise regime), 200 ticks for the ticked ones.
 fn models<const N: usize>(
     arm: &PlanarArm<N>,
@@ -40,6 +40,10 @@ fn models<const N: usize>(
             ticks: 200,
         },
         NoiseModel::TravelDiffusion { kappa: 1.0 },
+        NoiseModel::SpeedLimited {
+            kappa: 1.0,
+            tick: 0.01,
+        },
         NoiseModel::Jitter {
             kappa: 1.0,
             ticks: 200,
@@ -136,6 +140,42 @@ fn two_paths() -> (PlanarArm<4>, Covariance<4>, Vec<Joints<4>>, Vec<Joints<4>>) 
         })
         .collect();
     (arm, sigma, straight, detour)
+}
+
+/// Under S a step of largest joint motion `m` runs in `n = ⌈m / tick⌉` ticks of gain noise, so
+/// its joint covariance is `κ DΣD / n`: the same step taken at a slower limit (a smaller tick)
+/// is less noisy, and one step or the same step in two halves differ only by the rounding of
+/// `n`.
+#[test]
+fn speed_limited_noise_is_the_gain_noise_of_ticks_at_the_limit() {
+    let arm = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+    let (start, step) = (
+        Joints::from([0.1, 1.0, 0.2]),
+        Joints::from([0.5, -0.2, 0.1]),
+    );
+    let path = vec![start, start + step];
+    let kappa = 1e-4;
+    let model = |tick| NoiseModel::SpeedLimited { kappa, tick };
+    let j = arm.jacobian(&(start + step));
+    let d = nalgebra::Matrix3::from_diagonal(&step);
+    for (tick, ticks) in [(0.125, 4.0), (0.03, 17.0), (1.0, 1.0)] {
+        let predicted = predicted_covariance(&arm, &sigma, &path, model(tick)).unwrap();
+        let expected = j * (d * sigma.matrix() * d) * j.transpose() * (kappa / ticks);
+        assert!((predicted - expected).amax() < 1e-15, "tick {tick}");
+    }
+    let halves = vec![start, start + step * 0.5, start + step];
+    let one = predicted_covariance(&arm, &sigma, &path, model(0.05)).unwrap();
+    let two = predicted_covariance(&arm, &sigma, &halves, model(0.05)).unwrap();
+    assert!((one - two).amax() < 1e-15 * one.amax().max(1.0) + 1e-18);
+    assert_eq!(
+        simulate(&arm, &sigma, &path, model(0.0), 10, 1),
+        Err(UncertaintyError::InvalidTick { value: 0.0 })
+    );
+    assert!(matches!(
+        simulate(&arm, &sigma, &path, model(f64::NAN), 10, 1),
+        Err(UncertaintyError::InvalidTick { .. })
+    ));
 }
 
 #[test]

@@ -53,7 +53,9 @@ impl<'a, const N: usize> JointQuery<'a, N> {
     ///
     /// # Errors
     ///
-    /// [`KinematicsError::NonFinitePose`] for a goal that is not finite,
+    /// [`KinematicsError::TooFewLinksToPlan`] for fewer than 3 links (a pose then has no
+    /// self-motion set to connect to), [`KinematicsError::NonFinitePose`] for a goal that is not
+    /// finite,
     /// [`KinematicsError::Unusable`] for one out of the arm's reach.
     pub fn new(
         lattice: &'a JointLattice<N>,
@@ -61,6 +63,9 @@ impl<'a, const N: usize> JointQuery<'a, N> {
         sigma: &'a Covariance<N>,
         goal: Pose,
     ) -> Result<Self, KinematicsError> {
+        if N < 3 {
+            return Err(KinematicsError::TooFewLinksToPlan { links: N });
+        }
         if !goal.is_finite() {
             return Err(KinematicsError::NonFinitePose { pose: goal });
         }

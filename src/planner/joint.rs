@@ -5,7 +5,9 @@ use std::fmt;
 
 use super::{Algorithm, HeuristicKind, PlanError, PlannerSettings, report, sigma_length};
 use crate::collision::Workspace;
-use crate::kinematics::{Covariance, Joints, PlanarArm, Pose, Unusable, wrap_joints};
+use crate::kinematics::{
+    Covariance, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_joints,
+};
 use crate::lattice::{JointCell, JointLattice};
 use crate::metric::{ArmStats, JointMetric, JointNode, JointQuery, SelfMotionDistance};
 use crate::search::{
@@ -103,6 +105,17 @@ pub(crate) fn plan_joint_counted<const N: usize>(
 ) -> Result<JointPlan<N>, (PlanError, ArmStats)> {
     let unsearched = |error: PlanError| (error, ArmStats::default());
     settings.check(N).map_err(|e| unsearched(e.into()))?;
+    if let Some((joint, &value)) = start.iter().enumerate().find(|(_, q)| !q.is_finite()) {
+        return Err(unsearched(
+            KinematicsError::NonFiniteJoints { joint, value }.into(),
+        ));
+    }
+    arm.check_limits(&start).map_err(|reason| {
+        unsearched(PlanError::Start {
+            pose: arm.pose(&start),
+            reason,
+        })
+    })?;
     let lattice = JointLattice::new(settings.joint_steps, start, arm.limits())
         .map_err(|e| unsearched(e.into()))?;
     if let Some(contact) = workspace.collision(arm, &start) {

@@ -12,6 +12,7 @@
 //! | **R**, rate-independent | `η_k ~ N(0, κ‖δq_k‖_Σ Σ)` over the path's steps | `κ L_Σ Σ` |
 //! | **G**, joint gain, `K` ticks of equal Σ-length | `η_j = δq_j ⊙ ξ_j`, `ξ_j ~ N(0, κΣ)` | `κ Σ_j D_j Σ D_j`, `D_j = diag(δq_j)` |
 //! | **P**, per-joint travel diffusion | `η_k ~ N(0, κ diag(Σ_ii |δq_k,i|))` | `κ Σ_k diag(Σ_ii |δq_k,i|)` |
+//! | **S**, joint gain at a joint-speed limit, `n_k = ⌈max_i |δq_k,i| / tick⌉` ticks a step | `η = (δq_k / n_k) ⊙ ξ`, `ξ ~ N(0, κΣ)` | `κ Σ_k D_k Σ D_k / n_k`, `D_k = diag(δq_k)` |
 //! | **A**, motion-independent jitter, `K` ticks | `η_j ~ N(0, κΣ)` | `κ K Σ` (the null control) |
 //!
 //! Trials are simulated step by step, each from its own random stream derived from the seed and
@@ -50,6 +51,18 @@ pub enum NoiseModel {
         /// `κ`.
         kappa: f64,
     },
+    /// **S**: every joint has the same speed limit, and each step of the path runs with its
+    /// fastest joint at the limit, in ticks of one duration: a step whose largest joint motion
+    /// is `m` takes `⌈m / tick⌉` ticks. Each tick's joint motion `δq` is multiplied by a gain
+    /// error `1 + ξ`, `ξ ~ N(0, κΣ)`, as under G, so the noise of a tick is proportional to the
+    /// joints' speed. Unlike G, a longer path takes longer, rather than every path the same
+    /// number of ticks.
+    SpeedLimited {
+        /// `κ`.
+        kappa: f64,
+        /// The largest joint motion in one tick, radians (the speed limit times the tick).
+        tick: f64,
+    },
     /// **A**: `ticks` ticks of noise `N(0, κΣ)` whatever the motion: the same for every path.
     Jitter {
         /// `κ`.
@@ -66,6 +79,7 @@ impl NoiseModel {
             Self::RateIndependent { .. } => 'R',
             Self::JointGain { .. } => 'G',
             Self::TravelDiffusion { .. } => 'P',
+            Self::SpeedLimited { .. } => 'S',
             Self::Jitter { .. } => 'A',
         }
     }
@@ -76,6 +90,7 @@ impl NoiseModel {
             Self::RateIndependent { kappa }
             | Self::JointGain { kappa, .. }
             | Self::TravelDiffusion { kappa }
+            | Self::SpeedLimited { kappa, .. }
             | Self::Jitter { kappa, .. } => kappa,
         }
     }
@@ -87,6 +102,7 @@ impl NoiseModel {
             Self::RateIndependent { .. } => Self::RateIndependent { kappa },
             Self::JointGain { ticks, .. } => Self::JointGain { kappa, ticks },
             Self::TravelDiffusion { .. } => Self::TravelDiffusion { kappa },
+            Self::SpeedLimited { tick, .. } => Self::SpeedLimited { kappa, tick },
             Self::Jitter { ticks, .. } => Self::Jitter { kappa, ticks },
         }
     }

@@ -28,6 +28,12 @@ pub enum UncertaintyError {
     /// A ticked model (G, A) with no ticks.
     #[error("the noise model needs at least one tick")]
     NoTicks,
+    /// A speed-limited model whose tick is not a finite positive angle.
+    #[error("the tick {value} is invalid: it must be a finite angle > 0 (radians a tick)")]
+    InvalidTick {
+        /// The value given.
+        value: f64,
+    },
     /// A path with no configuration.
     #[error("the joint path is empty: it needs at least the start configuration")]
     EmptyPath,
@@ -155,6 +161,14 @@ fn noise_steps<const N: usize>(
             .into_iter()
             .map(|d| Step::Gain(d * kappa.sqrt()))
             .collect(),
+        NoiseModel::SpeedLimited { tick, .. } => deltas
+            .iter()
+            .flat_map(|d| {
+                let largest = d.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                let ticks = (largest / tick).ceil().max(1.0) as usize;
+                std::iter::repeat_n(Step::Gain(d * (kappa.sqrt() / ticks as f64)), ticks)
+            })
+            .collect(),
     }
 }
 
@@ -222,6 +236,11 @@ fn check<const N: usize>(path: &[Joints<N>], model: NoiseModel) -> Result<(), Un
         NoiseModel::JointGain { ticks: 0, .. } | NoiseModel::Jitter { ticks: 0, .. }
     ) {
         return Err(UncertaintyError::NoTicks);
+    }
+    if let NoiseModel::SpeedLimited { tick, .. } = model
+        && !(tick.is_finite() && tick > 0.0)
+    {
+        return Err(UncertaintyError::InvalidTick { value: tick });
     }
     if path.is_empty() {
         return Err(UncertaintyError::EmptyPath);
