@@ -1,7 +1,7 @@
 //! Plans a scenario file: `cargo run --release --example plan -- scenarios/narrow-passage.toml`.
 //!
 //! Options override the file's `[planner]` table. `--json` prints one JSON object (`solved`,
-//! `cost`, `path`, `executed_sigma_length`, `least_sigma_length`, `stats`, `settings`, ...);
+//! `cost`, `lattice_cost` in joint space, `path`, `executed_sigma_length`, `least_sigma_length`, `stats`, `settings`, ...);
 //! `--svg FILE` draws the workspace, the obstacles,
 //! the path and the arm along it; `--export-edges FILE` writes every edge whose true cost the
 //! search evaluated as CSV.
@@ -15,8 +15,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use covplan::kinematics::Pose;
 use covplan::planner::Status;
-use covplan::planner::{Choice, Lookahead, SettingsError, SettingsFile};
+use covplan::planner::{Choice, Lookahead, SettingsError, SettingsFile, Space};
 use covplan::render::{Trace, workspace_figure};
 use covplan::scenario::{Problem, Solution};
 
@@ -184,6 +185,17 @@ fn run(args: &Args) -> Result<Status, Failure> {
     Ok(solution.plan.status)
 }
 
+/// The end effector's pose of an arm with links `links` at the joint angles `q`.
+fn pose_of(links: &[f64], q: &[f64]) -> Pose {
+    let (mut x, mut y, mut phi) = (0.0, 0.0, 0.0);
+    for (length, angle) in links.iter().zip(q) {
+        phi += angle;
+        x += length * phi.cos();
+        y += length * phi.sin();
+    }
+    Pose::new(x, y, phi)
+}
+
 /// The workspace with the path and the arm at a dozen points along it.
 fn draw(
     problem: &Problem,
@@ -199,17 +211,39 @@ fn draw(
                 .clone()
         })
         .collect();
+    let planner = &solution.settings.planner;
+    let (space, poses) = match planner.space {
+        // A joint step is a curve in the plane: drawn through 16 points.
+        Space::Joint => (
+            "joint space".to_owned(),
+            path.windows(2)
+                .flat_map(|pair| {
+                    (0..16).map(move |i| {
+                        let t = f64::from(i) / 16.0;
+                        let q: Vec<f64> = pair[0]
+                            .q
+                            .iter()
+                            .zip(&pair[1].q)
+                            .map(|(a, b)| a + (b - a) * t)
+                            .collect();
+                        pose_of(problem.links(), &q)
+                    })
+                })
+                .chain(path.last().map(covplan::planner::Waypoint::pose))
+                .collect(),
+        ),
+        _ => (
+            planner.metric.name().to_owned(),
+            path.iter().map(covplan::planner::Waypoint::pose).collect(),
+        ),
+    };
     let trace = Trace {
         label: match solution.plan.cost {
-            Some(cost) => format!(
-                "{} ({}), cost {cost:.4}",
-                solution.settings.planner.algorithm,
-                solution.settings.planner.metric.name()
-            ),
+            Some(cost) => format!("{} ({space}), cost {cost:.4}", planner.algorithm),
             None => solution.plan.status.to_string(),
         },
         colour: (200, 40, 40),
-        poses: path.iter().map(covplan::planner::Waypoint::pose).collect(),
+        poses,
         arms,
     };
     let reach = problem.links().iter().sum();

@@ -60,6 +60,9 @@
 //! ik = "canonical"                 # canonical | seeded
 //! heuristic = "certified"          # certified | joint-distance | straight-line | none
 //! heading_scale = 1.0              # euclidean metric: metres per radian, > 0
+//! space = "task"                   # task (the SE(2) lattice) | joint (the joint lattice)
+//! joint_steps = 64                 # joint space: angles a turn per joint, 4 to 4096
+//! shortcut = true                  # joint space: shorten the path after the search
 //! # max_expansions = 1000000       # optional limits
 //! # time_limit = 10.0              # seconds
 //! ```
