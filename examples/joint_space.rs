@@ -8,9 +8,8 @@
 //! cargo run --release --example joint_space -- --scenarios my-scenarios/ --out figures/
 //! ```
 //!
-//! Every joint-space plan is checked: its cost equals the Σ-length of its configurations, it
-//! is never below the least motion, and Dijkstra, A\* and LRA\* find one lattice cost (at the
-//! smallest resolution listed); a failed check is an error.
+//! Every plan is checked: it is never below the least motion, and Dijkstra, A\* and LRA\* find
+//! one lattice cost (at the smallest resolution listed); a failed check is an error.
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -71,6 +71,27 @@ fn the_lattice_lists_its_block_wraps_free_joints_and_stops_at_limits() {
         limited.joints(limited.anchor()),
         Joints::from([0.0, 0.0, 0.0])
     );
+    // Limits beyond (−π, π], or at −π exactly: the lattice stays within the wrapped angles the
+    // limits allow, its anchor exact.
+    let anchor = Joints::from([-0.3, 0.1234, 0.0]);
+    for (lower, upper) in [
+        ([-10.0, -std::f64::consts::PI, 0.0], [0.0, 1e300, 0.0]),
+        ([-std::f64::consts::PI, -1.0, -3.0], [3.0, 2.0, 0.5]),
+    ] {
+        let limits = JointLimits::new(lower, upper).unwrap();
+        let lattice = JointLattice::new(16, anchor, Some(&limits)).unwrap();
+        assert_eq!(lattice.joints(lattice.anchor()), anchor);
+        assert!(lattice.size().iter().all(|&n| (1..=16).contains(&n)));
+        for index in 0..lattice.len() {
+            let cell = lattice.state_at(index).unwrap();
+            let q = lattice.joints(cell);
+            assert!(
+                limits.check(&q).is_ok(),
+                "{q:?} outside {lower:?} {upper:?}"
+            );
+            assert_eq!(lattice.cell_of(&q), Some(cell));
+        }
+    }
 }
 
 #[test]
@@ -293,47 +314,65 @@ fn the_heuristic_is_consistent_and_exact_on_the_free_lattice_for_three_links() {
             }
             let lattice =
                 JointLattice::new(10, Joints::from([0.0, 0.5, -0.5]), arm.limits()).unwrap();
-            let goal = arm.pose(&Joints::from([2.0, -1.2, 0.7]));
-            let query = JointQuery::new(&lattice, &arm, sigma, goal).unwrap();
-            let mut metric = JointMetric::new(query, &empty);
-            let mut heuristic = SelfMotionDistance::new(query);
-            assert!(heuristic.targets() > 0);
-            let mut out = Vec::new();
-            for _ in 0..400 {
-                let cell = lattice
-                    .state_at(rng.random_range(0..lattice.len()))
-                    .unwrap();
-                let here = heuristic.estimate(&JointNode::Cell(cell));
-                out.clear();
-                query.successors(&JointNode::Cell(cell), &mut out);
-                for &(next, edge) in &out {
-                    let cost = metric.cost(&JointNode::Cell(cell), &next, edge).unwrap();
+            // A goal off the lattice, and one whose configuration has its second joint on a
+            // lattice angle (three cells are then within a step of it in that joint).
+            let h = lattice.step();
+            let on_lattice = lattice.joints(lattice.cell([3, 1, 2]).unwrap());
+            for goal in [
+                arm.pose(&Joints::from([2.0, -1.2, 0.7])),
+                arm.pose(&(on_lattice + Joints::from([0.5 * h, 0.0, 0.3 * h]))),
+            ] {
+                let query = JointQuery::new(&lattice, &arm, sigma, goal).unwrap();
+                let mut metric = JointMetric::new(query, &empty);
+                let mut heuristic = SelfMotionDistance::new(query);
+                assert!(heuristic.targets() > 0);
+                let mut out = Vec::new();
+                for _ in 0..400 {
+                    let cell = lattice
+                        .state_at(rng.random_range(0..lattice.len()))
+                        .unwrap();
+                    let here = heuristic.estimate(&JointNode::Cell(cell));
+                    out.clear();
+                    query.successors(&JointNode::Cell(cell), &mut out);
+                    for &(next, edge) in &out {
+                        let cost = metric.cost(&JointNode::Cell(cell), &next, edge).unwrap();
+                        assert!(
+                            (metric.estimate(&JointNode::Cell(cell), &next, edge) - cost).abs()
+                                < 1e-12
+                        );
+                        let there = heuristic.estimate(&next);
+                        assert!(
+                            here <= cost + there + 1e-9,
+                            "h({cell:?}) = {here} > {cost} + {there}"
+                        );
+                    }
+                }
+                if index == 0 {
+                    // With a diagonal Σ the heuristic is the exact cost to go on the free lattice:
+                    // A* expands only states on an optimal path and ties.
+                    let start = lattice.anchor();
+                    let h = heuristic.estimate(&JointNode::Cell(start));
+                    let optimum = covplan::search::Dijkstra::new(&query, &mut metric)
+                        .search(
+                            &JointNode::Cell(start),
+                            covplan::search::GoalState(JointNode::Goal),
+                        )
+                        .unwrap()
+                        .cost;
                     assert!(
-                        (metric.estimate(&JointNode::Cell(cell), &next, edge) - cost).abs() < 1e-12
-                    );
-                    let there = heuristic.estimate(&next);
-                    assert!(
-                        here <= cost + there + 1e-9,
-                        "h({cell:?}) = {here} > {cost} + {there}"
+                        (h - optimum).abs() < 1e-9,
+                        "h {h} against the optimum {optimum}"
                     );
                 }
-            }
-            if index == 0 {
-                // With a diagonal Σ the heuristic is the exact cost to go on the free lattice:
-                // A* expands only states on an optimal path and ties.
-                let start = lattice.anchor();
-                let h = heuristic.estimate(&JointNode::Cell(start));
-                let optimum = covplan::search::Dijkstra::new(&query, &mut metric)
-                    .search(
-                        &JointNode::Cell(start),
-                        covplan::search::GoalState(JointNode::Goal),
-                    )
-                    .unwrap()
-                    .cost;
-                assert!(
-                    (h - optimum).abs() < 1e-9,
-                    "h {h} against the optimum {optimum}"
-                );
+                // At every cell that connects, the heuristic is at most the connection's cost.
+                for index in 0..lattice.len() {
+                    let cell = lattice.state_at(index).unwrap();
+                    if let Some(end) = query.connection(cell) {
+                        let cost = sigma.norm(&(end - lattice.joints(cell)));
+                        let h = heuristic.estimate(&JointNode::Cell(cell));
+                        assert!(h <= cost + 1e-9, "h({cell:?}) = {h} > connection {cost}");
+                    }
+                }
             }
         }
     }

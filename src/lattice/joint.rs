@@ -95,8 +95,10 @@ pub enum JointLatticeError {
 pub struct JointLattice<const N: usize> {
     steps: u32,
     step: f64,
-    /// Joint `j`'s angle at coordinate 0.
-    first: [f64; N],
+    /// The anchor's angles (wrapped) and coordinates: joint `j` at coordinate `c` is at
+    /// `anchor_angles[j] + (c − anchor_coords[j])·h`, exact at the anchor.
+    anchor_angles: [f64; N],
+    anchor_coords: [u32; N],
     anchor: JointCell,
     size: [u32; N],
     wraps: [bool; N],
@@ -126,7 +128,7 @@ impl<const N: usize> JointLattice<N> {
             return Err(JointLatticeError::TooManyJoints { joints: N });
         }
         let step = TAU / f64::from(steps);
-        let mut first = [0.0; N];
+        let mut anchor_angles = [0.0; N];
         let mut anchor_coords = [0; N];
         let mut size = [steps; N];
         let mut wraps = [true; N];
@@ -136,7 +138,7 @@ impl<const N: usize> JointLattice<N> {
                 return Err(JointLatticeError::NonFiniteAnchor { joint, value });
             }
             let angle = wrap_angle(value);
-            first[joint] = angle;
+            anchor_angles[joint] = angle;
             let Some(limits) = limits else { continue };
             let (lower, upper) = (limits.lower()[joint], limits.upper()[joint]);
             if lower <= -PI && upper >= PI {
@@ -150,12 +152,24 @@ impl<const N: usize> JointLattice<N> {
                     upper,
                 });
             }
-            // The steps below and above the anchor that stay within the limits.
-            let below = ((angle - lower) / step).floor() as u32;
-            let above = ((upper - angle) / step).floor() as u32;
-            first[joint] = angle - f64::from(below) * step;
-            anchor_coords[joint] = below;
-            size[joint] = (below + above + 1).min(steps);
+            // The steps below and above the anchor that stay within the limits and within the
+            // wrapped angles (−π, π], which a limited joint does not leave.
+            let (lowest, highest) = (lower.max(-PI), upper.min(PI));
+            let at = |k: f64| angle + k * step;
+            let mut below = ((angle - lowest) / step)
+                .floor()
+                .clamp(0.0, f64::from(steps));
+            while below > 0.0 && (at(-below) < lowest || at(-below) <= -PI) {
+                below -= 1.0;
+            }
+            let mut above = ((highest - angle) / step)
+                .floor()
+                .clamp(0.0, f64::from(steps));
+            while above > 0.0 && at(above) > highest {
+                above -= 1.0;
+            }
+            anchor_coords[joint] = below as u32;
+            size[joint] = ((below + above) as u32 + 1).min(steps);
             wraps[joint] = false;
         }
         let cells: u128 = size.iter().map(|&n| u128::from(n)).product();
@@ -166,15 +180,12 @@ impl<const N: usize> JointLattice<N> {
         for joint in 1..N {
             strides[joint] = strides[joint - 1] * size[joint - 1];
         }
-        let anchor = JointCell(
-            (0..N)
-                .map(|joint| anchor_coords[joint] * strides[joint])
-                .sum(),
-        );
+        let anchor = JointCell((0..N).map(|j| anchor_coords[j] * strides[j]).sum());
         Ok(Self {
             steps,
             step,
-            first,
+            anchor_angles,
+            anchor_coords,
             anchor,
             size,
             wraps,
@@ -260,17 +271,31 @@ impl<const N: usize> JointLattice<N> {
 
     /// Joint `joint`'s angle at coordinate `coord`, wrapped to (−π, π].
     pub fn angle(&self, joint: usize, coord: u32) -> f64 {
-        wrap_angle(self.first[joint] + f64::from(coord) * self.step)
+        let steps = f64::from(coord) - f64::from(self.anchor_coords[joint]);
+        wrap_angle(self.anchor_angles[joint] + steps * self.step)
+    }
+
+    /// The motion of joint `joint` from the angle `from` to the angle `to` within the lattice:
+    /// the shorter way round for a joint that wraps, within the limits (no wrap) for one that
+    /// does not.
+    pub fn difference(&self, joint: usize, from: f64, to: f64) -> f64 {
+        if self.wraps[joint] {
+            wrap_angle(to - from)
+        } else {
+            wrap_angle(to) - wrap_angle(from)
+        }
     }
 
     /// Where `angle` falls along joint `joint`'s coordinates, in steps from coordinate 0: in
     /// `[0, K)` for a joint that wraps; for a limited joint, negative below its first angle
     /// (the angle is wrapped first, and compared as limits are).
     pub fn position(&self, joint: usize, angle: f64) -> f64 {
+        let from = self.anchor_angles[joint];
+        let offset = self.difference(joint, from, angle) / self.step;
         if self.wraps[joint] {
-            wrap_angle(angle - self.first[joint]).rem_euclid(TAU) / self.step
+            offset.rem_euclid(f64::from(self.steps))
         } else {
-            (wrap_angle(angle) - self.first[joint]) / self.step
+            offset + f64::from(self.anchor_coords[joint])
         }
     }
 

@@ -37,8 +37,10 @@ pub enum JointEdge {
 /// A cell connects to the goal when a configuration `g` of the goal's self-motion set lies in
 /// the block of its neighbours: the cell's first `N − 3` joints kept, the last three solved in
 /// closed form ([`PlanarArm::complete`]), each of them within one step `h` of the cell's angle
-/// (and within the limits). Every configuration of the set is within a step of some cell in
-/// every joint, so this loses none of it; as `h` shrinks the connected cells close in on it.
+/// (and within the limits). For 3 links every configuration of the set is within a step of
+/// some cell, so none of it is lost. For more links the connected configurations are those
+/// whose first `N − 3` joints are lattice angles, a grid over the set that the lattice's
+/// resolution refines (the shortcuts then reach the rest: [`shortcut`](crate::planner::shortcut)).
 /// The motion ends at `g` exactly, so a plan reaches the goal pose to rounding.
 #[derive(Clone, Copy, Debug)]
 pub struct JointQuery<'a, const N: usize> {
@@ -117,14 +119,8 @@ impl<'a, const N: usize> JointQuery<'a, N> {
             .into_iter()
             .flatten()
         {
-            let mut motion = Joints::<N>::zeros();
-            for joint in 0..N {
-                motion[joint] = if self.lattice.wraps(joint) {
-                    wrap_angle(g[joint] - q[joint])
-                } else {
-                    g[joint] - q[joint]
-                };
-            }
+            let motion =
+                Joints::<N>::from_fn(|joint, _| self.lattice.difference(joint, q[joint], g[joint]));
             if motion.iter().any(|m| m.abs() > reach)
                 || limits.is_some_and(|limits| limits.check(&g).is_err())
             {
@@ -164,31 +160,38 @@ impl<'a, const N: usize> JointQuery<'a, N> {
                 .into_iter()
                 .flatten()
             {
-                // The coordinates below and above g's angle in each of the last three joints.
-                let near: [[Option<u32>; 2]; 3] = std::array::from_fn(|k| {
+                // The coordinates within a step of g's angle in each of the last three joints:
+                // up to three, when g's angle is a lattice angle. `connection` then keeps those
+                // it connects.
+                let near: [Vec<u32>; 3] = std::array::from_fn(|k| {
                     let joint = N - 3 + k;
-                    let position = lattice.position(joint, g[joint]).floor();
-                    let (n, wraps) = (size[joint], lattice.wraps(joint));
-                    [position, position + 1.0].map(|c| match c {
-                        c if c >= 0.0 && c < f64::from(n) => Some(c as u32),
-                        c if wraps && c >= f64::from(n) => Some(c as u32 - n),
-                        _ => None,
-                    })
+                    let position = lattice.position(joint, g[joint]);
+                    let (n, wraps) = (i64::from(size[joint]), lattice.wraps(joint));
+                    let (low, high) = (
+                        (position - 1.0 - 1e-9).ceil(),
+                        (position + 1.0 + 1e-9).floor(),
+                    );
+                    (low as i64..=high as i64)
+                        .filter_map(|c| match c {
+                            c if (0..n).contains(&c) => Some(c),
+                            c if wraps => Some(c.rem_euclid(n)),
+                            _ => None,
+                        })
+                        .map(|c| c as u32)
+                        .collect()
                 });
-                for corner in 0..8 {
-                    let mut inside = true;
-                    for k in 0..3 {
-                        match near[k][(corner >> k) & 1] {
-                            Some(c) => coords[N - 3 + k] = c,
-                            None => inside = false,
+                for &a in &near[0] {
+                    for &b in &near[1] {
+                        for &c in &near[2] {
+                            coords[N - 3..].copy_from_slice(&[a, b, c]);
+                            let Some(cell) = lattice.cell(coords) else {
+                                continue;
+                            };
+                            if let Some(end) = self.connection(cell) {
+                                let length = self.sigma.norm(&(end - lattice.joints(cell)));
+                                cells.push((cell, length));
+                            }
                         }
-                    }
-                    let Some(cell) = lattice.cell(coords).filter(|_| inside) else {
-                        continue;
-                    };
-                    if let Some(end) = self.connection(cell) {
-                        let length = self.sigma.norm(&(end - lattice.joints(cell)));
-                        cells.push((cell, length));
                     }
                 }
             }
@@ -305,7 +308,7 @@ impl<'a, const N: usize> JointMetric<'a, N> {
         &self.query
     }
 
-    /// The work done so far: collision tests and connections (counted as IK calls).
+    /// The work done so far: collision tests, and the connections priced (counted as IK calls).
     pub fn arm_stats(&self) -> ArmStats {
         ArmStats {
             metric: self.stats(),
@@ -336,7 +339,9 @@ impl<'a, const N: usize> JointMetric<'a, N> {
         free
     }
 
-    /// Whether the motion from `from` to `to` (neither end tested) is free of collision.
+    /// Whether the motion from `from` to `to` is free of collision, `to` itself tested only if
+    /// `test_end` (a cell's test is kept by [`is_free`](Self::is_free); a connection's end is
+    /// not a cell).
     fn motion_is_free(&mut self, from: &Joints<N>, to: &Joints<N>, test_end: bool) -> bool {
         let Some(workspace) = self.workspace else {
             return true;
@@ -421,8 +426,8 @@ impl<const N: usize> Metric<JointNode, JointEdge> for JointMetric<'_, N> {
 ///
 /// Joints that wrap are measured the shorter way round, limited joints within their range.
 /// Obstacles are ignored, so it is exact only among none. The goal's cells number `K^(N−3)`
-/// times at most 16; beyond 4096 settings of the free joints (5 links and more at the usual
-/// resolutions) the heuristic falls back to the task-space bound `c·|x(q) − x_goal|_W` of the
+/// times at most 54; with more than 4096 settings of the free joints (5 links above 64 angles a
+/// turn, 6 links and more at the usual resolutions) the heuristic falls back to the task-space bound `c·|x(q) − x_goal|_W` of the
 /// certified heuristic ([`certified_bound_constant`]), which is also consistent, and weak.
 #[derive(Clone, Debug)]
 pub struct SelfMotionDistance<'a, const N: usize> {
@@ -493,8 +498,9 @@ impl<'a, const N: usize> SelfMotionDistance<'a, N> {
         total
     }
 
-    /// The heuristic at the configuration `q` (wrapped).
+    /// The heuristic at the configuration `q`.
     pub fn from_joints(&self, q: &Joints<N>) -> f64 {
+        let q = &crate::kinematics::wrap_joints(q);
         if let Some(c) = self.bound {
             let d = self.query.arm().pose(q).difference(&self.query.goal());
             return c * weighted_length(&d, BOUND_HEADING_SCALE);
@@ -502,13 +508,8 @@ impl<'a, const N: usize> SelfMotionDistance<'a, N> {
         let lattice = self.query.lattice();
         let count = self.targets.len();
         let measure = |(target, connection): &(Joints<N>, f64)| {
-            let delta = Joints::<N>::from_fn(|joint, _| {
-                if lattice.wraps(joint) {
-                    wrap_angle(target[joint] - q[joint])
-                } else {
-                    target[joint] - q[joint]
-                }
-            });
+            let delta =
+                Joints::<N>::from_fn(|joint, _| lattice.difference(joint, q[joint], target[joint]));
             self.distance(&delta) + connection
         };
         // Walk out both ways from the first joint's angle: the first joint's difference alone

@@ -18,8 +18,9 @@ use crate::search::{
 /// the start to a configuration at the goal pose.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointPlan<const N: usize> {
-    /// The configurations, from the start to the goal; consecutive ones differ by a lattice step
-    /// (the last by the connection), not wrapped, so a joint that turns past ±π keeps counting.
+    /// The configurations, from the start to the goal, moved between in straight joint
+    /// motions: lattice steps and the connection, or the shortcuts that replaced them. Not
+    /// wrapped, so a joint that turns past ±π keeps counting.
     pub joints: Vec<Joints<N>>,
     /// The end effector's pose at each.
     pub poses: Vec<Pose>,
@@ -30,7 +31,8 @@ pub struct JointPlan<const N: usize> {
     pub lattice_cost: f64,
     /// The search's statistics.
     pub stats: Stats,
-    /// Collision tests and connections (counted as IK calls) during the search.
+    /// Collision tests during the search and the shortcuts, and the connections priced and
+    /// least motions tried (counted as IK calls).
     pub arm_stats: ArmStats,
 }
 

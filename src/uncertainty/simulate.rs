@@ -161,12 +161,14 @@ fn noise_steps<const N: usize>(
             .into_iter()
             .map(|d| Step::Gain(d * kappa.sqrt()))
             .collect(),
+        // A step's `n` ticks each add gain noise of `δq/n`: their sum is one draw of `n` times
+        // that variance, `κ DΣD / n`, so one noise step stands for them.
         NoiseModel::SpeedLimited { tick, .. } => deltas
             .iter()
-            .flat_map(|d| {
+            .map(|d| {
                 let largest = d.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-                let ticks = (largest / tick).ceil().max(1.0) as usize;
-                std::iter::repeat_n(Step::Gain(d * (kappa.sqrt() / ticks as f64)), ticks)
+                let ticks = (largest / tick).ceil().max(1.0);
+                Step::Gain(d * (kappa / ticks).sqrt())
             })
             .collect(),
     }
