@@ -262,13 +262,13 @@ impl<const N: usize> PreparedQuery<N> {
         self.plan_counted().map_err(|(error, _)| error)
     }
 
-    /// Plans the query in joint space ([`plan_joint_space`]), from the start configuration to
+    /// Plans the query in joint space ([`plan_joint_space`](super::plan_joint_space)), from the start configuration to
     /// the goal as given (a joint-space plan reaches it exactly: no lattice point to snap to),
     /// among the table's obstacles.
     ///
     /// # Errors
     ///
-    /// As [`plan_joint_space`].
+    /// As [`plan_joint_space`](super::plan_joint_space).
     pub fn plan_joint_space(&self) -> Result<JointPlan<N>, PlanError> {
         self.plan_joint_counted().map_err(|(error, _)| error)
     }
