@@ -3,16 +3,16 @@
 
 use std::fmt;
 
-use super::{Algorithm, HeuristicKind, PlanError, PlannerSettings, report, sigma_length};
+use super::{
+    Algorithm, HeuristicKind, PlanError, PlannerSettings, report, run_search, sigma_length,
+};
 use crate::collision::Workspace;
 use crate::kinematics::{
     Covariance, Joints, KinematicsError, PlanarArm, Pose, Unusable, wrap_joints,
 };
-use crate::lattice::{JointCell, JointLattice};
+use crate::lattice::JointLattice;
 use crate::metric::{ArmStats, JointMetric, JointNode, JointQuery, SelfMotionDistance};
-use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, LraStar, Path, SearchError, Stats, Zero,
-};
+use crate::search::{Stats, Zero};
 
 /// A joint-space plan: the configurations the arm moves through in straight joint steps, from
 /// the start to a configuration at the goal pose.
@@ -128,17 +128,27 @@ pub(crate) fn plan_joint_counted<const N: usize>(
     }
     let query = JointQuery::new(&lattice, arm, sigma, *goal).map_err(|e| unsearched(e.into()))?;
     let mut metric = JointMetric::new(query, workspace);
+    let start_cell = JointNode::Cell(lattice.anchor());
     let path = match (settings.algorithm, settings.heuristic) {
-        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
-            search(&query, &mut metric, Zero, settings, lattice.anchor())
-        }
-        _ => search(
+        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => run_search(
             &query,
             &mut metric,
-            SelfMotionDistance::new(query),
+            Zero,
             settings,
-            lattice.anchor(),
+            &start_cell,
+            JointNode::Goal,
         ),
+        _ => {
+            let heuristic = SelfMotionDistance::new(query);
+            run_search(
+                &query,
+                &mut metric,
+                heuristic,
+                settings,
+                &start_cell,
+                JointNode::Goal,
+            )
+        }
     }
     .map_err(|error| (error.into(), metric.arm_stats()))?;
     let mut joints: Vec<Joints<N>> = Vec::with_capacity(path.states.len());
@@ -167,31 +177,6 @@ pub(crate) fn plan_joint_counted<const N: usize>(
         stats: path.stats,
         arm_stats,
     })
-}
-
-/// The search `settings` name on `query`, with `heuristic` (Dijkstra ignores it).
-fn search<const N: usize, H: Heuristic<JointNode>>(
-    query: &JointQuery<'_, N>,
-    metric: &mut JointMetric<'_, N>,
-    heuristic: H,
-    settings: &PlannerSettings,
-    start: JointCell,
-) -> Result<Path<JointNode>, SearchError<JointNode>> {
-    let start = JointNode::Cell(start);
-    let goal = GoalState(JointNode::Goal);
-    match settings.algorithm {
-        Algorithm::Dijkstra => Dijkstra::new(query, metric)
-            .limits(settings.limits)
-            .search(&start, goal),
-        Algorithm::Lra(lookahead) => LraStar::new(query, metric, heuristic)
-            .lookahead(lookahead)
-            .limits(settings.limits)
-            .search(&start, goal),
-        Algorithm::AStar => AStar::new(query, metric, heuristic)
-            .weight(settings.weight)
-            .limits(settings.limits)
-            .search(&start, goal),
-    }
 }
 
 /// Largest joint motion a shortcut may make, radians: below a half turn, so that the straight

@@ -273,22 +273,40 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
     start: Se2Cell,
     goal: Se2Cell,
 ) -> (Result<Path<Se2Cell>, SearchError<Se2Cell>>, ArmStats) {
-    let lattice = nodes.lattice();
     let before = nodes.stats();
-    let found = match settings.algorithm {
+    let found = run_search(nodes.lattice(), metric, heuristic, settings, &start, goal);
+    (found, nodes.stats().since(&before))
+}
+
+/// The search `settings` name on `lattice` from `start` to `goal`: Dijkstra (which ignores
+/// `heuristic`), weighted A\* or LRA\*, under the settings' limits. Task and joint space alike.
+fn run_search<L, M, H>(
+    lattice: &L,
+    metric: M,
+    heuristic: H,
+    settings: &PlannerSettings,
+    start: &L::State,
+    goal: L::State,
+) -> Result<Path<L::State>, SearchError<L::State>>
+where
+    L: crate::search::Lattice,
+    M: Metric<L::State, L::Edge>,
+    H: Heuristic<L::State>,
+{
+    let goal = GoalState(goal);
+    match settings.algorithm {
         Algorithm::Dijkstra => Dijkstra::new(lattice, metric)
             .limits(settings.limits)
-            .search(&start, GoalState(goal)),
+            .search(start, goal),
         Algorithm::Lra(lookahead) => LraStar::new(lattice, metric, heuristic)
             .lookahead(lookahead)
             .limits(settings.limits)
-            .search(&start, GoalState(goal)),
+            .search(start, goal),
         Algorithm::AStar => AStar::new(lattice, metric, heuristic)
             .weight(settings.weight)
             .limits(settings.limits)
-            .search(&start, GoalState(goal)),
-    };
-    (found, nodes.stats().since(&before))
+            .search(start, goal),
+    }
 }
 
 /// The nodes along `cells` as the policy gives them: canonical per cell, or seeded IK chained
