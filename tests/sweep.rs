@@ -254,9 +254,18 @@ fn collision_checks_are_recorded_and_summarised_where_there_are_obstacles() {
     let text = markdown(&among);
     assert!(text.contains("configurations checked: median |"), "{text}");
     assert!(
-        text.contains(&format!(" {} |\n", checks("astar"))),
+        text.contains(&format!("| {} |", checks("astar"))),
         "{text}"
     );
+    // Arm problems show the executed Σ-length and its ratio to the bound; covplan's planners
+    // return one path, so it comes when they end.
+    assert!(text.contains("executed Σ-length: median"), "{text}");
+    let astar = &runs_of(&among, "narrow-passage-coarse", "astar")[0];
+    assert_eq!(astar.time_first_solution, Some(astar.time_total));
+    let line = &table(&among)["narrow-passage-coarse"][0];
+    let ratio = astar.executed_sigma_length.unwrap() / astar.least_sigma_length.unwrap();
+    assert!(ratio >= 1.0 - 1e-12, "{ratio}");
+    assert_eq!(line.to_bound.unwrap().median, ratio);
 
     let free = sweep(&[ProblemSpec::PartConn], "astar", 1);
     assert!(free.iter().all(|r| r.collision_checks == 0));

@@ -178,7 +178,16 @@ impl Problem {
             Err(SolveError::Links { links: self.links.len() }))
     }
 
-    fn solve_for<const N: usize>(&self, record_edges: bool) -> Result<Solution, SolveError> {
+    /// The problem's planner for an arm of `N` links: the arm with its limits, Σ, the lattice,
+    /// the posture, the obstacles and the settings, as [`solve`](Self::solve) plans with. Other
+    /// programs (a peer planner, a search of your own) start from it to plan exactly this
+    /// problem; [`ArmPlanner::prepare`] then gives its start configuration.
+    ///
+    /// # Errors
+    ///
+    /// [`SolveError::Links`] when the problem's arm does not have `N` links; [`SolveError::Plan`]
+    /// for limits or a Σ that the arm refuses.
+    pub fn planner<const N: usize>(&self) -> Result<ArmPlanner<N>, SolveError> {
         let links: [f64; N] = self
             .links
             .as_slice()
@@ -193,13 +202,18 @@ impl Problem {
             arm = arm.with_limits(JointLimits::new(lower, upper).map_err(PlanError::from)?);
         }
         let sigma = Covariance::<N>::from_row_slice(&self.sigma).map_err(PlanError::from)?;
-        let query = ArmPlanner::with_covariance(arm, sigma)?
+        Ok(ArmPlanner::with_covariance(arm, sigma)?
             .resolution(self.resolution)
             .headings(self.headings)
             .bounds(self.x, self.y)
             .posture(std::array::from_fn(|i| self.posture[i]))
             .obstacles(self.workspace.clone())
-            .settings(self.planning)
+            .settings(self.planning))
+    }
+
+    fn solve_for<const N: usize>(&self, record_edges: bool) -> Result<Solution, SolveError> {
+        let query = self
+            .planner::<N>()?
             .recording_edges(record_edges)
             .prepare(self.start, self.goal)?;
         let plan = query.plan_report()?;

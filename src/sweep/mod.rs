@@ -342,6 +342,11 @@ pub struct Record {
     /// Wall-clock time of the search, seconds (for a scenario, after its node table is built:
     /// the table's memory is in `peak_memory_bytes`, its time is not here).
     pub time_total: f64,
+    /// When the first path was found, seconds: `time_total` for covplan's planners, which
+    /// return one path; earlier for an anytime planner (a peer's, such as OMPL's RRT\*) that
+    /// goes on improving it until its budget is spent. Empty when none was found.
+    #[serde(default)]
+    pub time_first_solution: Option<f64>,
     /// Time spent evaluating edges (inverse kinematics, collision checks, true costs), seconds.
     pub time_evaluating: f64,
     /// The rest: the search itself, seconds.
@@ -612,6 +617,7 @@ impl Job {
             path_edges: outcome.path_edges,
             optimal: outcome.optimal,
             time_total: total,
+            time_first_solution: (outcome.status == "solved").then_some(total),
             time_evaluating: evaluating,
             time_searching: total - evaluating,
             expansions: outcome.stats.expansions,

@@ -58,6 +58,13 @@ pub struct Line {
     pub expansions: Spread,
     /// Configurations checked for collision per run (all runs).
     pub collision_checks: Spread,
+    /// Time to the first path, seconds (solved runs; `None` if none was solved).
+    pub first_solution: Option<Spread>,
+    /// The executed Σ-length of the path (arm problems, solved runs).
+    pub sigma_length: Option<Spread>,
+    /// The executed Σ-length over the least of any joint motion (arm problems, solved runs):
+    /// 1 is the best motion there is.
+    pub to_bound: Option<Spread>,
 }
 
 /// Per problem, per planner (in planner order): the summary lines.
@@ -72,6 +79,12 @@ pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
     let mut tables: BTreeMap<String, Vec<Line>> = BTreeMap::new();
     for ((problem, key), runs) in groups {
         let column = |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).collect::<Vec<_>>();
+        let solved = |f: fn(&Record) -> Option<f64>| {
+            runs.iter()
+                .filter(|r| r.solved)
+                .filter_map(|r| f(r))
+                .collect::<Vec<_>>()
+        };
         let spread = |f| {
             Spread::of(&column(f)).unwrap_or(Spread {
                 median: f64::NAN,
@@ -87,6 +100,11 @@ pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
             evaluations: spread(|r| r.edge_evaluations as f64),
             expansions: spread(|r| r.expansions as f64),
             collision_checks: spread(|r| r.collision_checks as f64),
+            first_solution: Spread::of(&solved(|r| r.time_first_solution)),
+            sigma_length: Spread::of(&solved(|r| r.executed_sigma_length)),
+            to_bound: Spread::of(&solved(|r| {
+                Some(r.executed_sigma_length? / r.least_sigma_length?)
+            })),
         });
     }
     tables
@@ -116,28 +134,31 @@ impl PlannerKey {
 pub fn markdown(records: &[Record]) -> String {
     let mut out = String::new();
     for (problem, lines) in table(records) {
-        // Configurations checked only where there are obstacles to check them against.
+        // Configurations checked only where there are obstacles to check them against; the
+        // path's Σ-length only on arm problems.
         let checks = lines.iter().any(|line| line.collision_checks.median > 0.0);
+        let lengths = lines.iter().any(|line| line.sigma_length.is_some());
         let _ = writeln!(out, "### {problem}\n");
-        let _ = writeln!(
+        let _ = write!(
             out,
-            "| planner | solved | time (ms): median [Q1, Q3] | edge evaluations: median [Q1, Q3] | expansions: median |{}",
-            if checks {
-                " configurations checked: median |"
-            } else {
-                ""
-            }
+            "| planner | solved | time (ms): median [Q1, Q3] | first path (ms): median | edge evaluations: median [Q1, Q3] | expansions: median |"
         );
-        let _ = writeln!(
-            out,
-            "|---|---:|---:|---:|---:|{}",
-            if checks { "---:|" } else { "" }
-        );
+        let mut rule = String::from("|---|---:|---:|---:|---:|---:|");
+        if checks {
+            out.push_str(" configurations checked: median |");
+            rule.push_str("---:|");
+        }
+        if lengths {
+            out.push_str(" executed Σ-length: median [Q1, Q3] | / bound: median |");
+            rule.push_str("---:|---:|");
+        }
+        let _ = writeln!(out, "\n{rule}");
+        let ms = |x: f64| x * 1e3;
+        let missing = "–".to_owned();
         for line in lines {
-            let ms = |x: f64| x * 1e3;
             let _ = write!(
                 out,
-                "| {} | {}/{} ({:.0} %) | {:.2} [{:.2}, {:.2}] | {:.0} [{:.0}, {:.0}] | {:.0} |",
+                "| {} | {}/{} ({:.0} %) | {:.2} [{:.2}, {:.2}] | {} | {:.0} [{:.0}, {:.0}] | {:.0} |",
                 line.planner,
                 line.solved,
                 line.runs,
@@ -145,6 +166,8 @@ pub fn markdown(records: &[Record]) -> String {
                 ms(line.time.median),
                 ms(line.time.q1),
                 ms(line.time.q3),
+                line.first_solution
+                    .map_or_else(|| missing.clone(), |s| format!("{:.2}", ms(s.median))),
                 line.evaluations.median,
                 line.evaluations.q1,
                 line.evaluations.q3,
@@ -152,6 +175,18 @@ pub fn markdown(records: &[Record]) -> String {
             );
             if checks {
                 let _ = write!(out, " {:.0} |", line.collision_checks.median);
+            }
+            if lengths {
+                let _ = write!(
+                    out,
+                    " {} | {} |",
+                    line.sigma_length.map_or_else(
+                        || missing.clone(),
+                        |s| format!("{:.4} [{:.4}, {:.4}]", s.median, s.q1, s.q3)
+                    ),
+                    line.to_bound
+                        .map_or_else(|| missing.clone(), |s| format!("{:.3}", s.median)),
+                );
             }
             let _ = writeln!(out);
         }

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# covplan's joint-space planners and OMPL's on the same scenario files, side by side: builds the
+# harness (build.sh), runs covplan's sweep in joint space and ompl_peer on every scenario file of
+# a folder, one run at a time, and merges the records into one summary (OUT/merged/summary.md).
+#
+# usage: peers/ompl/compare.sh [--runs N] [--covplan-runs N] [--budgets LIST] [--planners LIST]
+#                              [--out DIR] [--debug] [SCENARIO_DIR]
+# defaults: 10 OMPL runs per planner and budget, 3 covplan runs (its planners are deterministic),
+# budgets 0.1,1 s, every OMPL planner ompl_peer knows, out/ompl, scenarios/. --debug builds
+# everything unoptimised: a smoke test, whose timings mean nothing.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+debug="" runs=10 covplan_runs=3 budgets=0.1,1 planners="" out="$root/out/ompl" scenarios="$root/scenarios"
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --runs) runs="$2"; shift 2 ;;
+        --covplan-runs) covplan_runs="$2"; shift 2 ;;
+        --budgets) budgets="$2"; shift 2 ;;
+        --planners) planners="$2"; shift 2 ;;
+        --out) out="$2"; shift 2 ;;
+        --debug) debug=--debug; shift ;;
+        -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+        -*) echo "compare.sh: unknown option $1" >&2; exit 2 ;;
+        *) scenarios="$1"; shift ;;
+    esac
+done
+
+"$here/build.sh" $debug
+cd "$root"
+if [ -n "$debug" ]; then
+    cargo build --quiet --example sweep
+    sweep="$root/target/debug/examples/sweep"
+else
+    cargo build --release --quiet --example sweep
+    sweep="$root/target/release/examples/sweep"
+fi
+
+echo "== covplan: A* and LRA*(1) in joint space, one run at a time"
+rm -rf "$out/covplan" "$out/ompl"
+"$sweep" --scenarios "$scenarios" --spaces joint --planners astar,lra:1 \
+    --runs "$covplan_runs" --threads 1 --out "$out/covplan" >/dev/null
+jobs=$(wc -l <"$out/covplan/records.jsonl")
+
+echo "== OMPL at budgets $budgets s, $runs runs each"
+"$here/build/ompl_peer" ${planners:+--planners "$planners"} --budgets "$budgets" \
+    --runs "$runs" --first-job "$jobs" --out "$out/ompl" "$scenarios"/*.toml
+
+echo "== merged"
+"$sweep" --merge "$out/covplan" "$out/ompl" --out "$out/merged"
