@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use clap::Parser;
 use covplan::kinematics::IkSettings;
 use covplan::lattice::Se2Cell;
-use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy};
+use covplan::metric::{ArmMetric, ArmNodes, CertifiedBound, EdgeCost, IkPolicy, weighted_length};
 use covplan::paper::Scenario;
 use covplan::planner::Algorithm;
 use covplan::render::{Series, line_chart};
@@ -583,10 +583,46 @@ fn part_conn_benchmark(graphs: usize) -> Result<Vec<Tally>, String> {
 // The covariant lattice
 // ---------------------------------------------------------------------------------------------
 
-/// A metric that spins for `delay` on every evaluation, as a collision check would.
+/// Which estimate a lazy search gets on the covariant lattice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Estimate {
+    /// The metric's own: the edge's cost without its tests.
+    Metric,
+    /// The certified bound `c·|Δx|_W`, the estimate before the metric's own.
+    Certified,
+}
+
+impl Estimate {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Metric => "the edge's cost without its tests",
+            Self::Certified => "certified bound c·|Δx|_W",
+        }
+    }
+}
+
+/// How close the estimate of each evaluated edge came to its cost.
+#[derive(Clone, Copy, Debug, Default)]
+struct EstimateQuality {
+    /// Edges evaluated.
+    evaluated: u64,
+    /// Of those, edges with a finite cost.
+    finite: u64,
+    /// Of those, edges whose estimate was at least half their cost.
+    within_half: u64,
+}
+
+/// A metric that spins for `delay` on every evaluation, as a collision check would; optionally
+/// it gives the certified bound as its estimate, and tallies the estimate of every evaluated
+/// edge against its cost (untimed runs only: the tally takes time).
 struct Delayed<M> {
     inner: M,
     delay: Duration,
+    /// `(c, r)` of the certified bound, when it is the estimate.
+    certified: Option<(f64, f64)>,
+    /// The tally, when kept.
+    quality: Option<EstimateQuality>,
+    moves: Vec<[f64; 3]>,
 }
 
 impl<M: Metric<Se2Cell, u8>> Metric<Se2Cell, u8> for Delayed<M> {
@@ -596,10 +632,23 @@ impl<M: Metric<Se2Cell, u8>> Metric<Se2Cell, u8> for Delayed<M> {
         while started.elapsed() < self.delay {
             std::hint::spin_loop();
         }
+        if self.quality.is_some() {
+            let estimate = self.estimate(from, to, edge);
+            if let Some(quality) = &mut self.quality {
+                quality.evaluated += 1;
+                if let Some(cost) = cost {
+                    quality.finite += 1;
+                    quality.within_half += u64::from(estimate >= 0.5 * cost);
+                }
+            }
+        }
         cost
     }
     fn estimate(&self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> f64 {
-        self.inner.estimate(from, to, edge)
+        match self.certified {
+            Some((c, r)) => c * weighted_length(&self.moves[usize::from(edge)], r),
+            None => self.inner.estimate(from, to, edge),
+        }
     }
     fn stats(&self) -> MetricStats {
         self.inner.stats()
@@ -610,6 +659,7 @@ impl<M: Metric<Se2Cell, u8>> Metric<Se2Cell, u8> for Delayed<M> {
 struct Sweep {
     ik_calls: u64,
     stats: Stats,
+    quality: EstimateQuality,
 }
 
 impl Sweep {
@@ -625,6 +675,8 @@ impl Sweep {
 fn covariant_sweep<const N: usize>(
     scenario: &Scenario<N>,
     delay: Duration,
+    estimate: Estimate,
+    tally: bool,
     progress: &ProgressBar,
 ) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
     let settings = IkSettings::default();
@@ -645,15 +697,29 @@ fn covariant_sweep<const N: usize>(
         let metric = ArmMetric::new(&nodes, EdgeCost::default())?;
         let heuristic = CertifiedBound::new(&metric, g);
         let delayed = Delayed {
+            certified: (estimate == Estimate::Certified).then(|| metric.bound()),
             inner: metric,
             delay,
+            quality: tally.then(EstimateQuality::default),
+            moves: nodes
+                .lattice()
+                .moves()
+                .iter()
+                .map(|m| m.increment)
+                .collect(),
         };
         let before = nodes.stats();
-        let path = match alpha {
-            None => AStar::new(nodes.lattice(), delayed, heuristic).search(&s, GoalState(g))?,
-            Some(alpha) => LraStar::new(nodes.lattice(), delayed, heuristic)
-                .lookahead(alpha)
-                .search(&s, GoalState(g))?,
+        let (path, quality) = match alpha {
+            None => {
+                let mut search = AStar::new(nodes.lattice(), delayed, heuristic);
+                let path = search.search(&s, GoalState(g))?;
+                (path, search.metric().quality)
+            }
+            Some(alpha) => {
+                let mut search = LraStar::new(nodes.lattice(), delayed, heuristic).lookahead(alpha);
+                let path = search.search(&s, GoalState(g))?;
+                (path, search.metric().quality)
+            }
         };
         let optimum = *reference.get_or_insert(path.cost);
         if (path.cost - optimum).abs() > 1e-9 * optimum {
@@ -667,6 +733,7 @@ fn covariant_sweep<const N: usize>(
         runs.push(Sweep {
             ik_calls: nodes.stats().since(&before).ik_calls,
             stats: path.stats,
+            quality: quality.unwrap_or_default(),
         });
     }
     Ok(runs)
@@ -742,12 +809,12 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         vec![0, 10, 100]
     };
     let repeats = if args.quick { 1 } else { 5 };
-    // The long parts, counted in planner runs: 3 arms × delays × planners, and 2 scenarios ×
-    // (Dijkstra and the planners) × repeats.
+    // The long parts, counted in planner runs: 3 arms × (delays + the two estimates' tallies) ×
+    // planners, and 2 scenarios × (Dijkstra and the planners) × repeats.
     let planner_count = (1 + LOOKAHEADS.len()) as u64;
     let mut total = 0;
     if runs(Part::Covariant) {
-        total += 3 * delays.len() as u64 * planner_count;
+        total += 3 * (delays.len() as u64 + 2) * planner_count;
     }
     if runs(Part::Obstacles) {
         total += 2 * (planner_count + 1) * repeats as u64;
@@ -770,12 +837,14 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 fn sweep_named(
     name: &str,
     delay: Duration,
+    estimate: Estimate,
+    tally: bool,
     progress: &ProgressBar,
 ) -> Result<Vec<Sweep>, Box<dyn std::error::Error>> {
     match name {
-        "arm 1" => covariant_sweep(&Scenario::arm1(false)?, delay, progress),
-        "arm 2" => covariant_sweep(&Scenario::arm2(false)?, delay, progress),
-        _ => covariant_sweep(&Scenario::three_link()?, delay, progress),
+        "arm 1" => covariant_sweep(&Scenario::arm1(false)?, delay, estimate, tally, progress),
+        "arm 2" => covariant_sweep(&Scenario::arm2(false)?, delay, estimate, tally, progress),
+        _ => covariant_sweep(&Scenario::three_link()?, delay, estimate, tally, progress),
     }
 }
 
@@ -789,14 +858,20 @@ fn covariant_report(
     let mut evaluation_series = Vec::new();
     let mut time_series = Vec::new();
     println!(
-        "\nCovariant lattice (canonical IK, trapezoid M, certified-bound estimates and heuristic)\n"
+        "\nCovariant lattice (canonical IK, trapezoid M, the metric's estimate, certified-bound heuristic)\n"
     );
     println!("| arm | delay (µs) | planner | edge evaluations | IK calls | total time (ms) |");
     println!("|---|---:|---|---:|---:|---:|");
     let mut upkeep = Vec::new();
     for name in ["arm 1", "arm 2", "3-link"] {
         for &delay in delays {
-            let runs = sweep_named(name, Duration::from_micros(delay), progress)?;
+            let runs = sweep_named(
+                name,
+                Duration::from_micros(delay),
+                Estimate::Metric,
+                false,
+                progress,
+            )?;
             for (planner, run) in planners().iter().zip(&runs) {
                 progress.suspend(|| {
                     println!(
@@ -844,6 +919,7 @@ fn covariant_report(
             println!("{row}");
         }
     });
+    estimate_report(progress)?;
     if let Some(out) = figures {
         line_chart(
             &out.join("lazy-covariant-evaluations.svg"),
@@ -861,6 +937,38 @@ fn covariant_report(
             &time_series,
             true,
         )?;
+    }
+    Ok(())
+}
+
+/// How close each estimate came to the costs of the edges each planner evaluated.
+fn estimate_report(progress: &ProgressBar) -> Result<(), Box<dyn std::error::Error>> {
+    progress.suspend(|| {
+        println!(
+            "\nThe estimates against the costs of the edges evaluated (0 µs per evaluation)\n"
+        );
+        println!(
+            "| arm | estimate | planner | edge evaluations | not traversable | estimate ≥ ½ cost |"
+        );
+        println!("|---|---|---|---:|---:|---:|");
+    });
+    for name in ["arm 1", "arm 2", "3-link"] {
+        for estimate in [Estimate::Certified, Estimate::Metric] {
+            let runs = sweep_named(name, Duration::ZERO, estimate, true, progress)?;
+            for (planner, run) in planners().iter().zip(&runs) {
+                let q = run.quality;
+                let percent = |part: u64, whole: u64| 100.0 * part as f64 / whole.max(1) as f64;
+                progress.suspend(|| {
+                    println!(
+                        "| {name} | {} | {planner} | {} | {:.1} % | {:.1} % |",
+                        estimate.name(),
+                        q.evaluated,
+                        percent(q.evaluated - q.finite, q.evaluated),
+                        percent(q.within_half, q.finite),
+                    );
+                });
+            }
+        }
     }
     Ok(())
 }

@@ -544,6 +544,41 @@ fn among_obstacles_estimates_are_collision_free_costs() {
     }
 }
 
+/// Without obstacles too the estimate is the edge's cost without its tests: exact on every edge
+/// that passes the branch-jump test, finite and at least the certified bound on those that do
+/// not; under seeded IK, whose nodes depend on the route, the certified bound.
+#[test]
+fn without_obstacles_estimates_are_costs_without_the_tests() {
+    let nodes = showcase_nodes(0.3);
+    let mut metric = ArmMetric::new(&nodes, covariant(CostRule::Trapezoid)).unwrap();
+    assert!(metric.estimates_free_space());
+    let (c, r) = metric.bound();
+    let (mut exact, mut jumps) = (0, 0);
+    for (from, to, step) in edges(nodes.lattice()) {
+        let estimate = metric.estimate(&from, &to, step);
+        let certified =
+            c * weighted_length(&nodes.lattice().moves()[usize::from(step)].increment, r);
+        if let Some(cost) = metric.cost(&from, &to, step) {
+            exact += 1;
+            assert_eq!(estimate, cost);
+            assert!(cost >= certified * (1.0 - 1e-12));
+        } else {
+            jumps += 1;
+            assert!(estimate.is_finite() && estimate >= certified * (1.0 - 1e-12));
+        }
+    }
+    assert!(exact > 1000 && jumps > 10, "{exact} exact, {jumps} jumps");
+
+    let (arm, sigma) = three_link();
+    let lattice = Se2Lattice::around_base(arm.reach(), 0.3, 4).unwrap();
+    let policy = IkPolicy::Seeded {
+        start: showcase_start(&arm, &sigma),
+    };
+    let seeded = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
+    let metric = ArmMetric::new(&seeded, covariant(CostRule::Trapezoid)).unwrap();
+    assert!(!metric.estimates_free_space());
+}
+
 #[test]
 fn canonical_edges_between_elbow_branches_are_rejected() {
     let (arm, sigma) = three_link();

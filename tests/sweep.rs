@@ -253,10 +253,7 @@ fn collision_checks_are_recorded_and_summarised_where_there_are_obstacles() {
     assert!(checks("lra:1") < checks("astar"), "{among:?}");
     let text = markdown(&among);
     assert!(text.contains("configurations checked: median |"), "{text}");
-    assert!(
-        text.contains(&format!("| {} |", checks("astar"))),
-        "{text}"
-    );
+    assert!(text.contains(&format!("| {} |", checks("astar"))), "{text}");
     // Arm problems show the executed Σ-length and its ratio to the bound; covplan's planners
     // return one path, so it comes when they end.
     assert!(text.contains("executed Σ-length: median"), "{text}");
@@ -265,7 +262,7 @@ fn collision_checks_are_recorded_and_summarised_where_there_are_obstacles() {
     let line = &table(&among)["narrow-passage-coarse"][0];
     let ratio = astar.executed_sigma_length.unwrap() / astar.least_sigma_length.unwrap();
     assert!(ratio >= 1.0 - 1e-12, "{ratio}");
-    assert_eq!(line.to_bound.unwrap().median, ratio);
+    assert!((line.to_bound.unwrap().median - ratio).abs() <= 1e-15 * ratio);
 
     let free = sweep(&[ProblemSpec::PartConn], "astar", 1);
     assert!(free.iter().all(|r| r.collision_checks == 0));

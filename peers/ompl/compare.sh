@@ -43,8 +43,13 @@ rm -rf "$out/covplan" "$out/ompl"
 jobs=$(wc -l <"$out/covplan/records.jsonl")
 
 echo "== OMPL at budgets $budgets s, $runs runs each"
+status=0
 "$here/build/ompl_peer" ${planners:+--planners "$planners"} --budgets "$budgets" \
-    --runs "$runs" --first-job "$jobs" --out "$out/ompl" "$scenarios"/*.toml
+    --runs "$runs" --first-job "$jobs" --out "$out/ompl" "$scenarios"/*.toml || status=$?
+if [ "$status" -ne 0 ]; then
+    echo "compare.sh: ompl_peer failed (exit $status): its error records are merged below" >&2
+fi
 
 echo "== merged"
 "$sweep" --merge "$out/covplan" "$out/ompl" --out "$out/merged"
+exit "$status"

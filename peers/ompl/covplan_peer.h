@@ -19,7 +19,8 @@ typedef struct {
     uint64_t seed;
     uint32_t run;
     int solved;
-    double cost;                /* NaN when not solved */
+    double cost;                /* the planner's path, NaN when not solved */
+    double executed;            /* the simplified path, NaN when not solved */
     uint64_t path_edges;
     double time_total;          /* seconds */
     double time_first_solution; /* seconds, NaN when none */
@@ -41,6 +42,7 @@ double covplan_peer_distance(const CovplanPeer *peer, const double *a, const dou
 size_t covplan_peer_goal_configurations(const CovplanPeer *peer, const double *free_joints,
                                         double *out);
 double covplan_peer_goal_bound(const CovplanPeer *peer, const double *q);
+int covplan_peer_at_goal(const CovplanPeer *peer, const double *q);
 double covplan_peer_least_motion(const CovplanPeer *peer);
 void covplan_peer_reset_counters(const CovplanPeer *peer);
 double covplan_peer_path_length(const CovplanPeer *peer, const double *states, size_t count,

@@ -55,9 +55,9 @@ constexpr double kSimplifyShare = 0.1;
 constexpr double kWatchPeriod = 0.0005;
 // Goal samples tried before sampleGoal gives up on a free one.
 constexpr int kGoalAttempts = 1000;
-// Goal configurations a planner may draw in a run: BIT* and the PRMs add every one they can as a
-// vertex (BIT* before it starts), so the self-motion set of 4 links and more is drawn from, not
-// exhausted.
+// Goal configurations a planner may draw in a run: BIT* draws them all before it starts, PRM* one
+// a millisecond (LazyPRM* one a solve), so the self-motion set of 4 links and more is drawn
+// from, not exhausted.
 constexpr unsigned int kGoalSamples = 100;
 
 const double *values(const ob::State *state) {
@@ -68,7 +68,11 @@ double *values(ob::State *state) {
     return state->as<ob::RealVectorStateSpace::StateType>()->values;
 }
 
-double wrap(double angle) { return std::remainder(angle, 2.0 * M_PI); }
+// Into (−π, π], as covplan's wrap_angle: −π itself is +π, so both turn the same way round.
+double wrap(double angle) {
+    const double wrapped = std::remainder(angle, 2.0 * M_PI);
+    return wrapped <= -M_PI ? wrapped + 2.0 * M_PI : wrapped;
+}
 
 // The torus of joint angles (joints without limits wrap), with covplan's Σ-length as distance.
 class JointSpace : public ob::RealVectorStateSpace {
@@ -186,18 +190,34 @@ private:
 };
 
 // The goal pose's self-motion set: the first N − 3 joints drawn at random, the last three in
-// closed form. Its distance is covplan's certified lower bound on the Σ-length still to go, so
-// informed planners' cost-to-go stays admissible; only the set's configurations reach zero.
+// closed form. A configuration is in it when covplan says it is at the goal pose. Its distance
+// is covplan's certified lower bound on the Σ-length still to go, so informed planners'
+// cost-to-go stays admissible.
 class SelfMotionSet : public ob::GoalSampleableRegion {
 public:
     SelfMotionSet(const ob::SpaceInformationPtr &si, const CovplanPeer *peer)
-        : ob::GoalSampleableRegion(si), peer_(peer), joints_(covplan_peer_joints(peer)) {
-        setThreshold(1e-9);
+        : ob::GoalSampleableRegion(si), peer_(peer), joints_(covplan_peer_joints(peer)),
+          fallback_(joints_) {
+        setThreshold(0.0);
         for (size_t j = 0; j + 3 < joints_; ++j) {
             double lower = 0.0, upper = 0.0;
             covplan_peer_joint_range(peer, j, &lower, &upper);
             ranges_.emplace_back(lower, upper);
         }
+        // What a failed draw returns: a free goal configuration if one is found now, the start
+        // (free, not a goal) if none is.
+        covplan_peer_start(peer, fallback_.data());
+        std::vector<double> found(joints_);
+        if (draw(found.data())) fallback_ = found;
+    }
+
+    bool isSatisfied(const ob::State *state) const override {
+        return covplan_peer_at_goal(peer_, values(state)) != 0;
+    }
+
+    bool isSatisfied(const ob::State *state, double *distance) const override {
+        if (distance != nullptr) *distance = distanceGoal(state);
+        return isSatisfied(state);
     }
 
     double distanceGoal(const ob::State *state) const override {
@@ -205,6 +225,14 @@ public:
     }
 
     void sampleGoal(ob::State *state) const override {
+        if (!draw(values(state))) std::copy(fallback_.begin(), fallback_.end(), values(state));
+    }
+
+    unsigned int maxSampleCount() const override { return joints_ == 3 ? 2 : kGoalSamples; }
+
+private:
+    // A free configuration at the goal pose into `q`; false if none was found.
+    bool draw(double *q) const {
         std::vector<double> free(ranges_.size()), found(2 * joints_);
         for (int attempt = 0; attempt < kGoalAttempts; ++attempt) {
             for (size_t j = 0; j < ranges_.size(); ++j)
@@ -215,19 +243,19 @@ public:
             // planner allowed two samples gets both.
             const size_t first = joints_ == 3 ? drawn_++ % 2 : rng_.uniformInt(0, 1);
             for (size_t k = 0; k < count; ++k) {
-                const double *q = &found[((first + k) % count) * joints_];
-                std::copy(q, q + joints_, values(state));
-                if (covplan_peer_state_free(peer_, q) != 0) return;
+                const double *candidate = &found[((first + k) % count) * joints_];
+                if (covplan_peer_state_free(peer_, candidate) != 0) {
+                    std::copy(candidate, candidate + joints_, q);
+                    return true;
+                }
             }
         }
-        // No free goal configuration found: the last one tried stands (planners check it).
+        return false;
     }
 
-    unsigned int maxSampleCount() const override { return joints_ == 3 ? 2 : kGoalSamples; }
-
-private:
     const CovplanPeer *peer_;
     size_t joints_;
+    std::vector<double> fallback_;
     std::vector<std::pair<double, double>> ranges_;
     mutable ompl::RNG rng_;
     mutable size_t drawn_ = 0;
@@ -275,7 +303,8 @@ std::function<double()> best_cost_of(const ob::PlannerPtr &planner) {
 
 struct Run {
     bool solved = false;
-    double cost = kNaN;
+    double cost = kNaN;      // the planner's path
+    double executed = kNaN;  // after simplification
     size_t edges = 0;
     double total = 0.0;
     double first = kNaN;
@@ -289,7 +318,33 @@ double since(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// The states of the planner's tree or roadmap. BIT*'s planner data holds every sample, and
+// keeps them alive across runs, so its own count is read instead.
+size_t vertices_of(const ob::PlannerPtr &planner, const ob::SpaceInformationPtr &si) {
+    const auto properties = planner->getPlannerProgressProperties();
+    const auto found = properties.find("current graph vertices INTEGER");
+    if (found != properties.end()) return std::strtoull(found->second().c_str(), nullptr, 10);
+    ob::PlannerData data(si);
+    planner->getPlannerData(data);
+    return data.numVertices();
+}
+
+// The Σ-length of `path` by covplan's rules, or NaN with the reason in `why`.
+double checked_length(const CovplanPeer *peer, const og::PathGeometric &path, std::string &why) {
+    std::vector<double> states;
+    for (size_t k = 0; k < path.getStateCount(); ++k) {
+        const ob::State *state = path.getState(k);
+        states.insert(states.end(), values(state), values(state) + covplan_peer_joints(peer));
+    }
+    char reason[512] = {0};
+    const double length =
+        covplan_peer_path_length(peer, states.data(), path.getStateCount(), reason, sizeof reason);
+    why = reason;
+    return length;
+}
+
 Run plan_once(const CovplanPeer *peer, const std::string &name, double budget) {
+    const auto started = Clock::now();
     auto space = std::make_shared<JointSpace>(peer);
     auto si = std::make_shared<ob::SpaceInformation>(space);
     si->setStateValidityChecker(std::make_shared<Validity>(si, peer));
@@ -304,11 +359,11 @@ Run plan_once(const CovplanPeer *peer, const std::string &name, double budget) {
     problem->setOptimizationObjective(std::make_shared<SigmaLength>(si));
     ob::PlannerPtr planner = make_planner(name, si);
     planner->setProblemDefinition(problem);
+    // Timed from here: BIT* draws its goal configurations in setup().
     planner->setup();
 
     Run run;
     const auto best_cost = best_cost_of(planner);
-    const auto started = Clock::now();
     std::atomic<double> first{kNaN};
     const ob::PlannerTerminationCondition watcher(
         [&] {
@@ -316,24 +371,27 @@ Run plan_once(const CovplanPeer *peer, const std::string &name, double budget) {
             return false;
         },
         kWatchPeriod);
-    const auto stop = ob::plannerOrTerminationCondition(
-        ob::timedPlannerTerminationCondition(budget * (1.0 - kSimplifyShare)), watcher);
-    const ob::PlannerStatus status = planner->solve(stop);
-    if (status == ob::PlannerStatus::EXACT_SOLUTION && problem->hasExactSolution()) {
+    const double planning = budget * (1.0 - kSimplifyShare);
+    const ob::PlannerStatus status = planner->solve(ob::plannerOrTerminationCondition(
+        ob::timedPlannerTerminationCondition(std::max(0.0, planning - since(started))), watcher));
+    watcher.terminate();
+    if (problem->hasExactSolution()) {
         if (std::isnan(first.load())) first = since(started);  // found in the last period
         og::PathGeometric path = *problem->getSolutionPath()->as<og::PathGeometric>();
-        og::PathSimplifier simplifier(si, goal);
-        simplifier.simplify(path, std::max(0.0, budget - since(started)));
+        std::string why;
+        run.cost = checked_length(peer, path, why);
+        if (std::isfinite(run.cost)) {
+            const double left = budget - since(started);
+            if (left > 0.0) {
+                og::PathSimplifier simplifier(si, goal);
+                simplifier.simplify(path, ob::timedPlannerTerminationCondition(left), false);
+            }
+            run.executed = checked_length(peer, path, why);
+        }
         run.total = since(started);
-        std::vector<double> states;
-        for (const ob::State *state : path.getStates())
-            states.insert(states.end(), values(state), values(state) + covplan_peer_joints(peer));
-        char why[512] = {0};
-        run.cost = covplan_peer_path_length(peer, states.data(), path.getStateCount(), why,
-                                            sizeof why);
-        run.solved = std::isfinite(run.cost);
+        run.solved = std::isfinite(run.executed);
         run.edges = path.getStateCount() - 1;
-        if (!run.solved) run.error = std::string("covplan rejects OMPL's path: ") + why;
+        if (!run.solved) run.error = "covplan rejects OMPL's path: " + why;
     } else {
         run.total = since(started);
         if (status != ob::PlannerStatus::TIMEOUT &&
@@ -341,9 +399,7 @@ Run plan_once(const CovplanPeer *peer, const std::string &name, double budget) {
             run.error = std::string("OMPL: ") + status.asString();
     }
     run.first = run.solved ? first.load() : kNaN;
-    ob::PlannerData data(si);
-    planner->getPlannerData(data);
-    run.vertices = data.numVertices();
+    run.vertices = vertices_of(planner, si);
     return run;
 }
 
@@ -423,7 +479,7 @@ int main(int argc, char **argv) {
     const std::string records = out + "/records.jsonl";
     std::ofstream(records, std::ios::trunc);
 
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::msg::setLogLevel(std::getenv("OMPL_PEER_DEBUG") ? ompl::msg::LOG_DEBUG : ompl::msg::LOG_WARN);
     ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
     const std::string version = "ompl " + std::to_string(OMPL_MAJOR_VERSION) + "." +
                                 std::to_string(OMPL_MINOR_VERSION) + "." +
@@ -448,7 +504,7 @@ int main(int argc, char **argv) {
                     const Run run = plan_once(peer, name, budget);
                     const CovplanPeerRecord record = {
                         static_cast<uint64_t>(job++), planner.c_str(), static_cast<uint64_t>(seed),
-                        static_cast<uint32_t>(r), run.solved ? 1 : 0, run.cost, run.edges,
+                        static_cast<uint32_t>(r), run.solved ? 1 : 0, run.cost, run.executed, run.edges,
                         run.total, run.first, run.vertices,
                         run.error.empty() ? nullptr : run.error.c_str(), version.c_str()};
                     if (covplan_peer_write_record(peer, records.c_str(), &record, why,
@@ -459,7 +515,7 @@ int main(int argc, char **argv) {
                     }
                     if (!run.error.empty()) ++failures;
                     const std::string found =
-                        run.solved ? "Σ-length " + std::to_string(run.cost) : "no path";
+                        run.solved ? "Σ-length " + std::to_string(run.executed) : "no path";
                     std::fprintf(stderr, "%s %s run %ld: %s in %.3f s%s%s\n",
                                  covplan_peer_problem(peer), planner.c_str(), r, found.c_str(),
                                  run.total, run.error.empty() ? "" : ": ", run.error.c_str());

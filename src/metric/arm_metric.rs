@@ -83,11 +83,15 @@ impl Increment {
 /// (tens of nanoseconds); [`CostRule::Midpoint`] and [`CostRule::GaussLegendre2`] add inverse
 /// kinematics inside the edge, and are worth an [`EdgeCache`](crate::search::EdgeCache).
 ///
-/// The [`estimate`](Metric::estimate) of an edge never exceeds its true cost. Among obstacles
-/// (under the canonical policy, for rules without interior points) it is the edge's cost
-/// without its collision test, which solves the end nodes (cached) but skips the expensive
-/// part: what a lazy search needs to defer collision checks. Otherwise it is the certified bound
-/// `c·|Δx|_W` (the exact cost for [`EdgeCost::Euclidean`]), which solves nothing.
+/// The [`estimate`](Metric::estimate) of an edge never exceeds its true cost. Under the
+/// canonical policy, for rules without interior points, it is the edge's cost without its
+/// branch-jump and collision tests: exact on every edge that passes them, and finite (below
+/// `None`) on those that do not. It solves the end nodes, which are cached and which a search
+/// that evaluates the edge solves anyway, and skips the tests: what a lazy search needs to defer
+/// the expensive part of an edge. Otherwise (seeded IK, whose nodes depend on the route, and the
+/// rules that solve IK inside the edge) it is the certified bound `c·|Δx|_W` (the exact cost for
+/// [`EdgeCost::Euclidean`]), which solves nothing and is a twelfth to a twenty-fourth of the
+/// covariant cost on the paper's arms.
 ///
 /// # Branch jumps (canonical policy)
 ///
@@ -169,14 +173,13 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         self.cost
     }
 
-    /// Whether [`estimate`](Metric::estimate) is the edge's cost without its collision test:
-    /// with obstacles, under the canonical policy, for a covariant cost without points inside
+    /// Whether [`estimate`](Metric::estimate) is the edge's cost without its branch-jump and
+    /// collision tests: under the canonical policy, for a covariant cost without points inside
     /// the edge.
     pub fn estimates_free_space(&self) -> bool {
         // Euclidean costs are their certified bound already; rules with interior points would
         // solve inverse kinematics inside every estimated edge.
-        self.nodes.workspace().is_some()
-            && !self.nodes.is_seeded()
+        !self.nodes.is_seeded()
             && matches!(self.cost, EdgeCost::Covariant { rule, .. } if !rule.has_interior_points())
     }
 

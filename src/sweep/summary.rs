@@ -262,16 +262,28 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
             (
                 "time",
                 "time per run (ms)",
-                (|r: &Record| r.time_total * 1e3) as fn(&Record) -> f64,
+                (|r: &Record| Some(r.time_total * 1e3)) as fn(&Record) -> Option<f64>,
             ),
             ("evaluations", "edge evaluations per run", |r: &Record| {
-                r.edge_evaluations as f64
+                Some(r.edge_evaluations as f64)
+            }),
+            // Arm problems: how far each solved run's motion is from the best there is.
+            ("bound", "executed Σ-length / bound", |r: &Record| {
+                Some(r.executed_sigma_length? / r.least_sigma_length?).filter(|_| r.solved)
             }),
         ] {
             let groups: Vec<(String, Vec<f64>)> = by_planner
                 .iter()
-                .map(|(key, runs)| (key.name.clone(), runs.iter().map(|r| value(r)).collect()))
+                .map(|(key, runs)| {
+                    (
+                        key.name.clone(),
+                        runs.iter().filter_map(|r| value(r)).collect(),
+                    )
+                })
                 .collect();
+            if groups.iter().all(|(_, values)| values.is_empty()) {
+                continue;
+            }
             let file = folder.join(format!("{stem}-{what}.svg"));
             box_plot(&file, &format!("{problem}: {label}"), label, &groups)?;
             written.push(file);

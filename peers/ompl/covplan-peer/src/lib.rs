@@ -46,6 +46,7 @@ trait Model: Send + Sync {
     fn distance(&self, a: &[f64], b: &[f64]) -> f64;
     fn goal_configurations(&self, free: &[f64], out: &mut [f64]) -> usize;
     fn goal_bound(&self, q: &[f64]) -> f64;
+    /// How far the end effector at `q` is from the goal pose, `|Δx|_W`.
     fn goal_error(&self, q: &[f64]) -> f64;
     fn least_motion(&self) -> Option<f64>;
 }
@@ -71,6 +72,15 @@ impl<const N: usize> Query<N> {
             .map_err(|e| e.to_string())?;
         let arm = *query.nodes.arm();
         let sigma = *query.nodes.sigma();
+        if !sigma.is_diagonal() {
+            // Joints wrapped one by one, then measured in a correlated Σ, break the triangle
+            // inequality that OMPL's nearest-neighbour structures and heuristics rely on.
+            return Err(
+                "the OMPL peer takes a diagonal Σ (std_devs) only: with correlations \
+                        the wrapped Σ-distance is not a metric"
+                    .into(),
+            );
+        }
         let (mut wraps, mut lower, mut upper) = (
             [true; N],
             [-std::f64::consts::PI; N],
@@ -258,8 +268,11 @@ pub struct PeerRecord {
     pub run: u32,
     /// Nonzero when a path to the goal was found.
     pub solved: c_int,
-    /// The path's Σ-length (NaN when not solved).
+    /// The Σ-length of the planner's path, before simplification (NaN when not solved).
     pub cost: f64,
+    /// The Σ-length of the path after simplification: the motion executed (NaN when not
+    /// solved).
+    pub executed: f64,
     /// The path's number of motions.
     pub path_edges: u64,
     /// Wall-clock time of the run, seconds (planning and simplifying).
@@ -283,7 +296,11 @@ unsafe fn report(buffer: *mut c_char, capacity: usize, message: &str) {
     if buffer.is_null() || capacity == 0 {
         return;
     }
-    let bytes = &message.as_bytes()[..message.len().min(capacity - 1)];
+    let mut end = message.len().min(capacity - 1);
+    while !message.is_char_boundary(end) {
+        end -= 1;
+    }
+    let bytes = &message.as_bytes()[..end];
     // SAFETY: the caller gives room for `capacity` bytes, and `bytes.len() < capacity`.
     unsafe {
         std::ptr::copy_nonoverlapping(bytes.as_ptr().cast::<c_char>(), buffer, bytes.len());
@@ -299,6 +316,11 @@ unsafe fn report(buffer: *mut c_char, capacity: usize, message: &str) {
 unsafe fn angles<'a>(q: *const f64, joints: usize) -> &'a [f64] {
     // SAFETY: as the caller promises.
     unsafe { std::slice::from_raw_parts(q, joints) }
+}
+
+/// `work()`, or `otherwise` if it panics: a panic must not unwind into OMPL's C++ frames.
+fn guarded<T>(otherwise: T, work: impl FnOnce() -> T) -> T {
+    catch_unwind(AssertUnwindSafe(work)).unwrap_or(otherwise)
 }
 
 fn open(path: &Path) -> Result<Peer, String> {
@@ -459,7 +481,7 @@ pub unsafe extern "C" fn covplan_peer_state_free(peer: *const Peer, q: *const f6
     let peer = unsafe { &*peer };
     // SAFETY: as the caller promises.
     let q = unsafe { angles(q, peer.model.joints()) };
-    c_int::from(peer.model.state_free(q, &peer.counters))
+    guarded(0, || c_int::from(peer.model.state_free(q, &peer.counters)))
 }
 
 /// Nonzero when `to` is free and the straight motion from `from` to it is free of collision,
@@ -479,7 +501,9 @@ pub unsafe extern "C" fn covplan_peer_motion_free(
     let n = peer.model.joints();
     // SAFETY: as the caller promises.
     let (from, to) = unsafe { (angles(from, n), angles(to, n)) };
-    c_int::from(peer.model.motion_free(from, to, &peer.counters))
+    guarded(0, || {
+        c_int::from(peer.model.motion_free(from, to, &peer.counters))
+    })
 }
 
 /// The Σ-length `sqrt(ΔqᵀΣΔq)` of the straight motion from `a` to `b`.
@@ -498,7 +522,7 @@ pub unsafe extern "C" fn covplan_peer_distance(
     let n = peer.model.joints();
     // SAFETY: as the caller promises.
     let (a, b) = unsafe { (angles(a, n), angles(b, n)) };
-    peer.model.distance(a, b)
+    guarded(f64::NAN, || peer.model.distance(a, b))
 }
 
 /// The configurations within the limits whose end effector is at the goal pose and whose first
@@ -525,7 +549,7 @@ pub unsafe extern "C" fn covplan_peer_goal_configurations(
     };
     // SAFETY: as the caller promises.
     let out = unsafe { std::slice::from_raw_parts_mut(out, 2 * n) };
-    peer.model.goal_configurations(free, out)
+    guarded(0, || peer.model.goal_configurations(free, out))
 }
 
 /// A certified lower bound on the Σ-length of any motion from `q` to the goal pose (covplan's
@@ -539,8 +563,25 @@ pub unsafe extern "C" fn covplan_peer_goal_bound(peer: *const Peer, q: *const f6
     // SAFETY: as the caller promises.
     let peer = unsafe { &*peer };
     // SAFETY: as the caller promises.
-    peer.model
-        .goal_bound(unsafe { angles(q, peer.model.joints()) })
+    let q = unsafe { angles(q, peer.model.joints()) };
+    guarded(0.0, || peer.model.goal_bound(q))
+}
+
+/// Nonzero when the end effector at `q` is at the goal pose, within the tolerance that
+/// `covplan_peer_path_length` checks a path's end with.
+///
+/// # Safety
+///
+/// `peer` is open; `q` holds its joints.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn covplan_peer_at_goal(peer: *const Peer, q: *const f64) -> c_int {
+    // SAFETY: as the caller promises.
+    let peer = unsafe { &*peer };
+    // SAFETY: as the caller promises.
+    let q = unsafe { angles(q, peer.model.joints()) };
+    guarded(0, || {
+        c_int::from(peer.model.goal_error(q) <= GOAL_TOLERANCE)
+    })
 }
 
 /// The least Σ-length of any joint motion from the start to the goal pose, obstacles ignored
@@ -588,9 +629,17 @@ pub unsafe extern "C" fn covplan_peer_path_length(
     // SAFETY: as the caller promises.
     let peer = unsafe { &*peer };
     let n = peer.model.joints();
-    // SAFETY: as the caller promises.
-    let states = unsafe { std::slice::from_raw_parts(states, count * n) };
-    match path_length(peer.model.as_ref(), states) {
+    let states: &[f64] = if count == 0 || states.is_null() {
+        &[]
+    } else {
+        // SAFETY: as the caller promises.
+        unsafe { std::slice::from_raw_parts(states, count * n) }
+    };
+    let checked = catch_unwind(AssertUnwindSafe(|| {
+        path_length(peer.model.as_ref(), states)
+    }))
+    .unwrap_or_else(|_| Err("covplan panicked checking the path".into()));
+    match checked {
         Ok(length) => length,
         Err(message) => {
             // SAFETY: as the caller promises.
@@ -688,8 +737,8 @@ pub unsafe extern "C" fn covplan_peer_write_record(
         cache_hits: 0,
         rewires: 0,
         reexpansions: 0,
-        executed_sigma_length: finite(run.cost).filter(|_| solved),
-        least_sigma_length: peer.least,
+        executed_sigma_length: finite(run.executed).filter(|_| solved),
+        least_sigma_length: peer.least.filter(|_| solved),
         peak_memory_bytes: None,
         error: failure,
         machine: machine(),
