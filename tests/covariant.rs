@@ -512,7 +512,7 @@ fn among_obstacles_estimates_are_collision_free_costs() {
         let mut metric = ArmMetric::new(&nodes, covariant(rule)).unwrap();
         assert_eq!(metric.estimates_free_space(), !rule.has_interior_points());
         let (c, r) = metric.bound();
-        let (mut free, mut blocked) = (0, 0);
+        let (mut free, mut blocked, mut deferred) = (0, 0, 0);
         for (from, to, step) in edges(nodes.lattice()) {
             let estimate = metric.estimate(&from, &to, step);
             let certified =
@@ -532,21 +532,25 @@ fn among_obstacles_estimates_are_collision_free_costs() {
                 }
                 None => {
                     blocked += 1;
-                    assert!(estimate.is_finite() && estimate >= certified * (1.0 - 1e-12));
+                    // Infinite where the edge is certain to be blocked without its collision
+                    // test (a branch jump, an unusable end); finite where only that test
+                    // blocks it, which the estimate defers.
+                    assert!(estimate >= certified * (1.0 - 1e-12));
+                    deferred += usize::from(estimate.is_finite());
                 }
             }
         }
         assert!(
-            free > 1000 && blocked > 100,
-            "{rule:?}: {free} free, {blocked} blocked"
+            free > 1000 && blocked > 100 && deferred > 20,
+            "{rule:?}: {free} free, {blocked} blocked, {deferred} of them deferred"
         );
         assert!(nodes.stats().colliding_edges > 0);
     }
 }
 
-/// Without obstacles too the estimate is the edge's cost without its tests: exact on every edge
-/// that passes the branch-jump test, finite and at least the certified bound on those that do
-/// not; under seeded IK, whose nodes depend on the route, the certified bound.
+/// Without obstacles too the estimate is the edge's cost without its collision test: exact on
+/// every edge that passes the branch-jump test, infinite on those that do not (lazy searches drop
+/// them unevaluated); under seeded IK, whose nodes depend on the route, the certified bound.
 #[test]
 fn without_obstacles_estimates_are_costs_without_the_tests() {
     let nodes = showcase_nodes(0.3);
@@ -564,7 +568,7 @@ fn without_obstacles_estimates_are_costs_without_the_tests() {
             assert!(cost >= certified * (1.0 - 1e-12));
         } else {
             jumps += 1;
-            assert!(estimate.is_finite() && estimate >= certified * (1.0 - 1e-12));
+            assert_eq!(estimate, f64::INFINITY);
         }
     }
     assert!(exact > 1000 && jumps > 10, "{exact} exact, {jumps} jumps");

@@ -9,8 +9,8 @@ use std::cell::RefCell;
 use std::collections::HashSet;
 
 use covplan::search::{
-    AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, INFINITE_LOOKAHEAD, Lattice, LraStar,
-    Metric, SearchError, Zero,
+    AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, INFINITE_LOOKAHEAD, LazySp, Lattice,
+    LraStar, Metric, SearchError, Zero,
 };
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -156,6 +156,41 @@ fn every_lookahead_finds_dijkstras_cost_on_part_conn_graphs() {
                 &format!("PartConn #{instance}, α = {alpha}"),
             );
         }
+    }
+}
+
+/// An infinite estimate says an edge is known to be blocked: LRA\* (every lookahead) and LazySP
+/// drop it unevaluated and still find Dijkstra's cost; every other edge is evaluated at most
+/// once, as before.
+#[test]
+fn infinite_estimates_are_blocked_edges_never_evaluated() {
+    let mut rng = StdRng::seed_from_u64(7);
+    for instance in 0..40 {
+        let mut graph = part_conn(40, 0.12, &mut rng);
+        // Half the blocked edges are known to be: a pair's two directed edges alike.
+        for edge in (0..graph.costs.len()).step_by(2) {
+            if graph.costs[edge].is_none() && rng.random_bool(0.5) {
+                graph.estimates[edge] = f64::INFINITY;
+                graph.estimates[edge + 1] = f64::INFINITY;
+            }
+        }
+        let known: HashSet<usize> = (0..graph.estimates.len())
+            .filter(|&e| graph.estimates[e].is_infinite())
+            .collect();
+        let expected = optimum(&graph, 0, 39);
+        for alpha in LOOKAHEADS {
+            let (found, evaluated) = lazy_search(&graph, 0, 39, alpha);
+            let what = format!("#{instance}, α = {alpha}");
+            assert_same(found, expected, &what);
+            assert!(evaluated.iter().all(|e| !known.contains(e)), "{what}");
+        }
+        let costs = Costs::new(&graph);
+        let found = LazySp::new(&graph, &costs, Zero)
+            .search(&0, GoalState(39))
+            .ok()
+            .map(|path| path.cost);
+        assert_same(found, expected, &format!("#{instance}, LazySP"));
+        assert!(costs.evaluations().iter().all(|e| !known.contains(e)));
     }
 }
 

@@ -248,6 +248,28 @@ impl Se2Lattice {
         ([self.origin[0], end(0)], [self.origin[1], end(1)])
     }
 
+    /// Calls `visit` with each neighbour of `cell` and the index of its move in
+    /// [`moves`](Self::moves): the successors of [`Lattice::successors`], without a buffer.
+    pub fn for_each_successor(&self, cell: Se2Cell, mut visit: impl FnMut(Se2Cell, u8)) {
+        let [nx, ny] = self.size;
+        let [i, j, k] = self.coords(cell);
+        let k_of = |dk: i8| match dk {
+            -1 => (k + self.headings - 1) % self.headings,
+            1 => (k + 1) % self.headings,
+            _ => k,
+        };
+        for (index, step) in self.moves.iter().enumerate() {
+            let [di, dj, dk] = step.delta;
+            let (Some(ni), Some(nj)) = (
+                i.checked_add_signed(i32::from(di)).filter(|&v| v < nx),
+                j.checked_add_signed(i32::from(dj)).filter(|&v| v < ny),
+            ) else {
+                continue;
+            };
+            visit(Se2Cell((k_of(dk) * ny + nj) * nx + ni), index as u8);
+        }
+    }
+
     /// The moves, in the order in which [`successors`](Lattice::successors) lists them; a
     /// successor's edge value is its index here.
     pub fn moves(&self) -> &[Se2Move] {
@@ -380,23 +402,7 @@ impl Lattice for Se2Lattice {
     type Edge = u8;
 
     fn successors(&self, cell: &Se2Cell, out: &mut Vec<(Se2Cell, u8)>) {
-        let [nx, ny] = self.size;
-        let [i, j, k] = self.coords(*cell);
-        let k_of = |dk: i8| match dk {
-            -1 => (k + self.headings - 1) % self.headings,
-            1 => (k + 1) % self.headings,
-            _ => k,
-        };
-        for (index, step) in self.moves.iter().enumerate() {
-            let [di, dj, dk] = step.delta;
-            let (Some(ni), Some(nj)) = (
-                i.checked_add_signed(i32::from(di)).filter(|&v| v < nx),
-                j.checked_add_signed(i32::from(dj)).filter(|&v| v < ny),
-            ) else {
-                continue;
-            };
-            out.push((Se2Cell((k_of(dk) * ny + nj) * nx + ni), index as u8));
-        }
+        self.for_each_successor(*cell, |next, edge| out.push((next, edge)));
     }
 
     fn contains(&self, cell: &Se2Cell) -> bool {

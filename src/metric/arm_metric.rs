@@ -85,11 +85,12 @@ impl Increment {
 ///
 /// The [`estimate`](Metric::estimate) of an edge never exceeds its true cost. Under the
 /// canonical policy, for rules without interior points, it is the edge's cost without its
-/// branch-jump and collision tests: exact on every edge that passes them, and finite (below
-/// `None`) on those that do not. It solves the end nodes, which are cached and which a search
-/// that evaluates the edge solves anyway, and skips the tests: what a lazy search needs to defer
-/// the expensive part of an edge. Otherwise (seeded IK, whose nodes depend on the route, and the
-/// rules that solve IK inside the edge) it is the certified bound `c·|Δx|_W` (the exact cost for
+/// collision test: exact on every edge whose motion is free, infinite on the edges that are
+/// certain not to be traversable (an unusable end, a jump between IK branches), which lazy
+/// searches then drop unevaluated. It solves the end nodes, which are cached and which a search
+/// that evaluates the edge solves anyway, and defers the expensive part of an edge, its
+/// collision test. Otherwise (seeded IK, whose nodes depend on the route, and the rules that
+/// solve IK inside the edge) it is the certified bound `c·|Δx|_W` (the exact cost for
 /// [`EdgeCost::Euclidean`]), which solves nothing and is a twelfth to a twenty-fourth of the
 /// covariant cost on the paper's arms.
 ///
@@ -173,9 +174,8 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         self.cost
     }
 
-    /// Whether [`estimate`](Metric::estimate) is the edge's cost without its branch-jump and
-    /// collision tests: under the canonical policy, for a covariant cost without points inside
-    /// the edge.
+    /// Whether [`estimate`](Metric::estimate) is the edge's cost without its collision test:
+    /// under the canonical policy, for a covariant cost without points inside the edge.
     pub fn estimates_free_space(&self) -> bool {
         // Euclidean costs are their certified bound already; rules with interior points would
         // solve inverse kinematics inside every estimated edge.
@@ -319,6 +319,54 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         Ok(total)
     }
 
+    /// The cost of `edge` out of `from` between the canonical nodes `a` (at `from`) and `b` (at
+    /// the edge's other end), from this table or another on the same lattice: as
+    /// [`cost`](Metric::cost) prices an edge, without counting it.
+    pub(crate) fn cost_between(
+        &self,
+        from: Se2Cell,
+        edge: u8,
+        a: &Node<N>,
+        b: &Node<N>,
+    ) -> Option<f64> {
+        let step = self.nodes.lattice().moves().get(usize::from(edge))?;
+        self.priced(from, a, b, &Increment::new(step.increment))
+    }
+
+    /// The estimate of `edge` out of `from` between the canonical nodes `a` and `b` (`None`
+    /// for an unusable node), under the canonical policy: the edge's cost without its collision
+    /// test. Infinite when it is certain not to be traversable, whatever the collision test
+    /// says: an unusable end, or a jump between IK branches.
+    pub(crate) fn estimate_between(
+        &self,
+        from: Se2Cell,
+        edge: u8,
+        a: Option<&Node<N>>,
+        b: Option<&Node<N>>,
+    ) -> f64 {
+        let (Some(step), Some(a), Some(b)) =
+            (self.nodes.lattice().moves().get(usize::from(edge)), a, b)
+        else {
+            return f64::INFINITY;
+        };
+        let d = Increment::new(step.increment);
+        match self.smooth_chord(from, a, b, &d) {
+            Some(chord) => self
+                .between(from, a, b, &d, Some(chord))
+                .unwrap_or(f64::INFINITY),
+            None => f64::INFINITY,
+        }
+    }
+
+    /// The certified bound `c·|Δx|_W` of `edge`, which holds for every node and policy.
+    pub(crate) fn certified_estimate(&self, edge: u8) -> f64 {
+        let Some(step) = self.nodes.lattice().moves().get(usize::from(edge)) else {
+            return 0.0;
+        };
+        let (c, r) = self.bound;
+        c * weighted_length(&step.increment, r)
+    }
+
     /// The pose a fraction `t` along the edge out of `from` with increment `d`.
     fn along(&self, from: Se2Cell, d: &[f64; 3], t: f64) -> Pose {
         let pose = self.nodes.lattice().pose(from);
@@ -452,17 +500,11 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
     }
 
     fn estimate(&self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> f64 {
-        let Some(step) = self.nodes.lattice().moves().get(usize::from(edge)) else {
-            return 0.0;
-        };
-        if self.estimates_free_space()
-            && let (Ok(a), Ok(b)) = (self.nodes.canonical(*from), self.nodes.canonical(*to))
-            && let Some(cost) = self.between(*from, a, b, &Increment::new(step.increment), None)
-        {
-            return cost;
+        if !self.estimates_free_space() {
+            return self.certified_estimate(edge);
         }
-        let (c, r) = self.bound;
-        c * weighted_length(&step.increment, r)
+        let node = |cell: &Se2Cell| self.nodes.canonical(*cell).as_ref().ok();
+        self.estimate_between(*from, edge, node(from), node(to))
     }
 
     fn route_dependent(&self) -> bool {

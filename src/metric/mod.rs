@@ -17,11 +17,13 @@
 //! Where the maths comes from, and the test oracles: `docs/background.md` in the repository, "Planar arms" to "Heuristics".
 
 mod arm_metric;
+mod classes;
 mod heuristics;
 mod joint_space;
 mod nodes;
 
 pub use arm_metric::{ArmMetric, EdgeCost};
+pub use classes::{AnyClass, ClassCell, ClassError, ClassMetric, ClassNodes, MOST_CLASSES};
 pub use heuristics::{CertifiedBound, JointDistance, StraightLine};
 pub use joint_space::{JointEdge, JointMetric, JointNode, JointQuery, SelfMotionDistance};
 pub use nodes::{ArmNodes, ArmStats, Endpoint, EvaluatedEdge, IkPolicy, Node, QueryError};

@@ -225,6 +225,18 @@ pub struct ArmStats {
 }
 
 impl ArmStats {
+    /// The work of two tables together.
+    #[must_use]
+    pub fn plus(&self, other: &Self) -> Self {
+        Self {
+            metric: self.metric.plus(&other.metric),
+            ik_calls: self.ik_calls + other.ik_calls,
+            collision_checks: self.collision_checks + other.collision_checks,
+            colliding_edges: self.colliding_edges + other.colliding_edges,
+            collision_time: self.collision_time + other.collision_time,
+        }
+    }
+
     /// The work done since `earlier`, a snapshot of the same table.
     #[must_use]
     pub fn since(&self, earlier: &Self) -> Self {

@@ -403,6 +403,10 @@ where
                 });
             }
             let estimate = self.metric.estimate(&state, &next, edge);
+            if estimate == f64::INFINITY {
+                // Known blocked: not part of the graph LazySP searches.
+                continue;
+            }
             if !(estimate.is_finite() && estimate >= 0.0) {
                 self.budget.stop(&mut self.stats);
                 return Err(SearchError::InvalidEstimate {

@@ -152,7 +152,10 @@ pub trait Metric<S, E> {
     /// The true cost of the edge `from → to`, or `None` if it cannot be traversed.
     fn cost(&mut self, from: &S, to: &S, edge: E) -> Option<f64>;
 
-    /// A cheap lower bound on [`cost`](Metric::cost); zero by default.
+    /// A cheap lower bound on [`cost`](Metric::cost); zero by default. `f64::INFINITY` says
+    /// that the edge is certain not to be traversable: lazy searches drop it without
+    /// evaluating it. NaN or a negative value stops them with
+    /// [`SearchError::InvalidEstimate`].
     fn estimate(&self, from: &S, to: &S, edge: E) -> f64 {
         let _ = (from, to, edge);
         0.0
@@ -234,6 +237,18 @@ pub struct MetricStats {
 }
 
 impl MetricStats {
+    /// The work of two metrics together.
+    #[must_use]
+    pub fn plus(&self, other: &Self) -> Self {
+        Self {
+            edge_computations: self.edge_computations + other.edge_computations,
+            edge_cache_hits: self.edge_cache_hits + other.edge_cache_hits,
+            node_computations: self.node_computations + other.node_computations,
+            node_cache_hits: self.node_cache_hits + other.node_cache_hits,
+            evaluation_time: self.evaluation_time + other.evaluation_time,
+        }
+    }
+
     /// The work done since `earlier`, a snapshot of the same metric.
     #[must_use]
     pub fn since(&self, earlier: &Self) -> Self {

@@ -101,6 +101,12 @@ where
                 let id = vertex.first_out + index as u32;
                 if record {
                     let estimate = self.edge_estimate(lazy, (&state, next, *edge), budget)?;
+                    // An infinite estimate: known blocked, never evaluated.
+                    let cost = if estimate.is_finite() {
+                        Evaluation::Pending
+                    } else {
+                        Evaluation::Blocked
+                    };
                     Self::record_edge(
                         store,
                         lazy,
@@ -109,7 +115,7 @@ where
                             to: v,
                             edge: *edge,
                             estimate,
-                            cost: Evaluation::Pending,
+                            cost,
                         },
                     );
                 }
@@ -118,7 +124,8 @@ where
                     return Err(changed());
                 }
                 let Some((weight, evaluated)) = out.weight() else {
-                    lazy.stats.lazy.cache_hits += 1;
+                    // A blocked edge that was evaluated answers from the record.
+                    lazy.stats.lazy.cache_hits += u64::from(out.estimate.is_finite());
                     continue;
                 };
                 lazy.stats.lazy.cache_hits += u64::from(evaluated);
@@ -177,7 +184,8 @@ where
             })
     }
 
-    /// The metric's estimate of an edge, checked.
+    /// The metric's estimate of an edge, checked: finite and non-negative, or infinite for an
+    /// edge known to be blocked.
     pub(super) fn edge_estimate(
         &self,
         lazy: &mut Lazy<L::State, L::Edge>,
@@ -185,7 +193,7 @@ where
         budget: &Budget,
     ) -> Result<f64, SearchError<L::State>> {
         let estimate = self.metric.estimate(from, to, edge);
-        if estimate.is_finite() && estimate >= 0.0 {
+        if estimate >= 0.0 && !estimate.is_nan() {
             return Ok(estimate);
         }
         budget.stop(&mut lazy.stats);
