@@ -101,12 +101,6 @@ where
                 let id = vertex.first_out + index as u32;
                 if record {
                     let estimate = self.edge_estimate(lazy, (&state, next, *edge), budget)?;
-                    // An infinite estimate: known blocked, never evaluated.
-                    let cost = if estimate.is_finite() {
-                        Evaluation::Pending
-                    } else {
-                        Evaluation::Blocked
-                    };
                     Self::record_edge(
                         store,
                         lazy,
@@ -115,7 +109,7 @@ where
                             to: v,
                             edge: *edge,
                             estimate,
-                            cost,
+                            cost: Evaluation::unevaluated(estimate),
                         },
                     );
                 }

@@ -259,6 +259,18 @@ enum Evaluation {
     Blocked,
 }
 
+impl Evaluation {
+    /// An edge's record before it is evaluated: pending, or blocked when its estimate is
+    /// infinite (known to be blocked; it is never evaluated).
+    fn unevaluated(estimate: f64) -> Self {
+        if estimate.is_finite() {
+            Self::Pending
+        } else {
+            Self::Blocked
+        }
+    }
+}
+
 impl<E> EdgeRecord<E> {
     /// The weight a path through this edge adds, and whether it is the true cost; `None` if
     /// the edge is blocked.
