@@ -1,6 +1,7 @@
-//! The joint-space planner on every scenario file, against Covariant A\* in task space and the
-//! least motion: cost over the bound, time, edge evaluations and collision checks, for A\* and
-//! LRA\* at several resolutions, and the convergence of the cost as the joint lattice is refined.
+//! The joint-space planner on every scenario file, against Covariant A\* in task space (with 1 to
+//! 8 configuration classes a cell) and the least motion: cost over the bound, time, edge
+//! evaluations and collision checks, for A\* and LRA\* at several resolutions, and the
+//! convergence of the cost as the joint lattice is refined.
 //!
 //! ```text
 //! cargo run --release --example joint_space                         # scenarios/, K = 32, 64, 128
@@ -28,6 +29,9 @@ struct Args {
     /// The folder of scenario files.
     #[arg(long, default_value = "scenarios")]
     scenarios: PathBuf,
+    /// Configuration classes a cell for the task-space plans (each a row).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4,8")]
+    classes: Vec<u32>,
     /// Joint lattice resolutions: angles a turn per joint.
     #[arg(long, value_delimiter = ',', default_value = "32,64,128")]
     steps: Vec<u32>,
@@ -88,7 +92,7 @@ fn run(args: &Args) -> Result<(), String> {
         .map_err(|_| format!("time limit {}: seconds, > 0", args.time_limit))?;
     let mut steps = args.steps.clone();
     steps.sort_unstable();
-    let total = problems.len() * (1 + steps.len() * args.planners.len() + 1);
+    let total = problems.len() * (args.classes.len() + steps.len() * args.planners.len() + 1);
     let progress = ProgressBar::new(total as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} [{elapsed}, ETA {eta}]")
             .map_err(|e| e.to_string())?,
@@ -96,7 +100,14 @@ fn run(args: &Args) -> Result<(), String> {
     let mut all: Vec<(String, Vec<Row>)> = Vec::new();
     for problem in &problems {
         progress.set_message(problem.name().to_owned());
-        let rows = measure(problem, &steps, &args.planners, limit, &progress)?;
+        let rows = measure(
+            problem,
+            &args.classes,
+            &steps,
+            &args.planners,
+            limit,
+            &progress,
+        )?;
         all.push((problem.name().to_owned(), rows));
     }
     progress.finish_and_clear();
@@ -124,19 +135,21 @@ fn run(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// Plans `problem` in task space with its own settings, and in joint space with each of
-/// `planners` at each resolution; checks the plans.
+/// Plans `problem` in task space with its own settings and each number of `classes`, and in
+/// joint space with each of `planners` at each resolution; checks the plans.
 fn measure(
     problem: &Problem,
+    classes: &[u32],
     steps: &[u32],
     planners: &[Algorithm],
     limit: Duration,
     progress: &ProgressBar,
 ) -> Result<Vec<Row>, String> {
-    let solve = |space, algorithm, steps: Option<u32>| -> Result<Row, String> {
+    let solve = |space, algorithm, steps: Option<u32>, classes: u32| -> Result<Row, String> {
         let mut chosen = problem.clone();
         let planning = &mut chosen.planning;
         planning.space = space;
+        planning.classes = classes;
         planning.limits.time_limit = Some(limit);
         if let Some(algorithm) = algorithm {
             planning.algorithm = algorithm;
@@ -152,16 +165,20 @@ fn measure(
         Ok(Row {
             planner: match space {
                 Space::Joint => format!("joint {algorithm}"),
+                _ if classes > 1 => format!("task {algorithm}, {classes} classes"),
                 _ => format!("task {algorithm}"),
             },
             steps,
             report: solution.plan,
         })
     };
-    let mut rows = vec![solve(Space::Task, None, None)?];
+    let mut rows = classes
+        .iter()
+        .map(|&c| solve(Space::Task, None, None, c))
+        .collect::<Result<Vec<_>, _>>()?;
     for &k in steps {
         for &algorithm in planners {
-            rows.push(solve(Space::Joint, Some(algorithm), Some(k))?);
+            rows.push(solve(Space::Joint, Some(algorithm), Some(k), 1)?);
         }
     }
     // The checks: Dijkstra's lattice cost at the coarsest resolution is every search's.

@@ -63,6 +63,10 @@ struct Args {
     /// Whether a joint-space path is shortened after the search: true | false [default: true]
     #[arg(long)]
     shortcut: Option<bool>,
+    /// Configuration classes a cell of the task lattice holds, 1 to 16 (canonical IK from the
+    /// start and from its shape with bends flipped) [default: 1]
+    #[arg(long)]
+    classes: Option<i64>,
     /// Stop after this many expansions, >= 1 [default: no limit]
     #[arg(long)]
     max_expansions: Option<i64>,
@@ -103,6 +107,7 @@ impl Args {
             space: self.space.clone(),
             joint_steps: self.joint_steps,
             shortcut: self.shortcut,
+            classes: self.classes,
         }
     }
 }

@@ -9,7 +9,7 @@ use std::cell::RefCell;
 use std::collections::HashSet;
 
 use covplan::search::{
-    AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, INFINITE_LOOKAHEAD, LazySp, Lattice,
+    AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, INFINITE_LOOKAHEAD, Lattice, LazySp,
     LraStar, Metric, SearchError, Zero,
 };
 use rand::rngs::StdRng;

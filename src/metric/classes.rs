@@ -250,7 +250,10 @@ impl<'n, const N: usize> ClassMetric<'n, N> {
     /// # Errors
     ///
     /// As [`ArmMetric::new`].
-    pub fn new(nodes: &'n ClassNodes<N>, cost: super::EdgeCost) -> Result<Self, super::MetricError> {
+    pub fn new(
+        nodes: &'n ClassNodes<N>,
+        cost: super::EdgeCost,
+    ) -> Result<Self, super::MetricError> {
         Ok(Self {
             nodes,
             metric: ArmMetric::new(&nodes.tables[0], cost)?,

@@ -12,7 +12,7 @@ use crate::kinematics::{
 };
 use crate::lattice::JointLattice;
 use crate::metric::{ArmStats, JointMetric, JointNode, JointQuery, SelfMotionDistance};
-use crate::search::{Stats, Zero};
+use crate::search::{GoalState, Stats, Zero};
 
 /// A joint-space plan: the configurations the arm moves through in straight joint steps, from
 /// the start to a configuration at the goal pose.
@@ -136,7 +136,7 @@ pub(crate) fn plan_joint_counted<const N: usize>(
             Zero,
             settings,
             &start_cell,
-            JointNode::Goal,
+            GoalState(JointNode::Goal),
         ),
         _ => {
             let heuristic = SelfMotionDistance::new(query);
@@ -146,7 +146,7 @@ pub(crate) fn plan_joint_counted<const N: usize>(
                 heuristic,
                 settings,
                 &start_cell,
-                JointNode::Goal,
+                GoalState(JointNode::Goal),
             )
         }
     }

@@ -28,11 +28,12 @@ use crate::kinematics::{
 };
 use crate::lattice::{JointLatticeError, Se2Cell, Se2Error};
 use crate::metric::{
-    ArmMetric, ArmNodes, ArmStats, CertifiedBound, JointDistance, JointNode, MetricError, Node,
-    QueryError, StraightLine, weighted_length,
+    AnyClass, ArmMetric, ArmNodes, ArmStats, CertifiedBound, ClassCell, ClassError, ClassMetric,
+    ClassNodes, Endpoint, JointDistance, JointNode, MetricError, Node, QueryError, StraightLine,
+    weighted_length,
 };
 use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
+    AStar, Dijkstra, Goal, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
 };
 
 /// Why [`plan_with`] or [`ArmPlanner`] found no plan.
@@ -100,6 +101,9 @@ pub enum PlanError {
     /// The joint lattice cannot be built.
     #[error("the joint lattice: {0}")]
     JointLattice(#[from] JointLatticeError),
+    /// The lattice of configuration classes cannot be built.
+    #[error("the configuration classes: {0}")]
+    Classes(#[from] ClassError),
     /// The joint-space search found no path (its statistics are in the error).
     #[error(transparent)]
     JointSearch(#[from] SearchError<JointNode>),
@@ -222,6 +226,9 @@ pub(crate) fn plan_counted<const N: usize>(
     goal: &Pose,
 ) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
     let unsearched = |error: PlanError| (error, ArmStats::default());
+    if settings.classes > 1 && !nodes.is_seeded() {
+        return plan_classes(nodes, settings, start, goal);
+    }
     let (start, goal) = nodes.query(start, goal).map_err(|e| unsearched(e.into()))?;
     let metric = ArmMetric::new(nodes, settings.cost()).map_err(|e| unsearched(e.into()))?;
     let (path, arm_stats) = match (settings.algorithm, settings.heuristic) {
@@ -263,6 +270,99 @@ pub(crate) fn plan_counted<const N: usize>(
     })
 }
 
+/// [`plan_counted`] on the lattice of `settings.classes` configuration classes
+/// ([`ClassNodes`]): from the start in its class (the table's), to the goal cell in any class.
+fn plan_classes<const N: usize>(
+    nodes: &ArmNodes<N>,
+    settings: &PlannerSettings,
+    start: &Pose,
+    goal: &Pose,
+) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
+    let unsearched = |error: PlanError| (error, ArmStats::default());
+    let lattice = nodes.lattice();
+    let cell = |endpoint, pose: &Pose| {
+        lattice
+            .cell_at(pose)
+            .map_err(|error| unsearched(QueryError::NotOnLattice { endpoint, error }.into()))
+    };
+    let (start_cell, goal_cell) = (cell(Endpoint::Start, start)?, cell(Endpoint::Goal, goal)?);
+    let classes = ClassNodes::new(
+        *nodes.arm(),
+        *nodes.sigma(),
+        lattice,
+        nodes.policy().joints(),
+        settings.classes as usize,
+        *nodes.settings(),
+        nodes.workspace(),
+    )
+    .map_err(|e| unsearched(e.into()))?;
+    let unusable = |endpoint, pose: &Pose, reason| {
+        unsearched(
+            QueryError::Unusable {
+                endpoint,
+                pose: *pose,
+                reason,
+            }
+            .into(),
+        )
+    };
+    // The start is in the first class, whose table is `nodes`'s.
+    if let Err(reason) = nodes.node(start_cell) {
+        return Err(unusable(Endpoint::Start, start, reason));
+    }
+    let any_goal = (0..classes.classes() as u8).any(|class| {
+        classes
+            .node(ClassCell {
+                cell: goal_cell,
+                class,
+            })
+            .is_some()
+    });
+    if let (false, Err(reason)) = (any_goal, nodes.node(goal_cell)) {
+        return Err(unusable(Endpoint::Goal, goal, reason));
+    }
+    let from = ClassCell {
+        cell: start_cell,
+        class: 0,
+    };
+    let metric = ClassMetric::new(&classes, settings.cost()).map_err(|e| unsearched(e.into()))?;
+    let at_goal = |state: &ClassCell| state.cell == goal_cell;
+    let before = classes.stats();
+    let found = match (settings.algorithm, settings.heuristic) {
+        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
+            run_search(&classes, metric, Zero, settings, &from, at_goal)
+        }
+        _ => {
+            let heuristic = AnyClass(CertifiedBound::new(metric.arm_metric(), goal_cell));
+            run_search(&classes, metric, heuristic, settings, &from, at_goal)
+        }
+    };
+    let arm_stats = classes.stats().since(&before);
+    let path = found.map_err(|e| (e.map_states(|s| s.cell).into(), arm_stats))?;
+    // Every state of a path is usable: its edges were priced.
+    let joints = path
+        .states
+        .iter()
+        .map(|&state| classes.node(state).map(|node| node.q))
+        .collect::<Option<Vec<_>>>()
+        .ok_or((
+            PlanError::ReplayedEdge {
+                from: start_cell,
+                to: goal_cell,
+            },
+            arm_stats,
+        ))?;
+    Ok(ArmPlan {
+        cells: path.states.iter().map(|s| s.cell).collect(),
+        poses: path.states.iter().map(|s| lattice.pose(s.cell)).collect(),
+        joints,
+        cost: path.cost,
+        stats: path.stats,
+        arm_stats,
+        snapped_goal: None,
+    })
+}
+
 /// The search `settings` name, with `heuristic` (Dijkstra ignores it), and the arm table's work
 /// during it.
 fn search<const N: usize, H: Heuristic<Se2Cell>>(
@@ -274,7 +374,14 @@ fn search<const N: usize, H: Heuristic<Se2Cell>>(
     goal: Se2Cell,
 ) -> (Result<Path<Se2Cell>, SearchError<Se2Cell>>, ArmStats) {
     let before = nodes.stats();
-    let found = run_search(nodes.lattice(), metric, heuristic, settings, &start, goal);
+    let found = run_search(
+        nodes.lattice(),
+        metric,
+        heuristic,
+        settings,
+        &start,
+        GoalState(goal),
+    );
     (found, nodes.stats().since(&before))
 }
 
@@ -286,14 +393,13 @@ fn run_search<L, M, H>(
     heuristic: H,
     settings: &PlannerSettings,
     start: &L::State,
-    goal: L::State,
+    goal: impl Goal<L::State>,
 ) -> Result<Path<L::State>, SearchError<L::State>>
 where
     L: crate::search::Lattice,
     M: Metric<L::State, L::Edge>,
     H: Heuristic<L::State>,
 {
-    let goal = GoalState(goal);
     match settings.algorithm {
         Algorithm::Dijkstra => Dijkstra::new(lattice, metric)
             .limits(settings.limits)

@@ -11,7 +11,7 @@ use std::fmt;
 use std::time::Duration;
 
 use crate::kinematics::{Joints, shown};
-use crate::metric::{CostRule, EdgeCost, IkPolicy, Tensor};
+use crate::metric::{CostRule, EdgeCost, IkPolicy, MOST_CLASSES, Tensor};
 use crate::search::{INFINITE_LOOKAHEAD, Limits};
 
 /// A value a setting can take, with the name files and command lines use for it.
@@ -324,6 +324,10 @@ pub struct PlannerSettings {
     pub joint_steps: u32,
     /// Whether a joint-space path is shortened after the search ([`shortcut`](super::shortcut)).
     pub shortcut: bool,
+    /// Configuration classes a cell of the task lattice holds, 1 to 16: canonical IK from the
+    /// start configuration and from its shape with bends flipped
+    /// ([`ClassNodes`](crate::metric::ClassNodes)). 1 is one configuration a cell.
+    pub classes: u32,
 }
 
 impl Default for PlannerSettings {
@@ -340,6 +344,7 @@ impl Default for PlannerSettings {
             space: Space::default(),
             joint_steps: 64,
             shortcut: true,
+            classes: 1,
         }
     }
 }
@@ -473,6 +478,16 @@ impl PlannerSettings {
         if let Some(shortcut) = file.shortcut {
             next.shortcut = shortcut;
         }
+        if let Some(classes) = file.classes {
+            next.classes = u32::try_from(classes)
+                .ok()
+                .filter(|&c| (1..=MOST_CLASSES as u32).contains(&c))
+                .ok_or_else(|| SettingsError::OutOfRange {
+                    key: "classes",
+                    value: classes.to_string(),
+                    allowed: "an integer from 1 to 16 (configuration classes a cell)",
+                })?;
+        }
         if let Some(max) = file.max_expansions {
             next.limits.max_expansions =
                 Some(u64::try_from(max).ok().filter(|&m| m >= 1).ok_or_else(|| {
@@ -527,6 +542,39 @@ impl PlannerSettings {
                 "joint_steps",
                 format!("{}: an integer from 4 to 4096", self.joint_steps),
             );
+        }
+        if !(1..=MOST_CLASSES as u32).contains(&self.classes) {
+            return invalid(
+                "classes",
+                format!("{}: an integer from 1 to 16", self.classes),
+            );
+        }
+        if self.classes > 1 {
+            if self.space == Space::Joint {
+                return invalid(
+                    "classes",
+                    "classes apply to the task lattice: joint space has every configuration".into(),
+                );
+            }
+            if self.ik == PolicyKind::Seeded {
+                return invalid(
+                    "classes",
+                    "classes are canonical tables: use ik = \"canonical\"".into(),
+                );
+            }
+            if !matches!(
+                self.heuristic,
+                HeuristicKind::CertifiedBound | HeuristicKind::Zero
+            ) {
+                return invalid(
+                    "heuristic",
+                    format!(
+                        "with classes the heuristic is \"certified\" or \"none\" (they hold \
+                         for every configuration), not \"{}\"",
+                        self.heuristic.name()
+                    ),
+                );
+            }
         }
         if self.space == Space::Joint
             && !matches!(
@@ -630,6 +678,7 @@ impl From<PlannerSettings> for SettingsFile {
             space: Some(settings.space.name().into()),
             joint_steps: Some(i64::from(settings.joint_steps)),
             shortcut: Some(settings.shortcut),
+            classes: Some(i64::from(settings.classes)),
         }
     }
 }
@@ -651,6 +700,9 @@ impl fmt::Display for PlannerSettings {
                 _ => write!(f, " ({} rule)", self.rule.name())?,
             }
             write!(f, ", IK {}", self.ik.name())?;
+            if self.classes > 1 {
+                write!(f, " ({} classes)", self.classes)?;
+            }
         }
         if self.algorithm != Algorithm::Dijkstra {
             write!(f, ", heuristic {}", self.heuristic.name())?;
@@ -708,6 +760,9 @@ pub struct SettingsFile {
     /// Whether joint-space paths are shortened after the search.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub shortcut: Option<bool>,
+    /// Configuration classes a cell of the task lattice holds, 1 to 16.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub classes: Option<i64>,
 }
 
 /// A lookahead as written: a count, or a word (`"inf"`).

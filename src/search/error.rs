@@ -116,10 +116,10 @@ pub enum SearchError<S> {
         /// The value declared.
         min_cost: f64,
     },
-    /// The metric returned a NaN or negative estimate.
+    /// The metric returned a NaN or negative estimate (or, to LazySP or LRA\*, negative infinity).
     #[error(
         "invalid edge estimate {estimate} for {from:?} -> {to:?}: a metric's estimate must be \
-         finite, non-negative and at most the edge's cost"
+         non-negative and at most the edge's cost (infinite for an edge known to be blocked)"
     )]
     InvalidEstimate {
         /// The edge's source.
@@ -231,6 +231,81 @@ pub enum SearchError<S> {
 }
 
 impl<S> SearchError<S> {
+    /// The same error with its states mapped by `f`: for a lattice whose states wrap another's
+    /// (a cell and more), to report in the inner lattice's terms.
+    pub fn map_states<T>(self, f: impl Fn(S) -> T) -> SearchError<T> {
+        use SearchError as E;
+        match self {
+            Self::NoPath { stats } => E::NoPath { stats },
+            Self::ExpansionLimit { limit, stats } => E::ExpansionLimit { limit, stats },
+            Self::TimeLimit { limit, stats } => E::TimeLimit { limit, stats },
+            Self::InvalidCost {
+                from,
+                to,
+                cost,
+                stats,
+            } => E::InvalidCost {
+                from: f(from),
+                to: f(to),
+                cost,
+                stats,
+            },
+            Self::CostOverflow { from, to, stats } => E::CostOverflow {
+                from: f(from),
+                to: f(to),
+                stats,
+            },
+            Self::CostBelowMinimum {
+                from,
+                to,
+                cost,
+                min_cost,
+                stats,
+            } => E::CostBelowMinimum {
+                from: f(from),
+                to: f(to),
+                cost,
+                min_cost,
+                stats,
+            },
+            Self::InvalidMinimumCost { min_cost } => E::InvalidMinimumCost { min_cost },
+            Self::InvalidEstimate {
+                from,
+                to,
+                estimate,
+                stats,
+            } => E::InvalidEstimate {
+                from: f(from),
+                to: f(to),
+                estimate,
+                stats,
+            },
+            Self::InvalidHeuristic {
+                state,
+                value,
+                stats,
+            } => E::InvalidHeuristic {
+                state: f(state),
+                value,
+                stats,
+            },
+            Self::StartNotInLattice { start } => E::StartNotInLattice { start: f(start) },
+            Self::UnindexedSuccessor { from, to } => E::UnindexedSuccessor {
+                from: f(from),
+                to: f(to),
+            },
+            Self::SuccessorsChanged { state } => E::SuccessorsChanged { state: f(state) },
+            Self::UnindexedState { index } => E::UnindexedState { index },
+            Self::LatticeTooLarge { count } => E::LatticeTooLarge { count },
+            Self::InvalidLimit { limit } => E::InvalidLimit { limit },
+            Self::QueueNeedsMonotoneKeys => E::QueueNeedsMonotoneKeys,
+            Self::QueueNeedsMinimumCost => E::QueueNeedsMinimumCost,
+            Self::RouteDependentMetric => E::RouteDependentMetric,
+            Self::InvalidLookahead => E::InvalidLookahead,
+            Self::InvalidWeight { weight } => E::InvalidWeight { weight },
+        }
+    }
+
     /// The statistics of the search, if it ran before it failed.
     #[must_use]
     pub fn stats(&self) -> Option<&Stats> {
