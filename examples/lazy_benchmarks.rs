@@ -586,7 +586,8 @@ fn part_conn_benchmark(graphs: usize) -> Result<Vec<Tally>, String> {
 /// Which estimate a lazy search gets on the covariant lattice.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Estimate {
-    /// The metric's own: the edge's cost without its tests.
+    /// The metric's own: the edge's cost without its collision test (infinite for a jump
+    /// between IK branches).
     Metric,
     /// The certified bound `c·|Δx|_W`, the estimate before the metric's own.
     Certified,
@@ -595,7 +596,7 @@ enum Estimate {
 impl Estimate {
     fn name(self) -> &'static str {
         match self {
-            Self::Metric => "the edge's cost without its tests",
+            Self::Metric => "the cost without its collision test",
             Self::Certified => "certified bound c·|Δx|_W",
         }
     }
