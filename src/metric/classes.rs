@@ -1,21 +1,5 @@
 //! The SE(2) lattice with several configurations a cell: states `(cell, class)`, each class the
 //! canonical inverse kinematics of its cells from one reference posture.
-//!
-//! A canonical table fixes one configuration per cell, so a search on it never leaves the IK
-//! branch (elbow up or down, the mirror image of the arm's shape) that its reference posture
-//! picks, however much shorter the motion on another branch would be. Here each class is such a
-//! table, from its own reference: the start configuration, then the same shape with the signs of
-//! its bends flipped (all of them, the mirror image, first). A state is a cell and a class; an
-//! edge joins any class at a cell to any class at a neighbouring cell, priced and tested as
-//! [`ArmMetric`] prices an edge between two nodes: so an edge that changes class is an edge
-//! whose end configurations are continuous with each other (it passes the branch-jump test), and
-//! a path may change branch wherever the two branches' configurations come close.
-//!
-//! Every state's configuration is a function of its cell and class, whatever the route to it,
-//! so costs are **route-independent** and Dijkstra, A\* and LRA\* agree. A class whose
-//! configuration at a cell equals a lower class's there (to 1e-9 rad in every joint) is the same
-//! state twice and is not usable at that cell, so the lattice holds each configuration once.
-//! The goal is the goal cell in any class.
 
 use std::cell::Cell;
 
@@ -56,7 +40,23 @@ pub struct ClassCell {
 }
 
 /// Node tables of one lattice, one per class, and the lattice of `(cell, class)` states over
-/// them (see the [module](self) docs).
+/// them.
+///
+/// A canonical table fixes one configuration per cell, so a search on it never leaves the IK
+/// branch (elbow up or down, the mirror image of the arm's shape) that its reference posture
+/// picks, however much shorter the motion on another branch would be. Here each class is such a
+/// table, from its own reference: the start configuration, then the same shape with the signs of
+/// its bends flipped (all of them, the mirror image, first). A state is a cell and a class; an
+/// edge joins any class at a cell to any class at a neighbouring cell, priced and tested as
+/// [`ArmMetric`] prices an edge between two nodes: so an edge that changes class is an edge
+/// whose end configurations are continuous with each other (it passes the branch-jump test), and
+/// a path may change branch wherever the two branches' configurations come close.
+///
+/// Every state's configuration is a function of its cell and class, whatever the route to it,
+/// so costs are **route-independent** and Dijkstra, A\* and LRA\* agree. A class whose
+/// configuration at a cell equals a lower class's there (to 1e-9 rad in every joint) is the same
+/// state twice and is not usable at that cell, so the lattice holds each configuration once.
+/// The goal is the goal cell in any class. Measured in `docs/results/joint-space.md`.
 #[derive(Debug)]
 pub struct ClassNodes<const N: usize> {
     tables: Vec<ArmNodes<N>>,
