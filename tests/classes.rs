@@ -9,13 +9,16 @@ use covplan::metric::{
     AnyClass, ArmNodes, CertifiedBound, ClassCell, ClassError, ClassMetric, ClassNodes, EdgeCost,
     IkPolicy,
 };
-use covplan::planner::{ArmPlanner, HeuristicKind, PlannerSettings, PolicyKind, Space};
+use covplan::planner::{
+    ArmPlanner, HeuristicKind, PlanError, PlannerSettings, PolicyKind, Space, plan_with,
+};
 use covplan::search::{
     AStar, Dijkstra, INFINITE_LOOKAHEAD, Lattice, LraStar, Metric, SearchError, Stats,
 };
 
-/// The paper's arm 1 (four equal links) on a coarse lattice, and its start configuration.
-fn arm1(classes: usize) -> (ClassNodes<4>, Joints<4>, Pose, Pose) {
+/// The paper's arm 1 (four equal links) on a coarse lattice: the first class's table (canonical
+/// IK from the start configuration), the start configuration and the query.
+fn arm1() -> (ArmNodes<4>, Joints<4>, Pose, Pose) {
     let arm = PlanarArm::new([1.0, 1.0, 1.0, 1.0]).unwrap();
     let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25, 0.125]).unwrap();
     let up = std::f64::consts::FRAC_PI_2;
@@ -26,21 +29,13 @@ fn arm1(classes: usize) -> (ClassNodes<4>, Joints<4>, Pose, Pose) {
         .unwrap();
     let lattice =
         Se2Lattice::covering(0.4, 4, [start.x, start.y], [-4.0, 4.0], [-4.0, 4.0]).unwrap();
-    let nodes = ClassNodes::new(
-        arm,
-        sigma,
-        &lattice,
-        &q,
-        classes,
-        IkSettings::default(),
-        None,
-    )
-    .unwrap();
-    (nodes, q, start, goal)
+    let policy = IkPolicy::Canonical { reference: q };
+    let first = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
+    (first, q, start, goal)
 }
 
 /// Every edge out of the first cells, in lattice order.
-fn some_edges(nodes: &ClassNodes<4>) -> Vec<(ClassCell, ClassCell, u8)> {
+fn some_edges(nodes: &ClassNodes<'_, 4>) -> Vec<(ClassCell, ClassCell, u8)> {
     let mut edges = Vec::new();
     let mut out = Vec::new();
     for index in (0..nodes.index_count().unwrap()).step_by(37).take(400) {
@@ -56,8 +51,9 @@ fn some_edges(nodes: &ClassNodes<4>) -> Vec<(ClassCell, ClassCell, u8)> {
 /// computed before: two lattices that meet the edges in opposite orders agree bit for bit.
 #[test]
 fn costs_are_route_independent() {
-    let (forward, ..) = arm1(4);
-    let (backward, ..) = arm1(4);
+    let ((one, ..), (other, ..)) = (arm1(), arm1());
+    let forward = ClassNodes::new(&one, 4).unwrap();
+    let backward = ClassNodes::new(&other, 4).unwrap();
     let edges = some_edges(&forward);
     let mut a = ClassMetric::new(&forward, EdgeCost::default()).unwrap();
     let mut b = ClassMetric::new(&backward, EdgeCost::default()).unwrap();
@@ -102,8 +98,6 @@ fn each_configuration_is_one_state() {
     let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
     let lattice = Se2Lattice::around_base(arm.reach(), 0.3, 4).unwrap();
     let q = Joints::from([0.2, 1.0, -0.5]);
-    let nodes = ClassNodes::new(arm, sigma, &lattice, &q, 4, IkSettings::default(), None).unwrap();
-    assert_eq!(nodes.classes(), 4);
     let plain = ArmNodes::new(
         arm,
         sigma,
@@ -112,6 +106,8 @@ fn each_configuration_is_one_state() {
         IkSettings::default(),
     )
     .unwrap();
+    let nodes = ClassNodes::new(&plain, 4).unwrap();
+    assert_eq!(nodes.classes(), 4);
     let (mut distinct, mut duplicates) = (0, 0);
     for cell in (0..lattice.len() as u32).map(Se2Cell) {
         let configurations: Vec<Joints<3>> = (0..nodes.classes() as u8)
@@ -168,7 +164,8 @@ fn references_start_with_the_start_and_its_mirror_image() {
 fn searches_agree_on_the_class_lattice() {
     let mut previous = f64::INFINITY;
     for classes in [1, 2, 4] {
-        let (nodes, _, start, goal) = arm1(classes);
+        let (first, _, start, goal) = arm1();
+        let nodes = ClassNodes::new(&first, classes).unwrap();
         let lattice = nodes.lattice();
         let from = ClassCell {
             cell: lattice.cell_at(&start).unwrap(),
@@ -236,6 +233,29 @@ fn the_planner_plans_with_classes() {
     assert_eq!(one.cells, plain.cells);
     assert_eq!(one.cost.to_bits(), plain.cost.to_bits());
     assert!(eight.cost <= one.cost + 1e-9);
+    // The classes were searched: far more edges, each class's nodes solved.
+    assert!(
+        eight.stats.edge_evaluations > 4 * one.stats.edge_evaluations,
+        "{} against {}",
+        eight.stats.edge_evaluations,
+        one.stats.edge_evaluations
+    );
+    assert!(eight.arm_stats.ik_calls > one.arm_stats.ik_calls);
+    // The edges a class search evaluates are recorded on the query's table, as without classes.
+    let query = ArmPlanner::with_covariance(arm, sigma)
+        .unwrap()
+        .resolution(0.4)
+        .posture([0.0, 1.0, 1.0, 0.5])
+        .settings(PlannerSettings {
+            classes: 4,
+            ..PlannerSettings::default()
+        })
+        .recording_edges(true)
+        .prepare(start, goal)
+        .unwrap();
+    let plan = query.plan().unwrap();
+    let recorded = query.nodes.evaluated_edges().len() as u64;
+    assert!(recorded > 0 && recorded <= plan.stats.edge_evaluations);
     assert_eq!(eight.joints.len(), eight.cells.len());
     assert_eq!(eight.joints[0], one.joints[0], "the start configuration");
     let end = arm.pose(eight.joints.last().unwrap());
@@ -249,18 +269,41 @@ fn bad_class_settings_are_refused() {
     let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
     let lattice = Se2Lattice::around_base(3.0, 0.5, 4).unwrap();
     let q = Joints::from([0.0, 1.0, 0.5]);
+    let table = |policy| ArmNodes::new(arm, sigma, lattice.clone(), policy, IkSettings::default());
+    let canonical = table(IkPolicy::Canonical { reference: q }).unwrap();
     for classes in [0, 17] {
-        let built = ClassNodes::new(
-            arm,
-            sigma,
-            &lattice,
-            &q,
-            classes,
-            IkSettings::default(),
-            None,
-        );
+        let built = ClassNodes::new(&canonical, classes);
         assert!(matches!(built, Err(ClassError::Count { classes: c }) if c == classes));
     }
+    let seeded = table(IkPolicy::Seeded { start: q }).unwrap();
+    assert!(matches!(
+        ClassNodes::new(&seeded, 2),
+        Err(ClassError::Seeded)
+    ));
+    // Settings built by hand and given to `plan_with` are checked there too.
+    let up = std::f64::consts::FRAC_PI_2;
+    let (start, goal) = (Pose::new(1.5, 1.0, up), Pose::new(-1.5, 1.0, up));
+    let settings = PlannerSettings {
+        classes: 4,
+        heuristic: HeuristicKind::StraightLine,
+        ..PlannerSettings::default()
+    };
+    let snapped = |pose: &Pose| lattice.pose(lattice.nearest(pose).unwrap());
+    let refused = plan_with(&canonical, &settings, &snapped(&start), &snapped(&goal));
+    assert!(
+        matches!(refused, Err(PlanError::Settings(_))),
+        "{refused:?}"
+    );
+    let refused = plan_with(
+        &seeded,
+        &PlannerSettings {
+            classes: 4,
+            ..PlannerSettings::default()
+        },
+        &snapped(&start),
+        &snapped(&goal),
+    );
+    assert!(refused.is_err());
     let check = |settings: PlannerSettings| settings.check(3).unwrap_err().to_string();
     let with = |f: fn(&mut PlannerSettings)| {
         let mut settings = PlannerSettings {

@@ -184,13 +184,20 @@ fn infinite_estimates_are_blocked_edges_never_evaluated() {
             assert_same(found, expected, &what);
             assert!(evaluated.iter().all(|e| !known.contains(e)), "{what}");
         }
-        let costs = Costs::new(&graph);
-        let found = LazySp::new(&graph, &costs, Zero)
-            .search(&0, GoalState(39))
-            .ok()
-            .map(|path| path.cost);
-        assert_same(found, expected, &format!("#{instance}, LazySP"));
-        assert!(costs.evaluations().iter().all(|e| !known.contains(e)));
+        for undirected in [false, true] {
+            let costs = Costs::new(&graph);
+            let found = LazySp::new(&graph, &costs, Zero)
+                .undirected(undirected)
+                .search(&0, GoalState(39))
+                .ok()
+                .map(|path| path.cost);
+            let what = format!("#{instance}, LazySP, undirected {undirected}");
+            assert_same(found, expected, &what);
+            assert!(
+                costs.evaluations().iter().all(|e| !known.contains(e)),
+                "{what}"
+            );
+        }
     }
 }
 

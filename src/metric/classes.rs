@@ -4,8 +4,7 @@
 use std::cell::Cell;
 
 use super::{ArmMetric, ArmNodes, ArmStats, IkPolicy, Node};
-use crate::collision::Workspace;
-use crate::kinematics::{Covariance, IkSettings, Joints, KinematicsError, PlanarArm, wrap_angle};
+use crate::kinematics::{Joints, KinematicsError, wrap_angle};
 use crate::lattice::{Se2Cell, Se2Lattice};
 use crate::search::{Heuristic, Lattice, Metric, MetricStats};
 
@@ -25,6 +24,9 @@ pub enum ClassError {
         /// The number asked for.
         classes: usize,
     },
+    /// The first class's table is seeded: classes are canonical tables.
+    #[error("configuration classes need a table with canonical IK, not seeded")]
+    Seeded,
     /// A class's table cannot be built.
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
@@ -58,52 +60,54 @@ pub struct ClassCell {
 /// state twice and is not usable at that cell, so the lattice holds each configuration once.
 /// The goal is the goal cell in any class. Measured in `docs/results/joint-space.md`.
 #[derive(Debug)]
-pub struct ClassNodes<const N: usize> {
-    tables: Vec<ArmNodes<N>>,
+pub struct ClassNodes<'a, const N: usize> {
+    /// The first class's table, given; it counts the edges evaluated (and records them, if it
+    /// records).
+    first: &'a ArmNodes<N>,
+    /// The other classes' tables.
+    others: Vec<ArmNodes<N>>,
     /// Per state (`cell × classes + class`): 0 not checked yet, 1 usable, 2 not (unusable, or a
     /// lower class's configuration again).
     usable: Vec<Cell<u8>>,
 }
 
-impl<const N: usize> ClassNodes<N> {
-    /// The classes of `arm` on `lattice`: the canonical tables from the first `classes` of
-    /// [`references`](Self::references)`(start)` that differ, each with `workspace`.
+impl<'a, const N: usize> ClassNodes<'a, N> {
+    /// `classes` classes on `first`'s lattice: `first` itself, a canonical table whose
+    /// reference posture starts the [`references`](Self::references), then canonical tables
+    /// from the other references that differ, with `first`'s arm, Σ, IK settings and obstacles.
     ///
     /// # Errors
     ///
-    /// [`ClassError::Count`] for `classes` outside `1..=16`; [`ClassError::Kinematics`] as
-    /// [`ArmNodes::new`] gives it.
-    pub fn new(
-        arm: PlanarArm<N>,
-        sigma: Covariance<N>,
-        lattice: &Se2Lattice,
-        start: &Joints<N>,
-        classes: usize,
-        settings: IkSettings,
-        workspace: Option<&Workspace>,
-    ) -> Result<Self, ClassError> {
+    /// [`ClassError::Count`] for `classes` outside `1..=16`, [`ClassError::Seeded`] for a seeded
+    /// `first`, [`ClassError::Kinematics`] as [`ArmNodes::new`] gives it.
+    pub fn new(first: &'a ArmNodes<N>, classes: usize) -> Result<Self, ClassError> {
         if !(1..=MOST_CLASSES).contains(&classes) {
             return Err(ClassError::Count { classes });
         }
-        let tables = Self::references(start, classes)
+        if first.is_seeded() {
+            return Err(ClassError::Seeded);
+        }
+        let others = Self::references(first.policy().joints(), classes)
             .into_iter()
+            .skip(1)
             .map(|reference| {
                 let table = ArmNodes::new(
-                    arm,
-                    sigma,
-                    lattice.clone(),
+                    *first.arm(),
+                    *first.sigma(),
+                    first.lattice().clone(),
                     IkPolicy::Canonical { reference },
-                    settings,
+                    *first.settings(),
                 )?;
-                Ok(match workspace {
+                Ok(match first.workspace() {
                     Some(workspace) => table.with_workspace(workspace.clone()),
                     None => table,
                 })
             })
             .collect::<Result<Vec<_>, KinematicsError>>()?;
-        let states = lattice.len() * tables.len();
+        let states = first.lattice().len() * (1 + others.len());
         Ok(Self {
-            tables,
+            first,
+            others,
             usable: (0..states).map(|_| Cell::new(0)).collect(),
         })
     }
@@ -142,34 +146,40 @@ impl<const N: usize> ClassNodes<N> {
 
     /// The number of classes.
     pub fn classes(&self) -> usize {
-        self.tables.len()
+        1 + self.others.len()
     }
 
     /// The table of class `class`.
     pub fn table(&self, class: usize) -> Option<&ArmNodes<N>> {
-        self.tables.get(class)
+        match class {
+            0 => Some(self.first),
+            _ => self.others.get(class - 1),
+        }
+    }
+
+    /// The tables, class by class.
+    fn tables(&self) -> impl Iterator<Item = &ArmNodes<N>> {
+        std::iter::once(self.first).chain(&self.others)
     }
 
     /// The lattice of cells.
     pub fn lattice(&self) -> &Se2Lattice {
-        self.tables[0].lattice()
+        self.first.lattice()
     }
 
     /// The node of `state`: its class's canonical node, `None` when that is unusable or a lower
     /// class's configuration again.
     pub fn node(&self, state: ClassCell) -> Option<&Node<N>> {
         let index = self.index(state)?;
-        let node = self.tables[usize::from(state.class)]
-            .canonical(state.cell)
-            .as_ref()
-            .ok();
+        let class = usize::from(state.class);
+        let node = self.table(class)?.canonical(state.cell).as_ref().ok();
         match self.usable[index].get() {
             1 => node,
             2 => None,
             _ => {
                 let distinct = node.filter(|node| {
-                    self.tables[..usize::from(state.class)]
-                        .iter()
+                    self.tables()
+                        .take(class)
                         .filter_map(|lower| lower.canonical(state.cell).as_ref().ok())
                         .all(|lower| !same(&lower.q, &node.q))
                 });
@@ -180,7 +190,7 @@ impl<const N: usize> ClassNodes<N> {
     }
 
     fn index(&self, state: ClassCell) -> Option<usize> {
-        let classes = self.tables.len();
+        let classes = self.classes();
         let cell = state.cell.0 as usize;
         (cell < self.lattice().len() && usize::from(state.class) < classes)
             .then(|| cell * classes + usize::from(state.class))
@@ -188,8 +198,7 @@ impl<const N: usize> ClassNodes<N> {
 
     /// The work of all the tables so far.
     pub fn stats(&self) -> ArmStats {
-        self.tables
-            .iter()
+        self.tables()
             .map(ArmNodes::stats)
             .fold(ArmStats::default(), |total, table| total.plus(&table))
     }
@@ -202,7 +211,7 @@ fn same<const N: usize>(a: &Joints<N>, b: &Joints<N>) -> bool {
         .all(|(x, y)| wrap_angle(x - y).abs() <= SAME_CONFIGURATION)
 }
 
-impl<const N: usize> Lattice for ClassNodes<N> {
+impl<const N: usize> Lattice for ClassNodes<'_, N> {
     type State = ClassCell;
     type Edge = u8;
 
@@ -238,7 +247,7 @@ impl<const N: usize> Lattice for ClassNodes<N> {
 /// [`ArmMetric`]'s between the same nodes.
 #[derive(Clone, Copy, Debug)]
 pub struct ClassMetric<'n, const N: usize> {
-    nodes: &'n ClassNodes<N>,
+    nodes: &'n ClassNodes<'n, N>,
     /// The first class's metric, which prices nodes of any class (all share the lattice, the
     /// arm, Σ and the obstacles).
     metric: ArmMetric<'n, N>,
@@ -251,12 +260,12 @@ impl<'n, const N: usize> ClassMetric<'n, N> {
     ///
     /// As [`ArmMetric::new`].
     pub fn new(
-        nodes: &'n ClassNodes<N>,
+        nodes: &'n ClassNodes<'n, N>,
         cost: super::EdgeCost,
     ) -> Result<Self, super::MetricError> {
         Ok(Self {
             nodes,
-            metric: ArmMetric::new(&nodes.tables[0], cost)?,
+            metric: ArmMetric::new(nodes.first, cost)?,
         })
     }
 
@@ -272,7 +281,7 @@ impl<const N: usize> Metric<ClassCell, u8> for ClassMetric<'_, N> {
             (Some(a), Some(b)) => self.metric.cost_between(from.cell, edge, a, b),
             _ => None,
         };
-        self.nodes.tables[0].count_edge(from.cell, to.cell, cost);
+        self.nodes.first.count_edge(from.cell, to.cell, cost);
         cost
     }
 

@@ -8,7 +8,7 @@ use crate::lattice::Se2Cell;
 use crate::search::{Admissibility, Heuristic};
 
 /// The certified bound `h(x) = c·|x_goal − x|_W` (heading difference wrapped), with the `c` and
-/// `W = diag(1, 1, r)` of the metric's edge estimates. **Consistent**, hence admissible, for
+/// `W = diag(1, 1, r)` of the metric's [`bound`](ArmMetric::bound). **Consistent**, hence admissible, for
 /// every tensor and cost rule (docs/background.md, "The certified bound"): every edge costs at least `c·|Δx|_W`, and the
 /// triangle inequality does the rest. Also weak: on the 3-link lattice it saves about 12 % of
 /// Dijkstra's expansions. For the Euclidean metric it is the exact straight-line distance.
@@ -20,7 +20,7 @@ pub struct CertifiedBound<'n, const N: usize> {
 }
 
 impl<'n, const N: usize> CertifiedBound<'n, N> {
-    /// The bound to `goal` matching `metric`'s estimates.
+    /// The bound to `goal` with `metric`'s constants ([`ArmMetric::bound`]).
     pub fn new(metric: &ArmMetric<'n, N>, goal: Se2Cell) -> Self {
         let nodes = metric.nodes();
         Self {

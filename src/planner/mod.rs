@@ -226,7 +226,7 @@ pub(crate) fn plan_counted<const N: usize>(
     goal: &Pose,
 ) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
     let unsearched = |error: PlanError| (error, ArmStats::default());
-    if settings.classes > 1 && !nodes.is_seeded() {
+    if settings.classes > 1 {
         return plan_classes(nodes, settings, start, goal);
     }
     let (start, goal) = nodes.query(start, goal).map_err(|e| unsearched(e.into()))?;
@@ -271,7 +271,8 @@ pub(crate) fn plan_counted<const N: usize>(
 }
 
 /// [`plan_counted`] on the lattice of `settings.classes` configuration classes
-/// ([`ClassNodes`]): from the start in its class (the table's), to the goal cell in any class.
+/// ([`ClassNodes`], `nodes` the first): from the start in its class, to the goal cell in any
+/// class.
 fn plan_classes<const N: usize>(
     nodes: &ArmNodes<N>,
     settings: &PlannerSettings,
@@ -279,6 +280,8 @@ fn plan_classes<const N: usize>(
     goal: &Pose,
 ) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
     let unsearched = |error: PlanError| (error, ArmStats::default());
+    // Settings built by hand reach here unchecked (`ArmPlanner` checks them).
+    settings.check(N).map_err(|e| unsearched(e.into()))?;
     let lattice = nodes.lattice();
     let cell = |endpoint, pose: &Pose| {
         lattice
@@ -286,16 +289,8 @@ fn plan_classes<const N: usize>(
             .map_err(|error| unsearched(QueryError::NotOnLattice { endpoint, error }.into()))
     };
     let (start_cell, goal_cell) = (cell(Endpoint::Start, start)?, cell(Endpoint::Goal, goal)?);
-    let classes = ClassNodes::new(
-        *nodes.arm(),
-        *nodes.sigma(),
-        lattice,
-        nodes.policy().joints(),
-        settings.classes as usize,
-        *nodes.settings(),
-        nodes.workspace(),
-    )
-    .map_err(|e| unsearched(e.into()))?;
+    let classes =
+        ClassNodes::new(nodes, settings.classes as usize).map_err(|e| unsearched(e.into()))?;
     let unusable = |endpoint, pose: &Pose, reason| {
         unsearched(
             QueryError::Unusable {
@@ -306,7 +301,7 @@ fn plan_classes<const N: usize>(
             .into(),
         )
     };
-    // The start is in the first class, whose table is `nodes`'s.
+    // The start is in the first class, whose table is `nodes`.
     if let Err(reason) = nodes.node(start_cell) {
         return Err(unusable(Endpoint::Start, start, reason));
     }

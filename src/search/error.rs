@@ -232,7 +232,8 @@ pub enum SearchError<S> {
 
 impl<S> SearchError<S> {
     /// The same error with its states mapped by `f`: for a lattice whose states wrap another's
-    /// (a cell and more), to report in the inner lattice's terms.
+    /// (a cell and more), to report in the inner lattice's terms. Dense indices and counts
+    /// (`UnindexedState`, `LatticeTooLarge`) stay the outer lattice's.
     pub fn map_states<T>(self, f: impl Fn(S) -> T) -> SearchError<T> {
         use SearchError as E;
         match self {

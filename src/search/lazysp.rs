@@ -403,11 +403,7 @@ where
                 });
             }
             let estimate = self.metric.estimate(&state, &next, edge);
-            if estimate == f64::INFINITY {
-                // Known blocked: not part of the graph LazySP searches.
-                continue;
-            }
-            if !(estimate.is_finite() && estimate >= 0.0) {
+            if estimate.is_nan() || estimate < 0.0 {
                 self.budget.stop(&mut self.stats);
                 return Err(SearchError::InvalidEstimate {
                     from: state,
@@ -418,6 +414,11 @@ where
             }
             let to = self.intern(&next);
             let evaluation = self.evaluation_slot(begin, v, to);
+            let slot = &mut self.graph.evaluations[evaluation as usize];
+            if estimate == f64::INFINITY && *slot == Evaluation::Pending {
+                // Known blocked (and so its twin, in an undirected graph): never evaluated.
+                *slot = Evaluation::Blocked;
+            }
             self.graph.edges.push(EdgeRecord {
                 from: v,
                 to,
