@@ -63,6 +63,10 @@ struct Args {
     /// Whether a joint-space path is shortened after the search: true | false [default: true]
     #[arg(long)]
     shortcut: Option<bool>,
+    /// Whether joint space is planned coarse to fine within the time limit, keeping the best
+    /// motion so far: true | false [default: false]
+    #[arg(long)]
+    anytime: Option<bool>,
     /// Configuration classes a cell of the task lattice holds, 1 to 16 (canonical IK from the
     /// start and from its shape with bends flipped) [default: 1]
     #[arg(long)]
@@ -107,6 +111,7 @@ impl Args {
             space: self.space.clone(),
             joint_steps: self.joint_steps,
             shortcut: self.shortcut,
+            anytime: self.anytime,
             classes: self.classes,
         }
     }

@@ -51,6 +51,10 @@ struct Args {
     /// space its `[planner]` table names; a joint-space problem is recorded as `NAME@joint`.
     #[arg(long, value_delimiter = ',', value_parser = Space::parse)]
     spaces: Vec<Space>,
+    /// Plan the scenario files' joint-space problems anytime: coarse to fine within
+    /// --time-limit, the shortest motion so far kept; recorded as planner `anytime:NAME@Ts`.
+    #[arg(long)]
+    anytime: bool,
     /// Seeds per problem (instances of a family; scenario files are the same for every seed).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     seeds: u64,
@@ -69,6 +73,9 @@ struct Args {
     /// Instead of running, merge the records of these shard folders into `--out`.
     #[arg(long, num_args = 1.., conflicts_with_all = ["scenarios", "families", "shard"])]
     merge: Vec<PathBuf>,
+    /// Number the jobs from this one, so that the records merge with another sweep's.
+    #[arg(long, default_value_t = 0)]
+    first_job: usize,
     /// Threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -100,7 +107,7 @@ fn run(args: &Args) -> Result<bool, String> {
         .transpose()?;
     let records = if args.merge.is_empty() {
         let mut problems = match &args.scenarios {
-            Some(folder) => in_spaces(ProblemSpec::scenarios(folder)?, &args.spaces),
+            Some(folder) => in_spaces(ProblemSpec::scenarios(folder)?, &args.spaces, args.anytime),
             None => Vec::new(),
         };
         problems.extend(args.families.iter().cloned());
@@ -108,6 +115,9 @@ fn run(args: &Args) -> Result<bool, String> {
             return Err("nothing to run: give --scenarios DIR and/or --families".into());
         }
         let mut sweep = jobs(&problems, &args.planners, args.seeds, args.runs);
+        for job in &mut sweep {
+            job.index += args.first_job;
+        }
         if let Some((k, n)) = args.shard {
             sweep = shard(sweep, k, n)?;
         }
@@ -143,18 +153,24 @@ fn run(args: &Args) -> Result<bool, String> {
     Ok(disagreements.is_empty())
 }
 
-/// Each scenario file's problem once per space of `spaces` (as the files say when empty).
-fn in_spaces(problems: Vec<ProblemSpec>, spaces: &[Space]) -> Vec<ProblemSpec> {
-    if spaces.is_empty() {
-        return problems;
-    }
+/// Each scenario file's problem once per space of `spaces` (as the files say when empty),
+/// joint-space problems planned anytime if `anytime`.
+fn in_spaces(problems: Vec<ProblemSpec>, spaces: &[Space], anytime: bool) -> Vec<ProblemSpec> {
+    let spaces: Vec<Option<Space>> = if spaces.is_empty() {
+        vec![None]
+    } else {
+        spaces.iter().copied().map(Some).collect()
+    };
     problems
         .into_iter()
         .flat_map(|spec| {
             spaces.iter().map(move |&space| match &spec {
                 ProblemSpec::Scenario { file, problem } => {
                     let mut problem = problem.clone();
-                    problem.planning.space = space;
+                    if let Some(space) = space {
+                        problem.planning.space = space;
+                    }
+                    problem.planning.anytime = anytime && problem.planning.space == Space::Joint;
                     ProblemSpec::Scenario {
                         file: file.clone(),
                         problem,

@@ -496,3 +496,93 @@ fn a_scenario_file_plans_in_joint_space() {
     assert!((last.x - goal.x).abs() < 1e-9 && (last.y - goal.y).abs() < 1e-9);
     assert!(plan.snapped_goal.is_none());
 }
+
+#[test]
+fn anytime_plans_improve_and_end_no_longer_than_the_finest_lattice() {
+    let mut rng = StdRng::seed_from_u64(23);
+    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+    let (mut direct, mut refined) = (0, 0);
+    for (arm, workspace) in cases() {
+        for _ in 0..16 {
+            let start = Joints::from_fn(|_, _| rng.random_range(-1.2..1.2));
+            if arm.check_limits(&start).is_err() || workspace.collision(&arm, &start).is_some() {
+                continue;
+            }
+            let goal = reachable_pose(&arm, &mut rng);
+            let finest = settings(Algorithm::Lra(1), 16, true);
+            let anytime = PlannerSettings {
+                anytime: true,
+                ..finest
+            };
+            let single = plan_joint_space(&arm, &sigma, &workspace, start, &goal, &finest);
+            let plan = match plan_joint_space(&arm, &sigma, &workspace, start, &goal, &anytime) {
+                Ok(plan) => plan,
+                Err(error) => {
+                    // Failing, it fails as the finest lattice alone does (with more work done).
+                    match (&error, &single) {
+                        (PlanError::JointSearch(a), Err(PlanError::JointSearch(b))) => {
+                            let kind = std::mem::discriminant;
+                            assert_eq!(kind(a), kind(b), "{a} against {b}");
+                        }
+                        (a, Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                        (a, Ok(_)) => panic!("{a}, where the finest lattice alone found a path"),
+                    }
+                    continue;
+                }
+            };
+            check_motion(&plan, &arm, &sigma, &workspace, &start, &goal);
+            let least = arm.least_motion(&sigma, &start, &goal).unwrap();
+            assert!(plan.cost >= least.lower - 1e-9);
+            if let Ok(single) = single {
+                assert!(
+                    plan.cost <= single.cost + 1e-12,
+                    "{} > {}",
+                    plan.cost,
+                    single.cost
+                );
+            }
+            let improvements = &plan.improvements;
+            assert!((improvements.last().unwrap().cost - plan.cost).abs() < 1e-15);
+            for pair in improvements.windows(2) {
+                assert!(pair[1].cost < pair[0].cost && pair[1].elapsed >= pair[0].elapsed);
+            }
+            if improvements[0].joint_steps.is_none() {
+                // The straight motion to the nearest goal configuration: nothing is shorter.
+                assert_eq!(improvements.len(), 1);
+                assert!((plan.cost - least.length).abs() < 1e-9);
+                direct += 1;
+            } else {
+                refined += 1;
+            }
+        }
+    }
+    assert!(
+        direct >= 5 && refined >= 4,
+        "{direct} direct, {refined} refined"
+    );
+}
+
+#[test]
+fn an_anytime_plan_out_of_time_says_so_and_anytime_needs_joint_space() {
+    let (arm, workspace) = cases().swap_remove(2);
+    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+    let start = Joints::from([0.3, 0.2, -0.4]);
+    assert!(workspace.collision(&arm, &start).is_none());
+    // Behind the wall: the straight motion collides, so a lattice must be searched.
+    let goal = Pose::new(-0.2, 1.9, 1.5);
+    let mut chosen = PlannerSettings {
+        anytime: true,
+        ..settings(Algorithm::AStar, 64, true)
+    };
+    chosen.limits.time_limit = Some(std::time::Duration::from_nanos(1));
+    match plan_joint_space(&arm, &sigma, &workspace, start, &goal, &chosen) {
+        Err(PlanError::JointSearch(covplan::search::SearchError::TimeLimit { .. })) => {}
+        other => panic!("expected the time limit, got {other:?}"),
+    }
+    let task = PlannerSettings {
+        anytime: true,
+        ..PlannerSettings::default()
+    };
+    let error = task.check(3).unwrap_err();
+    assert_eq!(error.key(), "anytime");
+}

@@ -7,8 +7,8 @@
 use std::f64::consts::{PI, TAU};
 
 use covplan::kinematics::{
-    Covariance, IkSettings, JointLimits, Joints, KinematicsError, LeastMotion, PlanarArm, Pose,
-    wrap_angle, wrap_joints,
+    Covariance, DEFAULT_GAP, IkSettings, JointLimits, Joints, KinematicsError, LeastMotion,
+    MOST_BOXES, PlanarArm, Pose, wrap_angle, wrap_joints,
 };
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -198,6 +198,59 @@ fn four_links_the_least_motion_matches_a_dense_enumeration_of_the_self_motion_se
             "#{instance}: {} < {brute}",
             least.length
         );
+        check_certificate(&least, brute, correlated);
+    }
+}
+
+/// The certified lower bound is below every configuration measured (`known`, the least of
+/// them) and, for a diagonal Σ, within the default gap of the length.
+fn check_certificate<const N: usize>(least: &LeastMotion<N>, known: f64, correlated: bool) {
+    assert!(
+        least.lower <= least.length && least.lower <= known + 1e-12,
+        "lower {} above {known} or {}",
+        least.lower,
+        least.length
+    );
+    assert!(least.lower >= 0.0);
+    if !correlated {
+        assert!(least.boxes < MOST_BOXES, "{} boxes", least.boxes);
+        assert!(
+            least.lower >= (1.0 - DEFAULT_GAP) * least.length,
+            "lower {} and length {}: wider than the gap",
+            least.lower,
+            least.length
+        );
+    }
+}
+
+#[test]
+fn the_certificate_closes_to_the_gap_asked_for() {
+    let mut rng = StdRng::seed_from_u64(8);
+    for gap in [1e-2, 1e-4, 1e-6] {
+        let arm = random_arm::<4>(&mut rng);
+        let sigma = random_sigma::<4>(&mut rng, false);
+        let start = random_joints::<4>(&mut rng);
+        let goal = arm.pose(&random_joints::<4>(&mut rng));
+        let least = arm.least_motion_within(&sigma, &start, &goal, gap).unwrap();
+        assert!(least.lower <= least.length);
+        assert!(
+            least.lower >= (1.0 - gap) * least.length,
+            "{gap}: {least:?}"
+        );
+        let uncertified = arm
+            .least_motion_within(&sigma, &start, &goal, f64::INFINITY)
+            .unwrap();
+        assert_eq!((uncertified.lower, uncertified.boxes), (0.0, 0));
+        assert!(uncertified.length >= least.length);
+    }
+    let arm = PlanarArm::new([1.0, 0.8, 0.6, 0.4]).unwrap();
+    let sigma = Covariance::diagonal([1.0; 4]).unwrap();
+    let start = Joints::from([0.0; 4]);
+    for gap in [-1e-3, f64::NAN] {
+        assert!(matches!(
+            arm.least_motion_within(&sigma, &start, &Pose::new(1.0, 1.0, 0.0), gap),
+            Err(KinematicsError::InvalidGap { .. })
+        ));
     }
 }
 
@@ -218,6 +271,9 @@ fn five_links_the_least_motion_is_no_longer_than_the_motion_to_a_known_configura
             "#{instance}: {} > {to_known}",
             least.length
         );
+        // Five links: two free joints, where the budget may end the certificate first.
+        assert!(least.lower <= least.length && least.lower <= to_known + 1e-12);
+        assert!(least.lower >= 0.5 * least.length, "{least:?}");
     }
 }
 

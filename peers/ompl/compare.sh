@@ -37,10 +37,20 @@ else
 fi
 
 echo "== covplan: A* and LRA*(1) in joint space, one run at a time"
-rm -rf "$out/covplan" "$out/ompl"
+rm -rf "$out"/covplan* "$out/ompl"
 "$sweep" --scenarios "$scenarios" --spaces joint --planners astar,lra:1 \
     --runs "$covplan_runs" --threads 1 --out "$out/covplan" >/dev/null
 jobs=$(wc -l <"$out/covplan/records.jsonl")
+shards=("$out/covplan")
+
+echo "== covplan anytime (LRA*(1), coarse to fine) at budgets $budgets s"
+for budget in ${budgets//,/ }; do
+    "$sweep" --scenarios "$scenarios" --spaces joint --anytime --planners lra:1 \
+        --time-limit "$budget" --runs "$covplan_runs" --threads 1 --first-job "$jobs" \
+        --out "$out/covplan-anytime-$budget" >/dev/null
+    jobs=$((jobs + $(wc -l <"$out/covplan-anytime-$budget/records.jsonl")))
+    shards+=("$out/covplan-anytime-$budget")
+done
 
 echo "== OMPL at budgets $budgets s, $runs runs each"
 status=0
@@ -51,5 +61,5 @@ if [ "$status" -ne 0 ]; then
 fi
 
 echo "== merged"
-"$sweep" --merge "$out/covplan" "$out/ompl" --out "$out/merged"
+"$sweep" --merge "${shards[@]}" "$out/ompl" --out "$out/merged"
 exit "$status"

@@ -3,10 +3,11 @@
 
 usage: python3 peers/ompl/table.py [OUT/merged/records.jsonl]   (default out/ompl/merged/...)
 
-Per scenario: covplan's best joint-space planner (its executed Σ-length and time), and at each
-OMPL budget the best OMPL planner by median executed Σ-length, its first-path time, and the
-fastest first path of any OMPL planner. "÷ covplan" above 1 means covplan's motion is shorter;
-a covplan time over the budget is marked. Lengths are also given over the obstacle-free bound.
+Per scenario: covplan's best single-resolution joint-space planner (its executed Σ-length and
+time); and at each budget covplan's anytime planner (median executed Σ-length), the best OMPL
+planner by median executed Σ-length, and the first-path times (median) of covplan's anytime
+planner and of the fastest OMPL planner. "÷ covplan" above 1 means covplan's anytime motion is
+shorter. Lengths are also given over the obstacle-free bound.
 """
 
 import json
@@ -30,14 +31,19 @@ def main() -> None:
         key=lambda b: float(b.rstrip("s")),
     )
     median = lambda rs, key: statistics.median(r[key] for r in rs)  # noqa: E731
-    header = ["scenario", "bound", "covplan (best)", "time (ms)"]
+    header = ["scenario", "bound", "covplan K=64 (best)", "time (ms)"]
     for budget in budgets:
-        header += [f"OMPL best at {budget}", "÷ covplan", "first path (ms)"]
+        header += [
+            f"covplan anytime at {budget}",
+            f"OMPL best at {budget}",
+            "÷ covplan",
+            "first path (ms): covplan / OMPL",
+        ]
     print("| " + " | ".join(header) + " |")
     print("|---" * len(header) + "|")
     for problem in sorted(runs):
         by = runs[problem]
-        ours = {p: rs for p, rs in by.items() if not p.startswith("ompl:")}
+        ours = {p: rs for p, rs in by.items() if not p.startswith(("ompl:", "anytime:"))}
         # The shortest motion, and of equally short ones the quickest.
         name, best = min(
             ours.items(),
@@ -55,9 +61,19 @@ def main() -> None:
             f"{1e3 * took:.1f}",
         ]
         for budget in budgets:
-            theirs = {p: rs for p, rs in by.items() if p.endswith("@" + budget)}
+            theirs = {
+                p: rs for p, rs in by.items() if p.startswith("ompl:") and p.endswith("@" + budget)
+            }
+            anytime = [r for p, rs in by.items() if p.startswith("anytime:") and p.endswith("@" + budget) for r in rs]
+            if anytime:
+                mine = median(anytime, "executed_sigma_length")
+                mine_first = f"{1e3 * median(anytime, 'time_first_solution'):.2f}"
+                cells.append(f"{mine:.4f} ({mine / bound[problem]:.3f}×)")
+            else:
+                mine, mine_first = None, "—"
+                cells.append("—")
             if not theirs:
-                cells += ["—", "—", "—"]
+                cells += ["—", "—", f"{mine_first} / —"]
                 continue
             planner, rs = min(theirs.items(), key=lambda kv: median(kv[1], "executed_sigma_length"))
             other = median(rs, "executed_sigma_length")
@@ -65,9 +81,8 @@ def main() -> None:
             short = planner.removeprefix("ompl:").rsplit("@", 1)[0]
             cells += [
                 f"{other:.4f} ({short})",
-                f"{other / length:.3f}"
-                + (" (covplan over the budget)" if took > float(budget.rstrip("s")) else ""),
-                f"{1e3 * first:.2f}",
+                f"{other / mine:.3f}" if mine else "—",
+                f"{mine_first} / {1e3 * first:.2f}",
             ]
         print("| " + " | ".join(cells) + " |")
 

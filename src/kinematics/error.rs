@@ -164,6 +164,15 @@ pub enum KinematicsError {
         /// The pose.
         pose: Pose,
     },
+    /// The gap a least motion is certified to is not a number from 0 up.
+    #[error(
+        "the least motion's certified gap is {gap:?}: it must be 0 or more (a fraction of the \
+         length; infinity for no certificate)"
+    )]
+    InvalidGap {
+        /// The gap given.
+        gap: f64,
+    },
     /// The pose cannot be a node: see the reason.
     #[error("pose {pose:.6} is not usable: {reason}")]
     Unusable {

@@ -18,6 +18,7 @@
 //! `3 × N` [`nalgebra`] matrix on the stack, so nothing on the inverse-kinematics path allocates.
 
 mod arm;
+mod certificate;
 mod covariance;
 mod error;
 mod ik;
@@ -34,8 +35,8 @@ pub(crate) use ik::{Reference, adjugate};
 pub(crate) use trig::sin_cos;
 
 pub use pose::{Pose, shown, wrap_angle};
-pub use self_motion::LeastMotion;
 pub(crate) use self_motion::Turns;
+pub use self_motion::{DEFAULT_GAP, LeastMotion, MOST_BOXES};
 
 use nalgebra::{SMatrix, SVector};
 

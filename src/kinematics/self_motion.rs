@@ -4,6 +4,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::certificate::{self, Query};
 use super::{Covariance, Joints, KinematicsError, PlanarArm, Pose, sin_cos, wrap_angle};
 
 /// The least Σ-length of a joint motion from a configuration to a pose, found by
@@ -13,12 +14,26 @@ use super::{Covariance, Joints, KinematicsError, PlanarArm, Pose, sin_cos, wrap_
 pub struct LeastMotion<const N: usize> {
     /// The Σ-length `sqrt(ΔqᵀΣΔq)` of the straight joint motion `Δq = end − start`.
     pub length: f64,
+    /// A certified lower bound on the least length: no joint motion to the goal within the
+    /// limits is shorter (up to rounding, about 1e-12 rad a joint). It equals `length` for 3
+    /// links; for more it is within the gap asked for (a fraction of `length`,
+    /// [`DEFAULT_GAP`] by default) unless the search stopped at its budget of
+    /// [`MOST_BOXES`] boxes first.
+    pub lower: f64,
     /// Where the motion ends: `start + Δq`, not wrapped, so a joint may end more than half a turn
     /// from where it began only if turning that way is shorter in Σ.
     pub end: Joints<N>,
     /// Configurations of the self-motion set measured on the way.
     pub configurations: usize,
+    /// Boxes of the self-motion set's parameters the certificate split (0 for 3 links).
+    pub boxes: usize,
 }
+
+/// The fraction of the length that [`PlanarArm::least_motion`] certifies the bound to.
+pub const DEFAULT_GAP: f64 = 1e-6;
+
+/// The most boxes the certificate splits before it settles for the gap reached.
+pub const MOST_BOXES: usize = 1 << 16;
 
 /// Samples per free joint of the coarse pass, by the number of free joints (`N − 3`), for about
 /// 2¹² to 2¹⁷ configurations in all; each is then refined.
@@ -35,7 +50,7 @@ const REFINED: usize = 8;
 const MOST_TURNS: f64 = 16.0;
 
 /// Rounding can put a reachable straight or folded elbow a hair beyond it (in the cosine).
-const ROUNDING: f64 = 1e-12;
+pub(super) const ROUNDING: f64 = 1e-12;
 
 /// The refinement stops when its step is this small (radians).
 const NARROWEST: f64 = 1e-13;
@@ -117,42 +132,14 @@ impl<const N: usize> PlanarArm<N> {
     }
 
     /// The least Σ-length of any joint motion from `start` to a configuration whose end
-    /// effector is at `goal`, with no obstacles: the bound no planner's executed motion can beat.
+    /// effector is at `goal`, with no obstacles: the bound no planner's executed motion can beat,
+    /// certified to within [`DEFAULT_GAP`] of its length ([`least_motion_within`]).
     ///
-    /// Joints without limits may turn either way round; a joint with limits moves within them
-    /// (its range is an interval, so the straight motion between two allowed angles is allowed).
-    /// The motion is then a straight line in joint space, and the least length is the least
-    /// Σ-distance from `start` to the goal's self-motion set, each joint's turns chosen by an
-    /// exact closest-vector search in the Σ-norm (exact while the condition number of `Σ` times
-    /// `N` is at most 1024; beyond, turns are tried within 16 of their real-valued best).
-    ///
-    /// # Arguments
-    ///
-    /// * `sigma`: the joint covariance `Σ` that weighs the motion.
-    /// * `start`: where the arm is; it must be within the limits.
-    /// * `goal`: the pose to reach.
-    ///
-    /// # Returns
-    ///
-    /// The least length, the configuration that attains it and the configurations measured.
-    /// For 3 links the self-motion set is at most two configurations and the result is exact.
-    /// For `N > 3` it is a manifold of `N − 3` dimensions, parametrised by the first `N − 3`
-    /// joints ([`complete`](Self::complete)): a grid over those joints finds the basins, and the
-    /// best of them are narrowed to 1e-13 rad by a compass search. The length found is
-    /// attained, so it is never below the true bound; it can exceed it only if a basin narrower
-    /// than the grid's spacing (2π/4096 for 4 links) holds the minimum.
+    /// [`least_motion_within`]: Self::least_motion_within
     ///
     /// # Errors
     ///
-    /// [`KinematicsError::TooFewLinksToPlan`] for fewer than 3 links,
-    /// [`KinematicsError::NonFiniteJoints`] or [`KinematicsError::NonFinitePose`] for NaN or
-    /// infinite inputs, [`KinematicsError::Unusable`] for a start outside the limits or a goal
-    /// out of reach, [`KinematicsError::NoConfigurationWithinLimits`] for a goal that only
-    /// configurations outside the limits reach.
-    ///
-    /// # Complexity
-    ///
-    /// `O(1)` for 3 links; about 2¹⁷ configurations for more.
+    /// As [`least_motion_within`].
     ///
     /// # Example
     ///
@@ -165,6 +152,7 @@ impl<const N: usize> PlanarArm<N> {
     /// // Straight up: the same shape turned a quarter turn at the base.
     /// let least = arm.least_motion(&sigma, &start, &Pose::new(0.0, 3.0, std::f64::consts::FRAC_PI_2))?;
     /// assert!((least.length - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    /// assert_eq!(least.lower, least.length);
     /// # Ok::<(), covplan::kinematics::KinematicsError>(())
     /// ```
     pub fn least_motion(
@@ -172,6 +160,85 @@ impl<const N: usize> PlanarArm<N> {
         sigma: &Covariance<N>,
         start: &Joints<N>,
         goal: &Pose,
+    ) -> Result<LeastMotion<N>, KinematicsError> {
+        self.least_motion_within(sigma, start, goal, DEFAULT_GAP)
+    }
+
+    /// The least Σ-length of any joint motion from `start` to a configuration whose end
+    /// effector is at `goal`, with no obstacles, and a certified lower bound on it within `gap`.
+    ///
+    /// Joints without limits may turn either way round; a joint with limits moves within them
+    /// (its range is an interval, so the straight motion between two allowed angles is allowed).
+    /// The motion is then a straight line in joint space, and the least length is the least
+    /// Σ-distance from `start` to the goal's self-motion set, each joint's turns chosen by an
+    /// exact closest-vector search in the Σ-norm (exact while the condition number of `Σ` times
+    /// `N` is at most 1024; beyond, turns are tried within 16 of their real-valued best).
+    ///
+    /// For 3 links the self-motion set is at most two configurations and the result is exact.
+    /// For `N > 3` it is a manifold of `N − 3` dimensions, parametrised by the first `N − 3`
+    /// joints ([`complete`](Self::complete)):
+    ///
+    /// 1. a grid over those joints finds the basins (2π/4096 apart for 4 links, 2¹² to 2¹⁷
+    ///    configurations for more), and the best of them are narrowed to 1e-13 rad by a compass
+    ///    search;
+    /// 2. a branch and bound then certifies the result: over a box of free joints and one elbow
+    ///    bend, interval arithmetic through the closed form bounds each joint's least move, and
+    ///    so the length, from below (for a correlated `Σ` through its smallest eigenvalue, which
+    ///    is looser). Boxes whose bound is below the best length less the gap are halved, their
+    ///    centres measured (and narrowed, if better) until every box is within the gap. A basin
+    ///    the grid missed is found this way too.
+    ///
+    /// The method is in `docs/background.md` ("The least motion").
+    ///
+    /// # Arguments
+    ///
+    /// * `sigma`: the joint covariance `Σ` that weighs the motion.
+    /// * `start`: where the arm is; it must be within the limits.
+    /// * `goal`: the pose to reach.
+    /// * `gap`: how close, as a fraction of the length, the certified lower bound must come:
+    ///   `1e-6` proves the length within a millionth; `f64::INFINITY` skips the certificate.
+    ///
+    /// # Returns
+    ///
+    /// The least length found (attained: `end` reaches the goal), the certified lower bound
+    /// `lower ≤ length`, the configuration that attains the length and the configurations
+    /// measured. `lower ≥ (1 − gap) · length` unless the branch and bound reached
+    /// [`MOST_BOXES`] boxes first, which `lower` then shows.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::TooFewLinksToPlan`] for fewer than 3 links,
+    /// [`KinematicsError::NonFiniteJoints`] or [`KinematicsError::NonFinitePose`] for NaN or
+    /// infinite inputs, [`KinematicsError::InvalidGap`] for a negative or NaN gap,
+    /// [`KinematicsError::Unusable`] for a start outside the limits or a goal out of reach,
+    /// [`KinematicsError::NoConfigurationWithinLimits`] for a goal that only configurations
+    /// outside the limits reach (certified so unless the budget ran out first).
+    ///
+    /// # Complexity
+    ///
+    /// `O(1)` for 3 links. For more, about 2¹⁷ configurations for the grid, then the branch
+    /// and bound: at most [`MOST_BOXES`] boxes, in practice a few hundred for 4 links and a few
+    /// thousand for 5 at the default gap (`docs/results/joint-space.md`).
+    ///
+    /// # Example
+    ///
+    /// ```
+    /// use covplan::kinematics::{Covariance, Joints, PlanarArm, Pose};
+    ///
+    /// let arm = PlanarArm::new([1.0, 0.8, 0.6, 0.4])?;
+    /// let sigma = Covariance::diagonal([1.0, 0.5, 0.25, 0.1]).unwrap();
+    /// let start = Joints::from([0.0, 0.0, 0.0, 0.0]);
+    /// let least = arm.least_motion_within(&sigma, &start, &Pose::new(0.5, 1.5, 2.0), 1e-6)?;
+    /// // Proved: no motion to the pose is shorter than a millionth below the one found.
+    /// assert!(least.lower <= least.length && least.lower >= (1.0 - 1e-6) * least.length);
+    /// # Ok::<(), covplan::kinematics::KinematicsError>(())
+    /// ```
+    pub fn least_motion_within(
+        &self,
+        sigma: &Covariance<N>,
+        start: &Joints<N>,
+        goal: &Pose,
+        gap: f64,
     ) -> Result<LeastMotion<N>, KinematicsError> {
         if N < 3 {
             return Err(KinematicsError::TooFewLinksToPlan { links: N });
@@ -181,6 +248,9 @@ impl<const N: usize> PlanarArm<N> {
         }
         if !goal.is_finite() {
             return Err(KinematicsError::NonFinitePose { pose: *goal });
+        }
+        if gap.is_nan() || gap < 0.0 {
+            return Err(KinematicsError::InvalidGap { gap });
         }
         self.reachability(goal)
             .map_err(|reason| KinematicsError::Unusable {
@@ -202,12 +272,47 @@ impl<const N: usize> PlanarArm<N> {
             measure: &measure,
             configurations: 0,
         };
-        let best = search.least();
+        let mut best = search.least();
+        let found = best.map_or(f64::INFINITY, |(length, _)| length);
+        let (lower, boxes) = if N == 3 {
+            (found, 0)
+        } else if gap.is_infinite() {
+            (0.0, 0)
+        } else {
+            let limits = std::array::from_fn(|joint| match self.limits() {
+                Some(limits) if !measure.turns.turning[joint] => {
+                    Some((limits.lower()[joint], limits.upper()[joint]))
+                }
+                _ => None,
+            });
+            let query = Query {
+                arm: self,
+                sigma,
+                start,
+                goal,
+                limits,
+            };
+            let ranges = search.ranges();
+            let spacing = Search::<N>::spacing(&ranges);
+            let mut length = found;
+            let certified = certificate::certify(&query, &ranges, &mut length, gap, |centre| {
+                let shorter = search.at(centre)?;
+                if best.is_some_and(|(length, _)| shorter.0 >= length) {
+                    return None;
+                }
+                let refined = search.refine(centre, &spacing, &ranges).unwrap_or(shorter);
+                best = Some(refined);
+                Some(refined.0)
+            });
+            (certified.lower, certified.boxes)
+        };
         match best {
             Some((length, end)) => Ok(LeastMotion {
                 length,
+                lower: lower.min(length),
                 end,
                 configurations: search.configurations,
+                boxes,
             }),
             None => Err(KinematicsError::NoConfigurationWithinLimits { pose: *goal }),
         }
@@ -230,8 +335,8 @@ impl<const N: usize> Search<'_, N> {
         if dims == 0 {
             return self.at(&[]);
         }
-        let ranges: Vec<(f64, f64)> = (0..dims).map(|joint| self.range(joint)).collect();
-        let samples = COARSE[dims.min(COARSE.len() - 1)];
+        let ranges = self.ranges();
+        let samples = Self::samples();
         // The feasible samples' lengths and where their free joints start in `points`.
         let mut coarse: Vec<(f64, usize)> = Vec::new();
         let mut points: Vec<f64> = Vec::new();
@@ -256,10 +361,7 @@ impl<const N: usize> Search<'_, N> {
             break;
         }
         coarse.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let spacing: Vec<f64> = ranges
-            .iter()
-            .map(|(lower, upper)| (upper - lower) / samples as f64)
-            .collect();
+        let spacing = Self::spacing(&ranges);
         let mut followed: Vec<&[f64]> = Vec::new();
         let mut best: Option<(f64, Joints<N>)> = None;
         for &(_, at) in &coarse {
@@ -282,6 +384,24 @@ impl<const N: usize> Search<'_, N> {
             }
         }
         best
+    }
+
+    /// Samples per free joint of the coarse grid.
+    fn samples() -> usize {
+        COARSE[(N - 3).min(COARSE.len() - 1)]
+    }
+
+    /// The ranges the free joints sweep.
+    fn ranges(&self) -> Vec<(f64, f64)> {
+        (0..N - 3).map(|joint| self.range(joint)).collect()
+    }
+
+    /// The coarse grid's spacing on each free joint.
+    fn spacing(ranges: &[(f64, f64)]) -> Vec<f64> {
+        ranges
+            .iter()
+            .map(|(lower, upper)| (upper - lower) / Self::samples() as f64)
+            .collect()
     }
 
     /// The range the free joint `joint` sweeps: its limits, or a whole turn.

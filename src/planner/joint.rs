@@ -2,6 +2,7 @@
 //! configuration, to the goal pose's self-motion set.
 
 use std::fmt;
+use std::time::{Duration, Instant};
 
 use super::{
     Algorithm, HeuristicKind, PlanError, PlannerSettings, report, run_search, sigma_length,
@@ -34,6 +35,22 @@ pub struct JointPlan<const N: usize> {
     /// Collision tests during the search and the shortcuts, and the connections priced and
     /// least motions tried (counted as IK calls).
     pub arm_stats: ArmStats,
+    /// Each motion found that was shorter than those before, the last being this plan: one for
+    /// a single search, more for an [anytime](super::plan_joint_anytime) plan.
+    pub improvements: Vec<Improvement>,
+}
+
+/// A motion an anytime plan found, shorter than the ones before it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct Improvement {
+    /// When it was found, from the start of planning (the search and its shortcuts).
+    pub elapsed: Duration,
+    /// Its Σ-length.
+    pub cost: f64,
+    /// The steps a turn of the lattice that found it; `None` for the straight motion to the
+    /// nearest goal configuration.
+    pub joint_steps: Option<u32>,
 }
 
 impl<const N: usize> JointPlan<N> {
@@ -105,27 +122,17 @@ pub(crate) fn plan_joint_counted<const N: usize>(
     goal: &Pose,
     settings: &PlannerSettings,
 ) -> Result<JointPlan<N>, (PlanError, ArmStats)> {
+    if settings.anytime {
+        return super::anytime::plan_joint_anytime_counted(
+            arm, sigma, workspace, start, goal, settings,
+        );
+    }
+    let clock = Instant::now();
     let unsearched = |error: PlanError| (error, ArmStats::default());
     settings.check(N).map_err(|e| unsearched(e.into()))?;
-    if let Some((joint, &value)) = start.iter().enumerate().find(|(_, q)| !q.is_finite()) {
-        return Err(unsearched(
-            KinematicsError::NonFiniteJoints { joint, value }.into(),
-        ));
-    }
-    arm.check_limits(&start).map_err(|reason| {
-        unsearched(PlanError::Start {
-            pose: arm.pose(&start),
-            reason,
-        })
-    })?;
+    check_start(arm, workspace, &start).map_err(unsearched)?;
     let lattice = JointLattice::new(settings.joint_steps, start, arm.limits())
         .map_err(|e| unsearched(e.into()))?;
-    if let Some(contact) = workspace.collision(arm, &start) {
-        return Err(unsearched(PlanError::Start {
-            pose: arm.pose(&start),
-            reason: Unusable::Collision { contact },
-        }));
-    }
     let query = JointQuery::new(&lattice, arm, sigma, *goal).map_err(|e| unsearched(e.into()))?;
     let mut metric = JointMetric::new(query, workspace);
     let start_cell = JointNode::Cell(lattice.anchor());
@@ -169,14 +176,70 @@ pub(crate) fn plan_joint_counted<const N: usize>(
     if settings.shortcut {
         joints = shortcut(arm, sigma, workspace, goal, &joints, &mut arm_stats);
     }
+    let cost = sigma_length(sigma, &joints);
     Ok(JointPlan {
         poses: joints.iter().map(|q| arm.pose(q)).collect(),
-        cost: sigma_length(sigma, &joints),
+        cost,
         joints,
         lattice_cost: path.cost,
         stats: path.stats,
         arm_stats,
+        improvements: vec![Improvement {
+            elapsed: clock.elapsed(),
+            cost,
+            joint_steps: Some(settings.joint_steps),
+        }],
     })
+}
+
+/// Refuses a start that is not finite, outside the limits or in collision.
+pub(super) fn check_start<const N: usize>(
+    arm: &PlanarArm<N>,
+    workspace: &Workspace,
+    start: &Joints<N>,
+) -> Result<(), PlanError> {
+    if let Some((joint, &value)) = start.iter().enumerate().find(|(_, q)| !q.is_finite()) {
+        return Err(KinematicsError::NonFiniteJoints { joint, value }.into());
+    }
+    arm.check_limits(start).map_err(|reason| PlanError::Start {
+        pose: arm.pose(start),
+        reason,
+    })?;
+    if let Some(contact) = workspace.collision(arm, start) {
+        return Err(PlanError::Start {
+            pose: arm.pose(start),
+            reason: Unusable::Collision { contact },
+        });
+    }
+    Ok(())
+}
+
+/// Whether the straight joint motion `from → to` is free of collision (`to` itself tested
+/// only if `test_end`) and short enough that the motion checked is the one the arm makes, each
+/// joint turning the shorter way round. Collision tests are counted in `stats`.
+pub(super) fn straight_motion_is_free<const N: usize>(
+    arm: &PlanarArm<N>,
+    workspace: &Workspace,
+    from: &Joints<N>,
+    to: &Joints<N>,
+    test_end: bool,
+    stats: &mut ArmStats,
+) -> bool {
+    if (to - from).iter().any(|d| d.abs() > LONGEST_SHORTCUT) {
+        return false;
+    }
+    if !workspace.can_collide() {
+        return true;
+    }
+    if test_end {
+        stats.collision_checks += 1;
+        if workspace.collision(arm, to).is_some() {
+            return false;
+        }
+    }
+    let (contact, checked) = workspace.motion_collision(arm, from, to);
+    stats.collision_checks += u64::from(checked);
+    contact.is_none()
 }
 
 /// Largest joint motion a shortcut may make, radians: below a half turn, so that the straight
@@ -206,29 +269,14 @@ pub fn shortcut<const N: usize>(
     let Some(&first) = joints.first() else {
         return Vec::new();
     };
-    let mut free = |from: &Joints<N>, to: &Joints<N>, test_end: bool| {
-        if (to - from).iter().any(|d| d.abs() > LONGEST_SHORTCUT) {
-            return false;
-        }
-        if !workspace.can_collide() {
-            return true;
-        }
-        if test_end {
-            stats.collision_checks += 1;
-            if workspace.collision(arm, to).is_some() {
-                return false;
-            }
-        }
-        let (contact, checked) = workspace.motion_collision(arm, from, to);
-        stats.collision_checks += u64::from(checked);
-        contact.is_none()
-    };
     let mut kept = vec![first];
     let mut at = 0;
     while at + 1 < joints.len() {
         let next = (at + 2..joints.len())
             .rev()
-            .find(|&later| free(&joints[at], &joints[later], false))
+            .find(|&later| {
+                straight_motion_is_free(arm, workspace, &joints[at], &joints[later], false, stats)
+            })
             .unwrap_or(at + 1);
         kept.push(joints[next]);
         at = next;
@@ -245,9 +293,10 @@ pub fn shortcut<const N: usize>(
             break;
         }
         stats.ik_calls += 1;
-        if let Ok(least) = arm.least_motion(sigma, q, goal)
+        // Any good end will do here: the certificate is not needed.
+        if let Ok(least) = arm.least_motion_within(sigma, q, goal, f64::INFINITY)
             && prefix + least.length < best.map_or(total, |(cost, ..)| cost) - 1e-12
-            && free(q, &least.end, true)
+            && straight_motion_is_free(arm, workspace, q, &least.end, true, stats)
         {
             best = Some((prefix + least.length, index, least.end));
         }

@@ -7,6 +7,7 @@
 //! measures any plan the same way, so that plans found under different metrics and IK policies
 //! can be compared on one scale.
 
+mod anytime;
 mod builder;
 mod joint;
 mod report;
@@ -14,9 +15,10 @@ mod settings;
 
 use std::fmt;
 
+pub use anytime::plan_joint_anytime;
 pub use builder::{ArmPlanner, PreparedQuery, SnappedGoal};
 use joint::plan_joint_counted;
-pub use joint::{JointPlan, plan_joint_space, shortcut};
+pub use joint::{Improvement, JointPlan, plan_joint_space, shortcut};
 pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
     Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,

@@ -138,6 +138,10 @@ pub struct PlanReport {
     /// The least Σ-length of any joint motion to the goal, obstacles ignored
     /// ([`ArmPlan::least_sigma_length`](super::ArmPlan::least_sigma_length)), when solved.
     pub least_sigma_length: Option<f64>,
+    /// When the first path was found, seconds from the start of the search: the search's
+    /// elapsed time, earlier for an [anytime](super::plan_joint_anytime) plan; `None` when not
+    /// solved.
+    pub first_solution_seconds: Option<f64>,
 }
 
 impl<const N: usize> PreparedQuery<N> {
@@ -150,13 +154,17 @@ impl<const N: usize> PreparedQuery<N> {
     pub fn plan_report(&self) -> Result<PlanReport, PlanError> {
         let nodes = &self.nodes;
         let (mut executed_sigma_length, mut least_sigma_length) = (None, None);
-        let mut lattice_cost = None;
+        let (mut lattice_cost, mut first_solution_seconds) = (None, None);
         let unsolved = |status, stats| (status, None, Vec::new(), stats);
         let outcome = if self.settings.space == Space::Joint {
             match self.plan_joint_counted() {
                 Ok(plan) => {
                     executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
                     lattice_cost = Some(plan.lattice_cost);
+                    first_solution_seconds = plan
+                        .improvements
+                        .first()
+                        .map(|first| first.elapsed.as_secs_f64());
                     least_sigma_length = nodes
                         .arm()
                         .least_motion(nodes.sigma(), &self.start_joints, &self.goal)
@@ -178,6 +186,7 @@ impl<const N: usize> PreparedQuery<N> {
                 Ok(plan) => {
                     executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
                     least_sigma_length = plan.least_sigma_length(nodes.arm(), nodes.sigma());
+                    first_solution_seconds = Some(plan.stats.elapsed.as_secs_f64());
                     let path = plan
                         .cells
                         .iter()
@@ -215,6 +224,7 @@ impl<const N: usize> PreparedQuery<N> {
             arm_stats,
             executed_sigma_length,
             least_sigma_length,
+            first_solution_seconds,
         })
     }
 }

@@ -324,6 +324,11 @@ pub struct PlannerSettings {
     pub joint_steps: u32,
     /// Whether a joint-space path is shortened after the search ([`shortcut`](super::shortcut)).
     pub shortcut: bool,
+    /// Whether joint space is planned coarse to fine, the best motion so far kept
+    /// ([`plan_joint_anytime`](super::plan_joint_anytime)): the straight motion to the nearest
+    /// goal configuration, then lattices of 8, 16, … up to `joint_steps` steps a turn, until
+    /// the time limit.
+    pub anytime: bool,
     /// Configuration classes a cell of the task lattice holds, 1 to 16: canonical IK from the
     /// start configuration and from its shape with bends flipped
     /// ([`ClassNodes`](crate::metric::ClassNodes)). 1 is one configuration a cell.
@@ -344,6 +349,7 @@ impl Default for PlannerSettings {
             space: Space::default(),
             joint_steps: 64,
             shortcut: true,
+            anytime: false,
             classes: 1,
         }
     }
@@ -401,9 +407,11 @@ impl PlannerSettings {
     }
 
     /// Whether the plan is optimal on the lattice: a route-independent metric (the joint
-    /// lattice's always is) and an admissible heuristic (or none), unweighted.
+    /// lattice's always is) and an admissible heuristic (or none), unweighted, and not anytime
+    /// (whose lattice changes with the time it is given).
     pub fn is_optimal(&self) -> bool {
         (self.space == Space::Joint || self.ik == PolicyKind::Canonical)
+            && !self.anytime
             && self.weight <= 1.0
             && (self.algorithm == Algorithm::Dijkstra || self.heuristic.is_admissible())
     }
@@ -478,6 +486,9 @@ impl PlannerSettings {
         if let Some(shortcut) = file.shortcut {
             next.shortcut = shortcut;
         }
+        if let Some(anytime) = file.anytime {
+            next.anytime = anytime;
+        }
         if let Some(classes) = file.classes {
             next.classes = u32::try_from(classes)
                 .ok()
@@ -547,6 +558,13 @@ impl PlannerSettings {
             return invalid(
                 "classes",
                 format!("{}: an integer from 1 to 16", self.classes),
+            );
+        }
+        if self.anytime && self.space != Space::Joint {
+            return invalid(
+                "anytime",
+                "anytime planning is coarse to fine on the joint lattice: set space = \"joint\""
+                    .into(),
             );
         }
         if self.classes > 1 {
@@ -678,6 +696,7 @@ impl From<PlannerSettings> for SettingsFile {
             space: Some(settings.space.name().into()),
             joint_steps: Some(i64::from(settings.joint_steps)),
             shortcut: Some(settings.shortcut),
+            anytime: Some(settings.anytime),
             classes: Some(i64::from(settings.classes)),
         }
     }
@@ -691,8 +710,14 @@ impl fmt::Display for PlannerSettings {
             write!(f, " (weight {})", self.weight)?;
         }
         if self.space == Space::Joint {
-            write!(f, ", joint space ({} steps a turn", self.joint_steps)?;
-            f.write_str(if self.shortcut { ", shortcuts)" } else { ")" })?;
+            let coarsest = if self.anytime { "up to " } else { "" };
+            write!(
+                f,
+                ", joint space ({coarsest}{} steps a turn",
+                self.joint_steps
+            )?;
+            f.write_str(if self.shortcut { ", shortcuts" } else { "" })?;
+            f.write_str(if self.anytime { ", anytime)" } else { ")" })?;
         } else {
             write!(f, ", metric {}", self.metric.name())?;
             match self.metric {
@@ -760,6 +785,9 @@ pub struct SettingsFile {
     /// Whether joint-space paths are shortened after the search.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub shortcut: Option<bool>,
+    /// Whether joint space is planned coarse to fine within the time limit.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub anytime: Option<bool>,
     /// Configuration classes a cell of the task lattice holds, 1 to 16.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub classes: Option<i64>,

@@ -63,6 +63,7 @@
 //! space = "task"                   # task (the SE(2) lattice) | joint (the joint lattice)
 //! joint_steps = 64                 # joint space: angles a turn per joint, 4 to 4096
 //! shortcut = true                  # joint space: shorten the path after the search
+//! anytime = false                  # joint space: coarse to fine, best so far, within time_limit
 //! classes = 1                      # task space: configuration classes a cell, 1 to 16
 //! # max_expansions = 1000000       # optional limits
 //! # time_limit = 10.0              # seconds

@@ -472,6 +472,41 @@ pub struct Stats {
     pub lazy: LazyStats,
 }
 
+impl Stats {
+    /// The work of two searches together (one after the other: their times add up).
+    #[must_use]
+    pub fn plus(&self, other: &Self) -> Self {
+        Self {
+            expansions: self.expansions + other.expansions,
+            generated: self.generated + other.generated,
+            heap_pushes: self.heap_pushes + other.heap_pushes,
+            stale_pops: self.stale_pops + other.stale_pops,
+            reopened: self.reopened + other.reopened,
+            edge_evaluations: self.edge_evaluations + other.edge_evaluations,
+            heuristic_evaluations: self.heuristic_evaluations + other.heuristic_evaluations,
+            elapsed: self.elapsed + other.elapsed,
+            metric: self.metric.plus(&other.metric),
+            lazy: self.lazy.plus(&other.lazy),
+        }
+    }
+}
+
+impl LazyStats {
+    /// The work of two lazy searches together.
+    #[must_use]
+    pub fn plus(&self, other: &Self) -> Self {
+        Self {
+            frontier_pops: self.frontier_pops + other.frontier_pops,
+            cache_hits: self.cache_hits + other.cache_hits,
+            rewired: self.rewired + other.rewired,
+            updated: self.updated + other.updated,
+            reexpanded: self.reexpanded + other.reexpanded,
+            kept_expanded: self.kept_expanded + other.kept_expanded,
+            evaluation_time: self.evaluation_time + other.evaluation_time,
+        }
+    }
+}
+
 /// Counters of a lazy search ([`LraStar`], [`LazySp`]). Each search fills the counters that
 /// apply to it and leaves the others zero.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

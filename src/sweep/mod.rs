@@ -399,6 +399,8 @@ struct Outcome {
     collision_checks: u64,
     /// The executed and the least Σ-length (arm problems, when solved).
     sigma_lengths: (Option<f64>, Option<f64>),
+    /// When the first path was found, seconds, if earlier than the end (an anytime plan).
+    first_solution: Option<f64>,
     error: Option<String>,
 }
 
@@ -437,6 +439,7 @@ impl Outcome {
             cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits,
             collision_checks: 0,
             sigma_lengths: (None, None),
+            first_solution: None,
             stats,
             error,
         }
@@ -493,7 +496,7 @@ impl Job {
                 Outcome::of(found, costs.time())
             }
         };
-        self.record(outcome)
+        self.record(outcome, time_limit)
     }
 
     /// The scenario numbered by the seed, its length checked against the `.scen` file's.
@@ -563,6 +566,7 @@ impl Job {
                         solution.plan.executed_sigma_length,
                         solution.plan.least_sigma_length,
                     ),
+                    first_solution: solution.plan.first_solution_seconds,
                     stats: solution.plan.stats,
                     error: None,
                 }
@@ -601,12 +605,27 @@ impl Job {
         }
     }
 
-    fn record(&self, outcome: Outcome) -> Record {
+    /// The planner as records name it: an anytime plan of a scenario is `anytime:NAME`, and
+    /// `anytime:NAME@Ts` under a time limit of `T` seconds (a budget, as a peer's records say).
+    fn planner_name(&self, time_limit: Option<Duration>) -> String {
+        let name = self.planner.name();
+        match &self.problem {
+            ProblemSpec::Scenario { problem, .. } if problem.planning.anytime => {
+                match time_limit.or(problem.planning.limits.time_limit) {
+                    Some(limit) => format!("anytime:{name}@{}s", limit.as_secs_f64()),
+                    None => format!("anytime:{name}"),
+                }
+            }
+            _ => name,
+        }
+    }
+
+    fn record(&self, outcome: Outcome, time_limit: Option<Duration>) -> Record {
         let total = outcome.stats.elapsed.as_secs_f64();
         let evaluating = outcome.evaluating.as_secs_f64().min(total);
         Record {
             job: self.index,
-            planner: self.planner.name(),
+            planner: self.planner_name(time_limit),
             lookahead: self.planner.lookahead(),
             problem: self.problem.name(),
             seed: self.seed,
@@ -617,7 +636,8 @@ impl Job {
             path_edges: outcome.path_edges,
             optimal: outcome.optimal,
             time_total: total,
-            time_first_solution: (outcome.status == "solved").then_some(total),
+            time_first_solution: (outcome.status == "solved")
+                .then(|| outcome.first_solution.unwrap_or(total).min(total)),
             time_evaluating: evaluating,
             time_searching: total - evaluating,
             expansions: outcome.stats.expansions,
@@ -647,6 +667,7 @@ fn failed(error: String) -> Outcome {
         cache_hits: 0,
         collision_checks: 0,
         sigma_lengths: (None, None),
+        first_solution: None,
         error: Some(error),
     }
 }
