@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # covplan's joint-space planners and OMPL's on the same scenario files, side by side: builds the
-# harness (build.sh), runs covplan's sweep in joint space and ompl_peer on every scenario file of
-# a folder, one run at a time, and merges the records into one summary (OUT/merged/summary.md).
+# harness (build.sh), runs covplan's sweep in joint space (A* and LRA*(1) at the files' lattice,
+# then anytime LRA*(1) at each budget) and ompl_peer on every scenario file of a folder, one run
+# at a time, and merges the records into one summary (OUT/merged/summary.md).
 #
 # usage: peers/ompl/compare.sh [--runs N] [--covplan-runs N] [--budgets LIST] [--planners LIST]
 #                              [--out DIR] [--debug] [SCENARIO_DIR]

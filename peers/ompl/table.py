@@ -31,7 +31,7 @@ def main() -> None:
         key=lambda b: float(b.rstrip("s")),
     )
     median = lambda rs, key: statistics.median(r[key] for r in rs)  # noqa: E731
-    header = ["scenario", "bound", "covplan K=64 (best)", "time (ms)"]
+    header = ["scenario", "bound", "covplan, one lattice (best)", "time (ms)"]
     for budget in budgets:
         header += [
             f"covplan anytime at {budget}",
@@ -44,6 +44,9 @@ def main() -> None:
     for problem in sorted(runs):
         by = runs[problem]
         ours = {p: rs for p, rs in by.items() if not p.startswith(("ompl:", "anytime:"))}
+        if not ours:
+            print(f"{problem}: no covplan run solved it", file=sys.stderr)
+            continue
         # The shortest motion, and of equally short ones the quickest.
         name, best = min(
             ours.items(),
@@ -64,7 +67,12 @@ def main() -> None:
             theirs = {
                 p: rs for p, rs in by.items() if p.startswith("ompl:") and p.endswith("@" + budget)
             }
-            anytime = [r for p, rs in by.items() if p.startswith("anytime:") and p.endswith("@" + budget) for r in rs]
+            anytime = [
+                r
+                for p, rs in by.items()
+                if p.startswith("anytime:") and p.endswith("@" + budget)
+                for r in rs
+            ]
             if anytime:
                 mine = median(anytime, "executed_sigma_length")
                 mine_first = f"{1e3 * median(anytime, 'time_first_solution'):.2f}"

@@ -6,8 +6,9 @@
 //! ([`PlanarArm::complete`]): the last three follow in closed form, an elbow bent one way or the
 //! other. Over a box of those joints and one bend, every step of the closed form is enclosed in
 //! an interval: the free links' heading and end, the wrist's offset from there, the bend
-//! (`acos` is monotone, so its interval is exact however close the pose is to the edge of
-//! reach), the direction to the wrist and the shoulder's correction. Each joint's interval then
+//! (`acos` is monotone, so its interval holds the bend however close the pose is to the edge of
+//! reach, once the cosine's interval is widened by its rounding), the direction to the wrist and
+//! the shoulder's correction. Each joint's interval then
 //! bounds how little it can move, and so the Σ-length from below. Bounds like these shrink with
 //! the box, where a Lipschitz bound would not: the closed form's slope is unbounded at the edge
 //! of reach.
@@ -20,7 +21,7 @@ use super::self_motion::{MOST_BOXES, ROUNDING};
 use super::{Covariance, Joints, PlanarArm, Pose, wrap_angle};
 
 /// Each joint's interval is widened by this (radians) before it bounds a motion, to cover the
-/// rounding of the few dozen operations that computed it.
+/// rounding of the angle sums that computed it (the steep steps have margins of their own).
 const ROUNDING_MARGIN: f64 = 1e-12;
 
 /// A closed interval of reals; angles are not wrapped, so a width of a whole turn or more says
@@ -116,7 +117,7 @@ impl Interval {
 
     /// The least circular distance from the angle `x` to an angle of the interval.
     fn circular_distance(self, x: f64) -> f64 {
-        if self.width() >= TAU {
+        if self.width().is_nan() || self.width() >= TAU {
             return 0.0;
         }
         let past = (x - self.lo).rem_euclid(TAU);
@@ -135,7 +136,7 @@ impl Interval {
             let (lo, hi) = (lo.max(lower), hi.min(upper));
             (lo <= hi).then(|| (lo - x).max(x - hi).max(0.0))
         };
-        if self.width() >= TAU {
+        if self.width().is_nan() || self.width() >= TAU {
             return distance(lower, upper);
         }
         let first = ((-PI - self.hi) / TAU).floor();
@@ -237,17 +238,31 @@ impl<const N: usize> Query<'_, N> {
             base_y = base_y.plus(heading.sin().times(*length));
         }
         let (a, b, last) = (links[N - 3], links[N - 2], links[N - 1]);
+        // Rounding, here and in `complete`, is amplified by what follows: `acos` near ±1 and
+        // `atan2` of a wrist near the shoulder. So the wrist's offset is widened by a bound on
+        // both computations' rounding of it, and so are the cosine and the correction below.
+        let scale = links.iter().sum::<f64>() + self.goal.x.abs() + self.goal.y.abs();
+        let position_rounding = 32.0 * f64::EPSILON * scale;
         let (sin, cos) = self.goal.phi.sin_cos();
-        let dx = Interval::point(self.goal.x - last * cos).minus(base_x);
-        let dy = Interval::point(self.goal.y - last * sin).minus(base_y);
+        let dx = Interval::point(self.goal.x - last * cos)
+            .minus(base_x)
+            .widened(position_rounding);
+        let dy = Interval::point(self.goal.y - last * sin)
+            .minus(base_y)
+            .widened(position_rounding);
         let squared = dx.squared().plus(dy.squared());
+        let cosine_rounding = 8.0 * f64::EPSILON * (squared.hi + (a + b) * (a + b)) / (2.0 * a * b);
         let cosine = squared
             .minus(Interval::point(a * a + b * b))
-            .times(1.0 / (2.0 * a * b));
+            .times(1.0 / (2.0 * a * b))
+            .widened(cosine_rounding);
         if cosine.lo > 1.0 + ROUNDING || cosine.hi < -1.0 - ROUNDING {
             return None;
         }
-        let bend = Interval::new(cosine.hi.min(1.0).acos(), cosine.lo.max(-1.0).acos());
+        let bend = Interval::new(
+            cosine.hi.clamp(-1.0, 1.0).acos(),
+            cosine.lo.clamp(-1.0, 1.0).acos(),
+        );
         let any = Interval::new(-PI, PI);
         // The shoulder's correction ψ(β) = atan2(b sin β, a + b cos β) and ψ(β) − β, for a bend
         // of [0, π]; the other bend flips both.
@@ -257,9 +272,13 @@ impl<const N: usize> Query<'_, N> {
                 let psi = |beta: f64| (b * beta.sin()).atan2(a + b * beta.cos());
                 let psi_critical = (b <= a).then(|| (-b / a).acos());
                 let turn_critical = (a <= b).then(|| (-a / b).acos());
+                // ψ's vector has the wrist's distance as its length: its angle's rounding grows
+                // as that distance shrinks.
+                let reach = squared.lo.max(0.0).sqrt();
+                let psi_rounding = 16.0 * f64::EPSILON * (a + b) * (a + b) / (a.min(b) * reach);
                 (
-                    range_of(bend, psi_critical, psi),
-                    range_of(bend, turn_critical, |beta| psi(beta) - beta),
+                    range_of(bend, psi_critical, psi).widened(psi_rounding),
+                    range_of(bend, turn_critical, |beta| psi(beta) - beta).widened(psi_rounding),
                 )
             }
             None => (any, any),
@@ -515,6 +534,71 @@ mod tests {
             }
         }
         assert!(measured > 50_000, "only {measured} configurations measured");
+    }
+
+    /// Near a straight or folded elbow the bend is steep in the wrist's distance, and a wrist
+    /// near the shoulder makes the direction steep: the bound must hold there too, on the very
+    /// configurations `complete` returns, with the elbow limited (a limited joint whose interval
+    /// is lost to rounding would be wrongly ruled out).
+    #[test]
+    fn the_bound_holds_at_the_edge_of_reach() {
+        use crate::kinematics::JointLimits;
+        let mut seed = 99_u64;
+        let mut uniform = move || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            (seed >> 11) as f64 / (1_u64 << 53) as f64
+        };
+        let mut measured = 0;
+        for instance in 0..4000 {
+            let equal = instance % 4 == 0;
+            let a = 0.3 + uniform();
+            let b = if equal { a } else { 0.3 + uniform() };
+            let links = [0.3 + uniform(), a, b, 0.3 + uniform()];
+            let limits = JointLimits::symmetric([PI, PI, 3.0, PI]).unwrap();
+            let arm = PlanarArm::new(links).unwrap().with_limits(limits);
+            // A bend within 1e-9 to 1e-3 of straight or of folded.
+            let tiny = 10_f64.powf(-9.0 + 6.0 * uniform());
+            let bend = if instance % 2 == 0 { tiny } else { PI - tiny };
+            let bend = if bend > 3.0 { tiny } else { bend };
+            let q = Joints::from([
+                -PI + TAU * uniform(),
+                -PI + TAU * uniform(),
+                bend,
+                uniform(),
+            ]);
+            let goal = arm.pose(&q);
+            let sigma = Covariance::diagonal([1.0, 0.7, 0.4, 0.2]).unwrap();
+            let start = Joints::from([0.0, 0.0, 0.0, 0.0]);
+            let limits = [None, None, Some((-3.0, 3.0)), None];
+            let query = Query {
+                arm: &arm,
+                sigma: &sigma,
+                start: &start,
+                goal: &goal,
+                limits,
+            };
+            let free = [Interval::point(q[0])];
+            for (found, sign) in arm.complete(&goal, &[q[0]]).into_iter().zip([1.0, -1.0]) {
+                let Some(found) = found else { continue };
+                if found[2].abs() > 3.0 {
+                    continue;
+                }
+                let mut delta = Joints::<4>::zeros();
+                for j in 0..4 {
+                    let d = wrap_angle(found[j]) - wrap_angle(start[j]);
+                    delta[j] = if j == 2 { d } else { wrap_angle(d) };
+                }
+                let bound = query.lower_bound(&free, sign);
+                let distance = sigma.norm(&delta);
+                assert!(
+                    bound <= distance + 1e-12,
+                    "#{instance}: bound {bound} above {distance} (bend {})",
+                    found[2]
+                );
+                measured += 1;
+            }
+        }
+        assert!(measured > 3000, "only {measured} measured");
     }
 
     #[test]

@@ -52,6 +52,9 @@ const MOST_TURNS: f64 = 16.0;
 /// Rounding can put a reachable straight or folded elbow a hair beyond it (in the cosine).
 pub(super) const ROUNDING: f64 = 1e-12;
 
+/// The refinement halves its step after this many moves at one step.
+const MOST_MOVES: usize = 64;
+
 /// The refinement stops when its step is this small (radians).
 const NARROWEST: f64 = 1e-13;
 
@@ -196,7 +199,8 @@ impl<const N: usize> PlanarArm<N> {
     /// * `start`: where the arm is; it must be within the limits.
     /// * `goal`: the pose to reach.
     /// * `gap`: how close, as a fraction of the length, the certified lower bound must come:
-    ///   `1e-6` proves the length within a millionth; `f64::INFINITY` skips the certificate.
+    ///   `1e-6` proves the length within a millionth; `0` spends the whole budget;
+    ///   `f64::INFINITY` skips the certificate (`lower` is then 0).
     ///
     /// # Returns
     ///
@@ -212,13 +216,15 @@ impl<const N: usize> PlanarArm<N> {
     /// infinite inputs, [`KinematicsError::InvalidGap`] for a negative or NaN gap,
     /// [`KinematicsError::Unusable`] for a start outside the limits or a goal out of reach,
     /// [`KinematicsError::NoConfigurationWithinLimits`] for a goal that only configurations
-    /// outside the limits reach (certified so unless the budget ran out first).
+    /// outside the limits reach: proved so by the branch and bound, unless its budget ran out
+    /// first or the gap is infinite (then no configuration was found, which is not a proof).
     ///
     /// # Complexity
     ///
     /// `O(1)` for 3 links. For more, about 2¹⁷ configurations for the grid, then the branch
-    /// and bound: at most [`MOST_BOXES`] boxes, in practice a few hundred for 4 links and a few
-    /// thousand for 5 at the default gap (`docs/results/joint-space.md`).
+    /// and bound: at most [`MOST_BOXES`] boxes. At the default gap 4 links take a few thousand
+    /// (a few milliseconds); for 5 and 6 links the budget usually ends the search first, near
+    /// gaps of 1e-4 and 1e-1 (`docs/results/joint-space.md#the-bounds-certificate`).
     ///
     /// # Example
     ///
@@ -415,8 +421,9 @@ impl<const N: usize> Search<'_, N> {
     }
 
     /// Narrows a basin around `free` by a compass search: a step up or down each free joint
-    /// while that shortens the motion, the step halved when neither does, down to
-    /// [`NARROWEST`].
+    /// while that shortens the motion, the step halved when neither does (or after
+    /// [`MOST_MOVES`] moves, which a narrow diagonal valley would otherwise take at a tiny
+    /// step), down to [`NARROWEST`].
     fn refine(
         &mut self,
         free: &[f64],
@@ -427,6 +434,7 @@ impl<const N: usize> Search<'_, N> {
         let mut best = self.at(&centre)?;
         let mut step = spacing.iter().copied().fold(0.0, f64::max);
         let mut candidate = centre.clone();
+        let mut moves = 0;
         while step > NARROWEST {
             let mut moved = false;
             for joint in 0..centre.len() {
@@ -449,8 +457,10 @@ impl<const N: usize> Search<'_, N> {
                     }
                 }
             }
-            if !moved {
+            moves += usize::from(moved);
+            if !moved || moves == MOST_MOVES {
                 step /= 2.0;
+                moves = 0;
             }
         }
         Some(best)

@@ -17,8 +17,9 @@ const COARSEST: u32 = 8;
 /// found so far, until the settings' time limit or the finest lattice.
 ///
 /// 1. The straight motion to the nearest goal configuration with no obstacles
-///    ([`PlanarArm::least_motion`], uncertified). If it is free of collision it is the least
-///    motion there is, and planning ends.
+///    ([`PlanarArm::least_motion`], without its certificate). If it is free of collision it is
+///    the least motion found without obstacles, which no lattice improves on, and planning
+///    ends.
 /// 2. Otherwise [`plan_joint_space`](super::plan_joint_space) on lattices of 8, 16, 32, …
 ///    steps a turn, doubling up to [`joint_steps`](PlannerSettings::joint_steps), each search
 ///    given the time that is left. A lattice too coarse to pass the obstacles finds no path and
@@ -39,8 +40,10 @@ const COARSEST: u32 = 8;
 ///
 /// # Errors
 ///
-/// As [`plan_joint_space`](super::plan_joint_space). If no lattice found a path, the finest
-/// search's error: [`SearchError::TimeLimit`] if time ran out first, with the work done.
+/// As [`plan_joint_space`](super::plan_joint_space), if no motion was found: an error of a
+/// lattice (an expansion limit, a lattice too large) is returned as it comes, and once a motion
+/// is found it ends planning instead. Without a motion, [`SearchError::NoPath`] if the finest
+/// lattice has none, else [`SearchError::TimeLimit`], with the work of all the searches.
 ///
 /// # Example
 ///
@@ -113,7 +116,8 @@ pub(super) fn plan_joint_anytime_counted<const N: usize>(
     }
     let mut best: Option<JointPlan<N>> = None;
     let mut improvements = Vec::new();
-    let mut last_error = None;
+    // Whether the finest lattice found no path: only then is "no path" the answer.
+    let mut finest_has_no_path = false;
     let mut steps = COARSEST.min(settings.joint_steps);
     loop {
         let left = match settings.limits.time_limit {
@@ -151,13 +155,14 @@ pub(super) fn plan_joint_anytime_counted<const N: usize>(
                     stats = stats.plus(searched);
                 }
                 arm_stats = arm_stats.plus(&work);
-                let out_of_time = matches!(error, SearchError::TimeLimit { .. });
-                last_error = Some(error);
-                if out_of_time {
+                if matches!(error, SearchError::TimeLimit { .. }) {
                     break;
                 }
+                finest_has_no_path = steps == settings.joint_steps;
             }
-            Err(error) => return Err(error),
+            // Another limit, or a lattice too large: the motions found stand.
+            Err(error) if best.is_none() => return Err(error),
+            Err(_) => break,
         }
         if steps == settings.joint_steps {
             break;
@@ -173,9 +178,9 @@ pub(super) fn plan_joint_anytime_counted<const N: usize>(
             ..plan
         });
     }
-    let error = match (last_error, settings.limits.time_limit) {
-        (Some(SearchError::NoPath { .. }), _) | (_, None) => SearchError::NoPath { stats },
-        (_, Some(limit)) => SearchError::TimeLimit { limit, stats },
+    let error = match settings.limits.time_limit {
+        Some(limit) if !finest_has_no_path => SearchError::TimeLimit { limit, stats },
+        _ => SearchError::NoPath { stats },
     };
     Err((PlanError::JointSearch(error), arm_stats))
 }
