@@ -6,7 +6,8 @@
 //! ```
 //!
 //! Prints a Markdown table: the boxes the branch and bound split, the relative gap
-//! `1 − lower / length` it proved, and the time without and with the certificate.
+//! `1 − lower / length` it proved, the queries where it found a shorter motion than the grid
+//! and compass search, and the time without and with the certificate.
 
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -30,7 +31,7 @@ struct Args {
 /// One row of the table: the means and worst cases over the queries of one arm size.
 fn row<const N: usize>(rng: &mut StdRng, args: &Args) -> Result<String, String> {
     let (mut boxes, mut worst_boxes, mut gaps, mut worst_gap) = (0.0, 0, 0.0, 0.0_f64);
-    let (mut plain, mut certified) = (0.0, 0.0);
+    let (mut plain, mut certified, mut shorter) = (0.0, 0.0, 0);
     for _ in 0..args.queries {
         let arm = PlanarArm::new(std::array::from_fn(|_| rng.random_range(0.3..1.2)))
             .map_err(|e| e.to_string())?;
@@ -41,7 +42,8 @@ fn row<const N: usize>(rng: &mut StdRng, args: &Args) -> Result<String, String> 
             rng.random_range(-PI..PI)
         })));
         let clock = Instant::now();
-        arm.least_motion_within(&sigma, &start, &goal, f64::INFINITY)
+        let found = arm
+            .least_motion_within(&sigma, &start, &goal, f64::INFINITY)
             .map_err(|e| e.to_string())?;
         plain += clock.elapsed().as_secs_f64();
         let clock = Instant::now();
@@ -49,6 +51,7 @@ fn row<const N: usize>(rng: &mut StdRng, args: &Args) -> Result<String, String> 
             .least_motion_within(&sigma, &start, &goal, args.gap)
             .map_err(|e| e.to_string())?;
         certified += clock.elapsed().as_secs_f64();
+        shorter += usize::from(least.length < found.length - 1e-12);
         let gap = 1.0 - least.lower / least.length;
         boxes += least.boxes as f64;
         worst_boxes = worst_boxes.max(least.boxes);
@@ -57,7 +60,7 @@ fn row<const N: usize>(rng: &mut StdRng, args: &Args) -> Result<String, String> 
     }
     let n = args.queries as f64;
     Ok(format!(
-        "| {N} | {} | {:.0} | {worst_boxes} | {:.1e} | {worst_gap:.1e} | {:.1} | {:.1} |",
+        "| {N} | {} | {:.0} | {worst_boxes} | {:.1e} | {worst_gap:.1e} | {shorter} | {:.1} | {:.1} |",
         N - 3,
         boxes / n,
         gaps / n,
@@ -77,9 +80,9 @@ fn main() -> Result<(), String> {
         args.gap
     );
     println!(
-        "| links | free joints | boxes (mean) | boxes (worst) | gap proved (mean) | gap proved (worst) | ms without certificate | ms with |"
+        "| links | free joints | boxes (mean) | boxes (worst) | gap proved (mean) | gap proved (worst) | shorter than the grid's | ms without certificate | ms with |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     println!("{}", row::<4>(&mut rng, &args)?);
     println!("{}", row::<5>(&mut rng, &args)?);
     println!("{}", row::<6>(&mut rng, &args)?);
