@@ -409,6 +409,9 @@ pub(super) fn certify<const N: usize>(
 
 #[cfg(test)]
 mod tests {
+    use rand::rngs::StdRng;
+    use rand::{RngExt, SeedableRng};
+
     use super::*;
 
     #[test]
@@ -449,11 +452,8 @@ mod tests {
     #[test]
     fn no_configuration_in_a_box_is_nearer_than_its_bound() {
         use crate::kinematics::JointLimits;
-        let mut seed = 12_345_u64;
-        let mut uniform = move || {
-            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-            (seed >> 11) as f64 / (1_u64 << 53) as f64
-        };
+        let mut rng = StdRng::seed_from_u64(12_345_u64);
+        let mut uniform = move || rng.random::<f64>();
         let mut measured = 0;
         for instance in 0..300 {
             let links = [
@@ -543,11 +543,8 @@ mod tests {
     #[test]
     fn the_bound_holds_at_the_edge_of_reach() {
         use crate::kinematics::JointLimits;
-        let mut seed = 99_u64;
-        let mut uniform = move || {
-            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-            (seed >> 11) as f64 / (1_u64 << 53) as f64
-        };
+        let mut rng = StdRng::seed_from_u64(99_u64);
+        let mut uniform = move || rng.random::<f64>();
         let mut measured = 0;
         for instance in 0..4000 {
             let equal = instance % 4 == 0;

@@ -28,7 +28,8 @@ const COARSEST: u32 = 8;
 /// # Arguments
 ///
 /// As [`plan_joint_space`](super::plan_joint_space); `settings.anytime` need not be set.
-/// `settings.limits.time_limit` bounds the whole plan (without one, every lattice is tried).
+/// `settings.limits.time_limit` bounds the whole plan (without one, every lattice is tried);
+/// `max_expansions` bounds each lattice's search.
 ///
 /// # Returns
 ///
