@@ -98,18 +98,16 @@ pub(super) fn plan_joint_anytime_counted<const N: usize>(
         && straight_motion_is_free(arm, workspace, &start, &least.end, true, &mut arm_stats)
     {
         let joints = vec![start, least.end];
+        let elapsed = clock.elapsed();
         return Ok(JointPlan {
             poses: joints.iter().map(|q| arm.pose(q)).collect(),
             joints,
             cost: least.length,
             lattice_cost: least.length,
-            stats: Stats {
-                elapsed: clock.elapsed(),
-                ..stats
-            },
+            stats: Stats { elapsed, ..stats },
             arm_stats,
             improvements: vec![Improvement {
-                elapsed: clock.elapsed(),
+                elapsed,
                 cost: least.length,
                 joint_steps: None,
             }],
