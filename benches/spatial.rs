@@ -23,7 +23,7 @@ use covplan::collision::{Solid, SpatialWorkspace};
 use covplan::kinematics::spatial::{SpatialArm, models};
 use covplan::kinematics::{Covariance, IkSettings, Joints};
 use covplan::lattice::{Orientations, Se3Cell, Se3Lattice};
-use covplan::metric::{CostRule, EdgeCost, SpatialMetric, SpatialNodes, Tensor};
+use covplan::metric::{CostRule, EdgeCost, IkPolicy, SpatialMetric, SpatialNodes, Tensor};
 use covplan::search::{Lattice, Metric};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, UnitQuaternion};
@@ -59,8 +59,16 @@ fn bench_arm<const N: usize>(
     let sigma =
         Covariance::from_std_devs(std::array::from_fn(|j| 0.02 - 0.001 * j as f64)).expect("sigma");
     let settings = IkSettings::default();
-    let nodes =
-        SpatialNodes::new(arm, sigma, lattice, Joints::from(reference), settings).expect("nodes");
+    let nodes = SpatialNodes::new(
+        arm,
+        sigma,
+        lattice,
+        IkPolicy::Canonical {
+            reference: Joints::from(reference),
+        },
+        settings,
+    )
+    .expect("nodes");
     let lattice = nodes.lattice();
     let usable: Vec<Se3Cell> = (0..lattice.len())
         .filter_map(|index| lattice.state_at(index))
@@ -97,7 +105,13 @@ fn bench_arm<const N: usize>(
     group.measurement_time(Duration::from_secs(3));
     let mut cycle = poses.iter().cycle();
     group.bench_function(format!("canonical-{name}"), |b| {
-        b.iter(|| black_box(nodes.solve(cycle.next().expect("usable cells")).ok()));
+        b.iter(|| {
+            black_box(
+                nodes
+                    .solve(cycle.next().expect("usable cells"), nodes.policy().joints())
+                    .ok(),
+            )
+        });
     });
     group.finish();
 

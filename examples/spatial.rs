@@ -19,7 +19,7 @@ use std::time::Instant;
 use clap::Parser;
 use covplan::kinematics::spatial::SpatialArm;
 use covplan::kinematics::{Covariance, IkSettings, Joints};
-use covplan::metric::SpatialNodes;
+use covplan::metric::{IkPolicy, SpatialNodes};
 use covplan::planner::{
     MetricKind, PlannerSettings, SpatialJointPlan, plan_spatial, plan_spatial_joint_space,
 };
@@ -98,7 +98,9 @@ fn plans<const N: usize>(
             problem.arm,
             problem.sigma,
             lattice.clone(),
-            problem.posture,
+            IkPolicy::Canonical {
+                reference: problem.posture,
+            },
             IkSettings::default(),
         )
         .map(|nodes| nodes.with_workspace(problem.workspace.clone()))

@@ -10,8 +10,8 @@ use covplan::kinematics::spatial::{models, twist_between};
 use covplan::kinematics::{Covariance, IkSettings, Joints, Kinematics, PlanarArm};
 use covplan::lattice::{Orientations, Se3Lattice};
 use covplan::metric::{
-    CostRule, EdgeCost, SpatialMetric, SpatialNodes, Tensor, certified_constant, covariant_tensors,
-    inverse_pullback, length_under, scaled_length, submersion,
+    CostRule, EdgeCost, IkPolicy, SpatialMetric, SpatialNodes, Tensor, certified_constant,
+    covariant_tensors, inverse_pullback, length_under, scaled_length, submersion,
 };
 use covplan::planner::{Algorithm, HeuristicKind, MetricKind, PlannerSettings, plan_spatial};
 use covplan::search::{Lattice, Metric};
@@ -245,7 +245,9 @@ fn panda_nodes(orientations: Orientations) -> SpatialNodes<7> {
         models::panda(),
         sigma,
         lattice,
-        Joints::from(models::PANDA_READY),
+        IkPolicy::Canonical {
+            reference: Joints::from(models::PANDA_READY),
+        },
         IkSettings::default(),
     )
     .unwrap()

@@ -43,6 +43,41 @@ use crate::kinematics::{Joints, PlanarArm, wrap_joints};
 #[cfg(feature = "spatial")]
 pub use spatial::{Segment, Solid, SpatialWorkspace, trimmed_pair};
 
+/// What the node table needs of an arm's obstacles, planar ([`Workspace`]) or spatial
+/// (`SpatialWorkspace`): the tests of one configuration and of a joint motion.
+pub trait ArmWorkspace<K, const N: usize> {
+    /// Whether any configuration can collide (a workspace that cannot is dropped, so it costs
+    /// nothing).
+    fn can_collide(&self) -> bool;
+
+    /// What the arm at `q` collides with, if anything.
+    fn collision(&self, arm: &K, q: &Joints<N>) -> Option<Contact>;
+
+    /// The first contact strictly inside the joint motion `from → to`, and how many
+    /// configurations were checked.
+    fn motion_collision(&self, arm: &K, from: &Joints<N>, to: &Joints<N>)
+    -> (Option<Contact>, u32);
+}
+
+impl<const N: usize> ArmWorkspace<PlanarArm<N>, N> for Workspace {
+    fn can_collide(&self) -> bool {
+        Workspace::can_collide(self)
+    }
+
+    fn collision(&self, arm: &PlanarArm<N>, q: &Joints<N>) -> Option<Contact> {
+        Workspace::collision(self, arm, q)
+    }
+
+    fn motion_collision(
+        &self,
+        arm: &PlanarArm<N>,
+        from: &Joints<N>,
+        to: &Joints<N>,
+    ) -> (Option<Contact>, u32) {
+        Workspace::motion_collision(self, arm, from, to)
+    }
+}
+
 /// The default [`Workspace::resolution`], metres.
 pub const DEFAULT_RESOLUTION: f64 = 0.05;
 

@@ -278,6 +278,25 @@ impl SpatialWorkspace {
     }
 }
 
+impl<const N: usize> super::ArmWorkspace<SpatialArm<N>, N> for SpatialWorkspace {
+    fn can_collide(&self) -> bool {
+        !self.obstacles.is_empty() || self.self_collision
+    }
+
+    fn collision(&self, arm: &SpatialArm<N>, q: &Joints<N>) -> Option<Contact> {
+        SpatialWorkspace::collision(self, arm, q)
+    }
+
+    fn motion_collision(
+        &self,
+        arm: &SpatialArm<N>,
+        from: &Joints<N>,
+        to: &Joints<N>,
+    ) -> (Option<Contact>, u32) {
+        SpatialWorkspace::motion_collision(self, arm, from, to)
+    }
+}
+
 /// A link's axis, from its inner joint to its outer one.
 pub type Segment = [Vector3<f64>; 2];
 

@@ -167,10 +167,11 @@ pub(crate) fn adjugate(a: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
 /// A configuration found by inverse kinematics and the Jacobian there (computed on the way).
 pub(crate) type Solution<const N: usize> = (Joints<N>, Jacobian<N>);
 
-/// The reference posture of canonical IK, with its end effector's heading and its bearing from
-/// the base (`None` at the base), computed once rather than on every solve.
+/// The reference posture of a planar arm's canonical IK, with its end effector's heading and
+/// its bearing from the base (`None` at the base), computed once rather than on every solve
+/// ([`Kinematics::reference`](super::Kinematics::reference)).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Reference<const N: usize> {
+pub struct Reference<const N: usize> {
     pub(crate) q: Joints<N>,
     heading: f64,
     bearing: Option<f64>,

@@ -35,8 +35,8 @@ pub(crate) use arm::link_directions;
 pub use arm::{JointLimits, PlanarArm};
 pub use covariance::{Covariance, CovarianceError};
 pub use error::{Contact, KinematicsError, Unusable};
-pub use ik::{IkSettings, smallest_singular_value};
-pub(crate) use ik::{Reference, adjugate};
+pub(crate) use ik::adjugate;
+pub use ik::{IkSettings, Reference, smallest_singular_value};
 pub use model::Kinematics;
 pub(crate) use trig::sin_cos;
 

@@ -2,17 +2,20 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::{Covariance, IkSettings, Joints, PlanarArm, Pose, Unusable, wrap_joints};
+use super::{
+    Covariance, IkSettings, Joints, PlanarArm, Pose, Reference, Unusable, smallest_singular_value,
+    wrap_joints,
+};
 
 /// What the metric, nodes and planners need of an arm of `N` joints whose task space has `D`
 /// coordinates: `D = 3` for a planar arm (SE(2): `x, y, φ`), `D = 6` for a spatial one (SE(3):
 /// a twist `v, ω`).
 ///
-/// Code written against this trait serves both kinds of arm: the certified bound
-/// ([`certified_constant`](crate::metric::certified_constant),
-/// [`EdgeCost::bound`](crate::metric::EdgeCost::bound)) and Monte Carlo execution
-/// ([`simulate_errors`](crate::uncertainty::simulate_errors)). The planar and spatial node
-/// tables are not written on it yet.
+/// Code written against this trait serves both kinds of arm: the node table and metric
+/// ([`ArmNodes`](crate::metric::ArmNodes), [`ArmMetric`](crate::metric::ArmMetric), through
+/// [`TaskArm`](crate::metric::TaskArm)), the certified bound
+/// ([`certified_constant`](crate::metric::certified_constant)) and Monte Carlo execution
+/// ([`simulate_errors`](crate::uncertainty::simulate_errors)).
 ///
 /// # Example
 ///
@@ -31,6 +34,9 @@ pub trait Kinematics<const N: usize, const D: usize> {
     /// for a spatial one.
     type Pose: Copy + std::fmt::Debug + Send + Sync;
 
+    /// A reference posture prepared for canonical IK (computed once per table, not per solve).
+    type Reference: Copy + std::fmt::Debug;
+
     /// The end-effector pose at `q`.
     fn pose_at(&self, q: &Joints<N>) -> Self::Pose;
 
@@ -40,6 +46,13 @@ pub trait Kinematics<const N: usize, const D: usize> {
     /// The task increment, in world axes, of the straight task motion from `from` to `to`:
     /// `(Δx, Δy, wrap(Δφ))` in the plane, `(Δp, log(R_to R_fromᵀ))` in space.
     fn increment(from: &Self::Pose, to: &Self::Pose) -> SVector<f64, D>;
+
+    /// The pose a fraction `t` along the straight task motion out of `from` with increment `d`
+    /// (the inverse of [`increment`](Self::increment): `along(a, increment(a, b), 1) = b`).
+    fn along(from: &Self::Pose, d: &SVector<f64, D>, t: f64) -> Self::Pose;
+
+    /// `σ_min(J)`, a configuration's distance from a singularity.
+    fn smallest_singular_value(jacobian: &SMatrix<f64, D, N>) -> f64;
 
     /// `q` with its revolute joints wrapped to (−π, π] (for a spatial arm, to their range:
     /// [`SpatialArm::wrapped`](crate::kinematics::spatial::SpatialArm::wrapped)).
@@ -83,6 +96,37 @@ pub trait Kinematics<const N: usize, const D: usize> {
         settings: &IkSettings,
     ) -> Result<Joints<N>, Unusable>;
 
+    /// `q` as the reference posture of [`canonical_solution`](Self::canonical_solution).
+    fn reference(&self, q: &Joints<N>) -> Self::Reference;
+
+    /// [`canonical_ik`](Self::canonical_ik) from a prepared reference, with the Jacobian at the
+    /// result (computed on the way): what a node table calls.
+    ///
+    /// # Errors
+    ///
+    /// As [`canonical_ik`](Self::canonical_ik).
+    fn canonical_solution(
+        &self,
+        pose: &Self::Pose,
+        reference: &Self::Reference,
+        sigma: &Covariance<N>,
+        settings: &IkSettings,
+    ) -> Result<(Joints<N>, SMatrix<f64, D, N>), Unusable>;
+
+    /// [`seeded_ik`](Self::seeded_ik) with the Jacobian at the result; `seed_jacobian`, the
+    /// Jacobian at `seed` if known, may save the first evaluation of forward kinematics.
+    ///
+    /// # Errors
+    ///
+    /// As [`seeded_ik`](Self::seeded_ik).
+    fn seeded_solution(
+        &self,
+        pose: &Self::Pose,
+        seed: &Joints<N>,
+        seed_jacobian: Option<&SMatrix<f64, D, N>>,
+        settings: &IkSettings,
+    ) -> Result<(Joints<N>, SMatrix<f64, D, N>), Unusable>;
+
     /// The Jacobian at `q` if `q` is a usable node configuration: `σ_min(J)` at least
     /// [`IkSettings::min_singular_value`] and within the limits.
     ///
@@ -103,6 +147,7 @@ pub trait Kinematics<const N: usize, const D: usize> {
 
 impl<const N: usize> Kinematics<N, 3> for PlanarArm<N> {
     type Pose = Pose;
+    type Reference = Reference<N>;
 
     fn pose_at(&self, q: &Joints<N>) -> Pose {
         self.pose(q)
@@ -114,6 +159,14 @@ impl<const N: usize> Kinematics<N, 3> for PlanarArm<N> {
 
     fn increment(from: &Pose, to: &Pose) -> SVector<f64, 3> {
         SVector::from(from.difference(to))
+    }
+
+    fn along(from: &Pose, d: &SVector<f64, 3>, t: f64) -> Pose {
+        Pose::new(from.x + t * d[0], from.y + t * d[1], from.phi + t * d[2])
+    }
+
+    fn smallest_singular_value(jacobian: &SMatrix<f64, 3, N>) -> f64 {
+        smallest_singular_value(jacobian)
     }
 
     fn wrap(&self, q: &Joints<N>) -> Joints<N> {
@@ -143,6 +196,30 @@ impl<const N: usize> Kinematics<N, 3> for PlanarArm<N> {
         self.solve_canonical(pose, reference, sigma, settings)
     }
 
+    fn reference(&self, q: &Joints<N>) -> Reference<N> {
+        PlanarArm::reference(self, q)
+    }
+
+    fn canonical_solution(
+        &self,
+        pose: &Pose,
+        reference: &Reference<N>,
+        sigma: &Covariance<N>,
+        settings: &IkSettings,
+    ) -> Result<(Joints<N>, SMatrix<f64, 3, N>), Unusable> {
+        PlanarArm::canonical_solution(self, pose, reference, sigma, settings)
+    }
+
+    fn seeded_solution(
+        &self,
+        pose: &Pose,
+        seed: &Joints<N>,
+        seed_jacobian: Option<&SMatrix<f64, 3, N>>,
+        settings: &IkSettings,
+    ) -> Result<(Joints<N>, SMatrix<f64, 3, N>), Unusable> {
+        PlanarArm::seeded_solution(self, pose, seed, seed_jacobian, settings)
+    }
+
     fn usable_jacobian(
         &self,
         q: &Joints<N>,
@@ -168,11 +245,15 @@ mod spatial_impl {
     use nalgebra::{Isometry3, SMatrix, SVector};
 
     use super::Kinematics;
-    use crate::kinematics::spatial::{JointKind, SpatialArm, twist_between};
+    use crate::kinematics::spatial::{
+        JointKind, SpatialArm, SpatialReference, interpolate_twist, smallest_singular_value,
+        twist_between,
+    };
     use crate::kinematics::{Covariance, IkSettings, Joints, Unusable};
 
     impl<const N: usize> Kinematics<N, 6> for SpatialArm<N> {
         type Pose = Isometry3<f64>;
+        type Reference = SpatialReference<N>;
 
         fn pose_at(&self, q: &Joints<N>) -> Isometry3<f64> {
             self.pose(q)
@@ -184,6 +265,14 @@ mod spatial_impl {
 
         fn increment(from: &Isometry3<f64>, to: &Isometry3<f64>) -> SVector<f64, 6> {
             twist_between(from, to)
+        }
+
+        fn along(from: &Isometry3<f64>, d: &SVector<f64, 6>, t: f64) -> Isometry3<f64> {
+            interpolate_twist(from, d, t)
+        }
+
+        fn smallest_singular_value(jacobian: &SMatrix<f64, 6, N>) -> f64 {
+            smallest_singular_value(jacobian)
         }
 
         fn wrap(&self, q: &Joints<N>) -> Joints<N> {
@@ -215,6 +304,30 @@ mod spatial_impl {
             settings: &IkSettings,
         ) -> Result<Joints<N>, Unusable> {
             self.solve_canonical(pose, reference, sigma, settings)
+        }
+
+        fn reference(&self, q: &Joints<N>) -> SpatialReference<N> {
+            SpatialArm::reference(self, q)
+        }
+
+        fn canonical_solution(
+            &self,
+            pose: &Isometry3<f64>,
+            reference: &SpatialReference<N>,
+            sigma: &Covariance<N>,
+            settings: &IkSettings,
+        ) -> Result<(Joints<N>, SMatrix<f64, 6, N>), Unusable> {
+            SpatialArm::canonical_solution(self, pose, reference, sigma, settings)
+        }
+
+        fn seeded_solution(
+            &self,
+            pose: &Isometry3<f64>,
+            seed: &Joints<N>,
+            _seed_jacobian: Option<&SMatrix<f64, 6, N>>,
+            settings: &IkSettings,
+        ) -> Result<(Joints<N>, SMatrix<f64, 6, N>), Unusable> {
+            SpatialArm::seeded_solution(self, pose, seed, settings)
         }
 
         fn usable_jacobian(

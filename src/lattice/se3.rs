@@ -324,6 +324,28 @@ impl Se3Lattice {
         found
     }
 
+    /// The cell that `edge` out of `from` leads to, if the lattice has that edge.
+    pub fn target(&self, from: Se3Cell, edge: u32) -> Option<Se3Cell> {
+        let code = (edge / self.stride) as usize;
+        let slot = (edge % self.stride) as usize;
+        if from.0 as usize >= self.len() || code >= TRANSLATIONS {
+            return None;
+        }
+        let [x, y, z, orientation] = self.coords(from);
+        let orientation = match slot {
+            0 if code == STAY => return None,
+            0 => orientation,
+            _ => *self.orientations.neighbours(orientation).get(slot - 1)?,
+        };
+        let delta = translation_of(code);
+        let [x, y, z] = [
+            x.checked_add_signed(delta[0])?,
+            y.checked_add_signed(delta[1])?,
+            z.checked_add_signed(delta[2])?,
+        ];
+        self.cell([x, y, z, orientation])
+    }
+
     /// The task increment of an edge out of `from`: the translation and the world-frame
     /// rotation vector `log(R_to R_fromᵀ)`, as [`twist_between`](crate::kinematics::spatial::twist_between)
     /// gives it for the two cells' poses, from tables (no trigonometry).

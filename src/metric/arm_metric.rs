@@ -1,15 +1,14 @@
-//! The lattice metric of an arm: covariant or Euclidean edge costs over cached nodes.
+//! The lattice metric of any [`TaskArm`]: covariant or Euclidean edge costs over cached nodes.
 
+use nalgebra::{SMatrix, SVector};
+
+use super::task::{form, form_products};
 use super::{
-    ArmNodes, CostRule, MetricError, Node, Products, Tensor, certified_constant, weighted_length,
+    ArmNodes, CostRule, MetricError, Node, TaskArm, TaskLattice, Tensor, certified_constant,
+    scaled_length,
 };
-use std::f64::consts::TAU;
-
-use crate::kinematics::{
-    Covariance, Joints, Kinematics, Pose, clamped_sqrt, sin_cos, wrap_angle, wrap_joints,
-};
-use crate::lattice::Se2Cell;
-use crate::search::{Metric, MetricStats};
+use crate::kinematics::{Covariance, Joints, Kinematics, PlanarArm, clamped_sqrt};
+use crate::search::{Lattice, Metric, MetricStats};
 
 /// What an edge of the arm lattice costs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,15 +75,15 @@ impl Default for EdgeCost {
 
 /// An edge is rejected as a jump between IK branches when its joint chord is this many times
 /// longer (in the Σ-norm) than the least joint motion that makes its task increment.
-pub(super) const BRANCH_JUMP_FACTOR: f64 = 3.0;
+const BRANCH_JUMP_FACTOR: f64 = 3.0;
 
 /// An edge whose joint chord is at most this many times the least joint motion is smooth.
-pub(super) const SMOOTH_FACTOR: f64 = 1.5;
+const SMOOTH_FACTOR: f64 = 1.5;
 
 /// Between the two factors, an edge is a jump when the joint-space midpoint of its end
 /// configurations puts the end effector farther than this fraction of the edge's length from
 /// the edge's midpoint.
-pub(super) const MIDPOINT_DEVIATION: f64 = 0.25;
+const MIDPOINT_DEVIATION: f64 = 0.25;
 
 /// The heading (rotation) scale of the certified bound `c·|Δx|_W` of covariant costs, planar
 /// and spatial (any positive value gives a valid bound).
@@ -92,21 +91,39 @@ const BOUND_HEADING_SCALE: f64 = 1.0;
 
 /// An edge's task increment `d` and the products its quadratic forms take.
 #[derive(Clone, Copy, Debug)]
-struct Increment {
-    d: [f64; 3],
-    products: Products,
+struct Increment<const D: usize> {
+    d: SVector<f64, D>,
+    products: SMatrix<f64, D, D>,
 }
 
-impl Increment {
-    fn new(d: [f64; 3]) -> Self {
+impl<const D: usize> Increment<D> {
+    #[inline]
+    fn new(d: SVector<f64, D>) -> Self {
         Self {
             d,
-            products: Products::of(&d),
+            products: form_products(&d),
         }
+    }
+
+    /// `dᵀ T d`.
+    #[inline]
+    fn form(&self, tensor: &SMatrix<f64, D, D>) -> f64 {
+        form(tensor, &self.products)
+    }
+
+    /// `sqrt(dᵀ T d)`; NaN stays NaN, so that the search reports it.
+    #[inline]
+    fn length(&self, tensor: &SMatrix<f64, D, D>) -> f64 {
+        clamped_sqrt(self.form(tensor))
     }
 }
 
-/// The [`Metric`] of an arm on the SE(2) lattice: an edge costs what [`EdgeCost`] says, and is
+/// The cell and edge types of an arm's lattice.
+type CellOf<const N: usize, A, const D: usize> = <<A as TaskArm<N, D>>::Lattice as Lattice>::State;
+type EdgeOf<const N: usize, A, const D: usize> = <<A as TaskArm<N, D>>::Lattice as Lattice>::Edge;
+
+/// The [`Metric`] of an arm on its task lattice, planar (SE(2), the defaults) or spatial
+/// ([`SpatialMetric`](super::SpatialMetric), SE(3)): an edge costs what [`EdgeCost`] says, and is
 /// not traversable when either end node (or, for rules with interior points, a point inside it)
 /// is unusable, when the motion along it collides with an obstacle of the table's
 /// [workspace](ArmNodes::with_workspace), or, under the canonical policy, when it jumps between
@@ -137,10 +154,12 @@ impl Increment {
 /// the edge is rejected (the arm would swing through a motion the cost does not see); in
 /// between it is rejected when the joint-space midpoint of the two configurations puts the end
 /// effector more than `|d|/4` (with `r = 1`) from the middle of the edge, as an elbow flipping
-/// through a singularity does. For 3 links, whose two branches are the elbows, an edge whose
-/// elbow angle `q₂` changes sign is rejected outright. The tests are symmetric in `a` and `b`, so the lattice stays
-/// undirected, and the midpoint's pose is computed only on a doubtful edge, from the two
-/// nodes' Jacobians rather than by trigonometry (docs/background.md, "Branch jumps").
+/// through a singularity does. An arm that can tell branches apart for free rejects an edge
+/// between them outright ([`TaskArm::crosses_branches`]: for 3 planar links, an edge whose
+/// elbow angle `q₂` changes sign). The tests are symmetric in `a` and `b`, so the lattice stays
+/// undirected, and the midpoint's pose is computed only on a doubtful edge (for a planar arm,
+/// after a bound and from the two nodes' Jacobians rather than by trigonometry;
+/// docs/background.md, "Branch jumps").
 ///
 /// # Example
 ///
@@ -166,28 +185,42 @@ impl Increment {
 /// assert!(path.stats.metric.node_computations > 0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Clone, Copy, Debug)]
-pub struct ArmMetric<'n, const N: usize> {
-    nodes: &'n ArmNodes<N>,
+#[derive(Debug)]
+pub struct ArmMetric<'n, const N: usize, A = PlanarArm<N>, const D: usize = 3>
+where
+    A: TaskArm<N, D>,
+{
+    nodes: &'n ArmNodes<N, A, D>,
     cost: EdgeCost,
     /// `c` and `r` of the estimate `c·|Δx|_W`.
     bound: (f64, f64),
 }
 
-impl<'n, const N: usize> ArmMetric<'n, N> {
+impl<const N: usize, A: TaskArm<N, D>, const D: usize> Clone for ArmMetric<'_, N, A, D> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<const N: usize, A: TaskArm<N, D>, const D: usize> Copy for ArmMetric<'_, N, A, D> {}
+
+impl<'n, const N: usize, A, const D: usize> ArmMetric<'n, N, A, D>
+where
+    A: TaskArm<N, D>,
+{
     /// The metric `cost` over the nodes of `nodes`.
     ///
     /// # Errors
     ///
     /// [`MetricError::InvalidHeadingScale`] for a Euclidean heading scale that is not finite and
     /// positive.
-    pub fn new(nodes: &'n ArmNodes<N>, cost: EdgeCost) -> Result<Self, MetricError> {
+    pub fn new(nodes: &'n ArmNodes<N, A, D>, cost: EdgeCost) -> Result<Self, MetricError> {
         let bound = cost.bound(nodes.arm(), nodes.sigma())?;
         Ok(Self { nodes, cost, bound })
     }
 
     /// The node table.
-    pub fn nodes(&self) -> &'n ArmNodes<N> {
+    pub fn nodes(&self) -> &'n ArmNodes<N, A, D> {
         self.nodes
     }
 
@@ -205,7 +238,8 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             && matches!(self.cost, EdgeCost::Covariant { rule, .. } if !rule.has_interior_points())
     }
 
-    /// `(c, r)` of the certified lower bound `cost ≥ c·|Δx|_W`, `W = diag(1, 1, r)`.
+    /// `(c, r)` of the certified lower bound `cost ≥ c·|Δx|_W`, `W = diag(1, …, 1, r, …, r)`
+    /// with `r` on the rotation coordinates.
     pub fn bound(&self) -> (f64, f64) {
         self.bound
     }
@@ -215,19 +249,19 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     #[inline]
     fn between(
         &self,
-        from: Se2Cell,
-        a: &Node<N>,
-        b: &Node<N>,
-        d: &Increment,
+        from: CellOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
+        d: &Increment<D>,
         chord_squared: Option<f64>,
     ) -> Option<f64> {
         let (tensor, rule) = match self.cost {
             EdgeCost::Euclidean { heading_scale } => {
-                return Some(weighted_length(&d.d, heading_scale));
+                return Some(scaled_length(&d.d, heading_scale));
             }
             EdgeCost::Covariant { tensor, rule } => (tensor, rule),
         };
-        let length = |node: &Node<N>| d.products.length(node.tensor(tensor));
+        let length = |node: &Node<N, D>| d.length(node.tensor(tensor));
         let at = |t| self.interior_length(from, a, b, d, tensor, t);
         Some(match rule {
             CostRule::LeftPoint => length(a),
@@ -239,7 +273,7 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
             }
             CostRule::JointChord => match chord_squared {
                 Some(squared) => clamped_sqrt(squared),
-                None => self.nodes.sigma().norm(&wrap_joints(&(b.q - a.q))),
+                None => self.nodes.sigma().norm(&self.nodes.arm().step(&a.q, &b.q)),
             },
         })
     }
@@ -251,32 +285,31 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     #[inline(never)]
     fn interior_length(
         &self,
-        from: Se2Cell,
-        a: &Node<N>,
-        b: &Node<N>,
-        d: &Increment,
+        from: CellOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
+        d: &Increment<D>,
         tensor: Tensor,
         t: f64,
     ) -> Option<f64> {
-        let seed = a.q + wrap_joints(&(b.q - a.q)) * t;
+        let seed = a.q + self.nodes.arm().step(&a.q, &b.q) * t;
         let node = self
             .nodes
             .interior(&self.along(from, &d.d, t), &seed)
             .ok()?;
-        self.smooth_chord(from, a, &node, &Increment::new(d.d.map(|x| t * x)))?;
-        Some(d.products.length(node.tensor(tensor)))
+        self.smooth_chord(from, a, &node, &Increment::new(d.d * t))?;
+        Some(d.length(node.tensor(tensor)))
     }
 
     /// The cost of `edge` from `from` to `to`.
     #[inline]
-    fn evaluate(&self, from: Se2Cell, to: Se2Cell, edge: u8) -> Option<f64> {
-        let d = self
-            .nodes
-            .lattice()
-            .moves()
-            .get(usize::from(edge))?
-            .increment;
-        let d = Increment::new(d);
+    fn evaluate(
+        &self,
+        from: CellOf<N, A, D>,
+        to: CellOf<N, A, D>,
+        edge: EdgeOf<N, A, D>,
+    ) -> Option<f64> {
+        let d = Increment::new(self.nodes.lattice().increment(from, edge)?);
         if self.nodes.is_seeded() {
             let a = self.nodes.settled(from).ok()?;
             let b = self.nodes.seeded_from(to, &a).ok()?;
@@ -291,7 +324,13 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     /// The cost of the edge `a → b` between two usable nodes (out of `from`, task increment
     /// `d`): `None` when it jumps between IK branches (canonical policy) or is not traversable.
     #[inline]
-    fn priced(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &Increment) -> Option<f64> {
+    fn priced(
+        &self,
+        from: CellOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
+        d: &Increment<D>,
+    ) -> Option<f64> {
         if self.nodes.is_seeded() {
             return self.traversable(from, a, b, d, None);
         }
@@ -304,10 +343,10 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     #[inline]
     fn traversable(
         &self,
-        from: Se2Cell,
-        a: &Node<N>,
-        b: &Node<N>,
-        d: &Increment,
+        from: CellOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
+        d: &Increment<D>,
         chord_squared: Option<f64>,
     ) -> Option<f64> {
         let cost = self.between(from, a, b, d, chord_squared)?;
@@ -319,40 +358,38 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     /// edge as [`cost`](Metric::cost) prices an edge between two nodes, summed in path order;
     /// `Err` with the first edge that is not a lattice move, jumps between IK branches or is not
     /// traversable.
+    #[allow(clippy::type_complexity, reason = "the edge's two cells")]
     pub(crate) fn chained_cost(
         &self,
-        cells: &[Se2Cell],
-        nodes: &[Node<N>],
-    ) -> Result<f64, (Se2Cell, Se2Cell)> {
+        cells: &[CellOf<N, A, D>],
+        nodes: &[Node<N, D>],
+    ) -> Result<f64, (CellOf<N, A, D>, CellOf<N, A, D>)> {
         debug_assert_eq!(cells.len(), nodes.len(), "a node for each cell");
         let lattice = self.nodes.lattice();
         let mut total = 0.0;
         for (pair, ends) in cells.windows(2).zip(nodes.windows(2)) {
             let (from, to) = (pair[0], pair[1]);
             let cost = lattice
-                .move_between(from, to)
-                .and_then(|edge| {
-                    let d = Increment::new(lattice.moves()[usize::from(edge)].increment);
-                    self.priced(from, &ends[0], &ends[1], &d)
-                })
+                .edge_between(from, to)
+                .and_then(|edge| self.cost_between(from, edge, &ends[0], &ends[1]))
                 .ok_or((from, to))?;
             total += cost;
         }
         Ok(total)
     }
 
-    /// The cost of `edge` out of `from` between the canonical nodes `a` (at `from`) and `b` (at
-    /// the edge's other end), from this table or another on the same lattice: as
+    /// The cost of `edge` out of `from` between the nodes `a` (at `from`) and `b` (at the
+    /// edge's other end), from this table or another on the same lattice: as
     /// [`cost`](Metric::cost) prices an edge, without counting it.
     pub(crate) fn cost_between(
         &self,
-        from: Se2Cell,
-        edge: u8,
-        a: &Node<N>,
-        b: &Node<N>,
+        from: CellOf<N, A, D>,
+        edge: EdgeOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
     ) -> Option<f64> {
-        let step = self.nodes.lattice().moves().get(usize::from(edge))?;
-        self.priced(from, a, b, &Increment::new(step.increment))
+        let d = Increment::new(self.nodes.lattice().increment(from, edge)?);
+        self.priced(from, a, b, &d)
     }
 
     /// The estimate of `edge` out of `from` between the canonical nodes `a` and `b` (`None`
@@ -361,17 +398,15 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
     /// says: an unusable end, or a jump between IK branches.
     pub(crate) fn estimate_between(
         &self,
-        from: Se2Cell,
-        edge: u8,
-        a: Option<&Node<N>>,
-        b: Option<&Node<N>>,
+        from: CellOf<N, A, D>,
+        edge: EdgeOf<N, A, D>,
+        a: Option<&Node<N, D>>,
+        b: Option<&Node<N, D>>,
     ) -> f64 {
-        let (Some(step), Some(a), Some(b)) =
-            (self.nodes.lattice().moves().get(usize::from(edge)), a, b)
-        else {
+        let (Some(d), Some(a), Some(b)) = (self.nodes.lattice().increment(from, edge), a, b) else {
             return f64::INFINITY;
         };
-        let d = Increment::new(step.increment);
+        let d = Increment::new(d);
         match self.smooth_chord(from, a, b, &d) {
             Some(chord) => self
                 .between(from, a, b, &d, Some(chord))
@@ -380,32 +415,38 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
         }
     }
 
-    /// The certified bound `c·|Δx|_W` of `edge`, which holds for every node and policy.
-    pub(crate) fn certified_estimate(&self, edge: u8) -> f64 {
-        let Some(step) = self.nodes.lattice().moves().get(usize::from(edge)) else {
+    /// The certified bound `c·|Δx|_W` of `edge` out of `from`, which holds for every node and
+    /// policy.
+    pub(crate) fn certified_estimate(&self, from: CellOf<N, A, D>, edge: EdgeOf<N, A, D>) -> f64 {
+        let Some(d) = self.nodes.lattice().increment(from, edge) else {
             return 0.0;
         };
         let (c, r) = self.bound;
-        c * weighted_length(&step.increment, r)
+        c * scaled_length(&d, r)
     }
 
     /// The pose a fraction `t` along the edge out of `from` with increment `d`.
-    fn along(&self, from: Se2Cell, d: &[f64; 3], t: f64) -> Pose {
-        let pose = self.nodes.lattice().pose(from);
-        Pose::new(pose.x + t * d[0], pose.y + t * d[1], pose.phi + t * d[2])
+    fn along(&self, from: CellOf<N, A, D>, d: &SVector<f64, D>, t: f64) -> A::Pose {
+        A::along(&self.nodes.lattice().pose(from), d, t)
     }
 
     /// The squared Σ-length of the joint chord of the edge `a → b` (out of `from`, task increment
     /// `d`), or `None` when the edge jumps between IK branches.
     #[inline]
-    fn smooth_chord(&self, from: Se2Cell, a: &Node<N>, b: &Node<N>, d: &Increment) -> Option<f64> {
-        if N == 3 && a.q[1].signum() != b.q[1].signum() {
-            // The two branches of a 3-link arm are its elbows.
+    fn smooth_chord(
+        &self,
+        from: CellOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
+        d: &Increment<D>,
+    ) -> Option<f64> {
+        let arm = self.nodes.arm();
+        if arm.crosses_branches(&a.q, &b.q) {
             return None;
         }
         // Compared squared: no square roots on the common path.
-        let least = d.products.form(&a.m_star).min(d.products.form(&b.m_star));
-        let step = wrap_joints(&(b.q - a.q));
+        let least = d.form(&a.m_star).min(d.form(&b.m_star));
+        let step = arm.step(&a.q, &b.q);
         let chord = self.nodes.sigma().norm_squared(&step);
         if chord <= SMOOTH_FACTOR * SMOOTH_FACTOR * least {
             return Some(chord);
@@ -418,114 +459,49 @@ impl<'n, const N: usize> ArmMetric<'n, N> {
 
     /// For an edge whose joint chord `step` is neither clearly smooth nor clearly a jump:
     /// whether the joint-space midpoint of its end configurations puts the end effector near
-    /// the middle of the edge. A bound first, the pose itself only if the bound does not settle
-    /// it. Kept out of line: it is the less common case, and long.
+    /// the middle of the edge. The arm's bound first, the pose itself only if the bound does
+    /// not settle it. Kept out of line: it is the less common case, and long.
     #[inline(never)]
     fn midpoint_follows(
         &self,
-        from: Se2Cell,
-        a: &Node<N>,
-        b: &Node<N>,
+        from: CellOf<N, A, D>,
+        a: &Node<N, D>,
+        b: &Node<N, D>,
         step: &Joints<N>,
-        d: &Increment,
+        d: &Increment<D>,
     ) -> bool {
-        let limit = MIDPOINT_DEVIATION * weighted_length(&d.d, 1.0);
-        if self.midpoint_within(step, d.d[2], limit) {
+        let arm = self.nodes.arm();
+        let limit = MIDPOINT_DEVIATION * scaled_length(&d.d, 1.0);
+        if arm.midpoint_within(step, &d.d, limit, self.nodes.settings()) {
             return true;
         }
         let center = self.along(from, &d.d, 0.5);
-        let middle = self.midpoint_pose(a, b, step);
-        weighted_length(&center.difference(&middle), 1.0) <= limit
-    }
-
-    /// Whether the end effector at the joint-space midpoint `a.q + step / 2` of an edge `a → b`
-    /// (`step` its wrapped joint chord, `turn` its heading change) is provably within `limit` of
-    /// the middle of the edge, without computing where it is.
-    ///
-    /// Along the joint motion `a.q + t·step` the position's second derivative is at most
-    /// `Σ_k L_k w_k²` (link `k` of length `L_k` turns at `w_k = step_0 + … + step_k`), so the
-    /// midpoint lies within an eighth of that of the middle of the end positions (the remainder
-    /// of the second difference); the end positions are the edge's ends to the IK tolerance. The
-    /// heading is linear in `q`, so its midpoint is exact, and `a`'s heading is the edge start's
-    /// to the tolerance. On the 7-link arm this settles most of the edges between the two
-    /// factors; it never changes a decision, only skips work.
-    fn midpoint_within(&self, step: &Joints<N>, turn: f64, limit: f64) -> bool {
-        let links = self.nodes.arm().links();
-        let (mut rate, mut curvature) = (0.0, 0.0);
-        for k in 0..N {
-            rate += step[k];
-            curvature += links[k] * rate * rate;
-        }
-        // Both ends off their lattice poses by up to the tolerance, and rounding.
-        let tolerance = self.nodes.settings().tolerance;
-        let margin = 2.0 * tolerance + 1e-11 * self.nodes.arm().reach();
-        let position = curvature / 8.0 + margin;
-        // The middle's heading is the start's plus `turn / 2`, the midpoint's `a`'s plus
-        // `rate / 2`.
-        let heading = wrap_angle(0.5 * (turn - rate)).abs() + tolerance + margin;
-        position * position + heading * heading <= limit * limit
+        let middle = arm.midpoint_pose(a, b, step);
+        scaled_length(&A::increment(&center, &middle), 1.0) <= limit
     }
 }
 
-impl<const N: usize> ArmMetric<'_, N> {
-    /// The end effector's pose at the joint-space midpoint `a.q + step / 2` of the edge `a → b`
-    /// (`step` the wrapped joint chord), mostly without trigonometry: there each link points
-    /// along the bisector of its directions at the two ends, which the nodes' Jacobians hold
-    /// (column `k` less column `k + 1` is link `k`'s vector turned by a right angle). A link that
-    /// turns by nearly half a turn, where the bisector is ill-conditioned, takes its sine and
-    /// cosine. The sines and cosines were a third of a cached edge's time on the 7-link arm.
-    fn midpoint_pose(&self, a: &Node<N>, b: &Node<N>, step: &Joints<N>) -> Pose {
-        let links = self.nodes.arm().links();
-        // Link `k`'s vector at `node`, from the Jacobian's lever arms.
-        let link = |node: &Node<N>, k: usize| {
-            let j = &node.jacobian;
-            let (next_x, next_y) = if k + 1 < N {
-                (j[(1, k + 1)], -j[(0, k + 1)])
-            } else {
-                (0.0, 0.0)
-            };
-            (j[(1, k)] - next_x, -j[(0, k)] - next_y)
-        };
-        let (mut x, mut y, mut heading, mut turned) = (0.0, 0.0, 0.0, 0.0);
-        for k in 0..N {
-            // Link `k` turns by the sum of the joint steps up to it, `turned`, on the way.
-            turned += step[k];
-            heading += a.q[k] + 0.5 * step[k];
-            let ((ax, ay), (bx, by)) = (link(a, k), link(b, k));
-            let wrapped = wrap_angle(turned);
-            if wrapped.abs() < 3.0 {
-                // The bisector's angle is the start's plus `wrapped / 2`; the midpoint's is the
-                // start's plus `turned / 2`, half a turn away when they differ by an odd
-                // number of turns.
-                // Rounded by truncation, away from zero: `turns` is within rounding of an integer.
-                let turns = ((turned - wrapped) / TAU + 0.5_f64.copysign(turned)) as i64;
-                let sign = if turns % 2 == 0 { 1.0 } else { -1.0 };
-                let (sum_x, sum_y) = (ax + bx, ay + by);
-                let scale = sign * links[k] / (sum_x * sum_x + sum_y * sum_y).sqrt();
-                x += scale * sum_x;
-                y += scale * sum_y;
-            } else {
-                let (sin, cos) = sin_cos(heading);
-                x += links[k] * cos;
-                y += links[k] * sin;
-            }
-        }
-        Pose::new(x, y, wrap_angle(heading))
-    }
-}
-
-impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
-    fn cost(&mut self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> Option<f64> {
+impl<const N: usize, A, const D: usize> Metric<CellOf<N, A, D>, EdgeOf<N, A, D>>
+    for ArmMetric<'_, N, A, D>
+where
+    A: TaskArm<N, D>,
+{
+    fn cost(
+        &mut self,
+        from: &CellOf<N, A, D>,
+        to: &CellOf<N, A, D>,
+        edge: EdgeOf<N, A, D>,
+    ) -> Option<f64> {
         let cost = self.evaluate(*from, *to, edge);
         self.nodes.count_edge(*from, *to, cost);
         cost
     }
 
-    fn estimate(&self, from: &Se2Cell, to: &Se2Cell, edge: u8) -> f64 {
+    fn estimate(&self, from: &CellOf<N, A, D>, to: &CellOf<N, A, D>, edge: EdgeOf<N, A, D>) -> f64 {
         if !self.estimates_free_space() {
-            return self.certified_estimate(edge);
+            return self.certified_estimate(*from, edge);
         }
-        let node = |cell: &Se2Cell| self.nodes.canonical(*cell).as_ref().ok();
+        let node = |cell: &CellOf<N, A, D>| self.nodes.canonical(*cell).as_ref().ok();
         self.estimate_between(*from, edge, node(from), node(to))
     }
 
@@ -533,7 +509,7 @@ impl<const N: usize> Metric<Se2Cell, u8> for ArmMetric<'_, N> {
         self.nodes.is_seeded()
     }
 
-    fn settle(&mut self, state: &Se2Cell, parent: Option<&Se2Cell>) {
+    fn settle(&mut self, state: &CellOf<N, A, D>, parent: Option<&CellOf<N, A, D>>) {
         if self.nodes.is_seeded() {
             // Recorded in the table; an unusable node fails the costs of its edges.
             let _ = self.nodes.settle(*state, parent.copied());
@@ -551,21 +527,16 @@ mod tests {
 
     use super::*;
     use crate::kinematics::{Covariance, IkSettings, PlanarArm};
+    use crate::kinematics::{Pose, wrap_joints};
+    use crate::lattice::Se2Cell;
     use crate::lattice::Se2Lattice;
-    use crate::metric::IkPolicy;
+    use crate::metric::{IkPolicy, weighted_length};
     use nalgebra::Matrix3;
 
     /// `a.q + step / 2` by bisectors agrees with forward kinematics there, for joint steps up to
     /// half a turn each (so links that turn by more than half a turn, and the fallback near it).
     fn check<const N: usize>(links: [f64; N]) {
         let arm = PlanarArm::new(links).unwrap();
-        let sigma = Covariance::from_std_devs([0.5; N]).unwrap();
-        let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
-        let policy = IkPolicy::Canonical {
-            reference: Joints::from_element(0.3),
-        };
-        let nodes = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
-        let metric = ArmMetric::new(&nodes, EdgeCost::default()).unwrap();
         let node = |q: Joints<N>| Node {
             q,
             jacobian: arm.jacobian(&q),
@@ -584,7 +555,7 @@ mod tests {
             let a = node(wrap_joints(&Joints::from_fn(|_, _| angle(PI))));
             let b = node(wrap_joints(&(a.q + Joints::from_fn(|_, _| angle(scale)))));
             let step = wrap_joints(&(b.q - a.q));
-            let fast = metric.midpoint_pose(&a, &b, &step);
+            let fast = arm.midpoint_pose(&a, &b, &step);
             let exact = arm.pose(&(a.q + step * 0.5));
             let error = fast.difference(&exact);
             assert!(
@@ -614,19 +585,19 @@ mod tests {
             lattice.successors(&cell, &mut successors);
             for &(to, edge) in &successors {
                 let Ok(b) = nodes.node(to) else { continue };
-                let d = lattice.moves()[usize::from(edge)].increment;
+                let d = SVector::from(lattice.moves()[usize::from(edge)].increment);
                 let step = wrap_joints(&(b.q - a.q));
                 let center = metric.along(cell, &d, 0.5);
                 let exact =
                     weighted_length(&center.difference(&arm.pose(&(a.q + step * 0.5))), 1.0);
                 let below = exact * (1.0 - 1e-9) - 1e-12;
                 assert!(
-                    !metric.midpoint_within(&step, d[2], below),
+                    !arm.midpoint_within(&step, &d, below, nodes.settings()),
                     "{cell:?} -> {to:?}: bound below the deviation {exact}"
                 );
-                let limit = MIDPOINT_DEVIATION * weighted_length(&d, 1.0);
+                let limit = MIDPOINT_DEVIATION * scaled_length(&d, 1.0);
                 edges += 1;
-                settled += usize::from(metric.midpoint_within(&step, d[2], limit));
+                settled += usize::from(arm.midpoint_within(&step, &d, limit, nodes.settings()));
             }
         }
         (settled, edges)

@@ -287,7 +287,7 @@ impl<const N: usize> Metric<ClassCell, u8> for ClassMetric<'_, N> {
 
     fn estimate(&self, from: &ClassCell, to: &ClassCell, edge: u8) -> f64 {
         if !self.metric.estimates_free_space() {
-            return self.metric.certified_estimate(edge);
+            return self.metric.certified_estimate(from.cell, edge);
         }
         self.metric.estimate_between(
             from.cell,

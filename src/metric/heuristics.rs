@@ -1,27 +1,47 @@
-//! Heuristics for an arm on the SE(2) lattice.
+//! Heuristics for an arm on its task lattice: the certified bound for any arm, the joint
+//! distance and the paper's straight line for planar ones.
 
 use std::f64::consts::TAU;
 
-use super::{ArmMetric, ArmNodes, CostRule, EdgeCost, MetricError, Tensor, tensor_length};
+use super::{
+    ArmMetric, ArmNodes, CostRule, EdgeCost, MetricError, TaskArm, TaskLattice, Tensor,
+    scaled_length, tensor_length,
+};
 use crate::kinematics::{Covariance, Joints, PlanarArm, Pose, wrap_angle, wrap_joints};
 use crate::lattice::Se2Cell;
 use crate::search::{Admissibility, Heuristic};
 
-/// The certified bound `h(x) = c·|x_goal − x|_W` (heading difference wrapped), with the `c` and
-/// `W = diag(1, 1, r)` of the metric's [`bound`](ArmMetric::bound). **Consistent**, hence admissible, for
-/// every tensor and cost rule (docs/background.md, "The certified bound"): every edge costs at least `c·|Δx|_W`, and the
-/// triangle inequality does the rest. Also weak: on the 3-link lattice it saves about 12 % of
-/// Dijkstra's expansions. For the Euclidean metric it is the exact straight-line distance.
-#[derive(Clone, Copy, Debug)]
-pub struct CertifiedBound<'n, const N: usize> {
-    nodes: &'n ArmNodes<N>,
-    goal: Pose,
+/// The certified bound `h(x) = c·|x_goal − x|_W` (the task increment of the straight motion to
+/// the goal: heading difference wrapped, or the rotation angle in space), with the `c` and
+/// `W = diag(1, …, 1, r, …, r)` of the metric's [`bound`](ArmMetric::bound). **Consistent**, hence
+/// admissible, for every tensor and cost rule (docs/background.md, "The certified bound"):
+/// every edge costs at least `c·|Δx|_W`, and the triangle inequality does the rest. Also weak:
+/// on the 3-link lattice it saves about 12 % of Dijkstra's expansions. For the Euclidean metric
+/// it is the exact straight-line distance.
+#[derive(Debug)]
+pub struct CertifiedBound<'n, const N: usize, A = PlanarArm<N>, const D: usize = 3>
+where
+    A: TaskArm<N, D>,
+{
+    nodes: &'n ArmNodes<N, A, D>,
+    goal: A::Pose,
     bound: (f64, f64),
 }
 
-impl<'n, const N: usize> CertifiedBound<'n, N> {
+impl<const N: usize, A: TaskArm<N, D>, const D: usize> Clone for CertifiedBound<'_, N, A, D> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<const N: usize, A: TaskArm<N, D>, const D: usize> Copy for CertifiedBound<'_, N, A, D> {}
+
+impl<'n, const N: usize, A: TaskArm<N, D>, const D: usize> CertifiedBound<'n, N, A, D> {
     /// The bound to `goal` with `metric`'s constants ([`ArmMetric::bound`]).
-    pub fn new(metric: &ArmMetric<'n, N>, goal: Se2Cell) -> Self {
+    pub fn new(
+        metric: &ArmMetric<'n, N, A, D>,
+        goal: <A::Lattice as crate::search::Lattice>::State,
+    ) -> Self {
         let nodes = metric.nodes();
         Self {
             nodes,
@@ -31,11 +51,13 @@ impl<'n, const N: usize> CertifiedBound<'n, N> {
     }
 }
 
-impl<const N: usize> Heuristic<Se2Cell> for CertifiedBound<'_, N> {
-    fn estimate(&mut self, state: &Se2Cell) -> f64 {
+impl<const N: usize, A: TaskArm<N, D>, const D: usize>
+    Heuristic<<A::Lattice as crate::search::Lattice>::State> for CertifiedBound<'_, N, A, D>
+{
+    fn estimate(&mut self, state: &<A::Lattice as crate::search::Lattice>::State) -> f64 {
         let (c, r) = self.bound;
-        let d = self.nodes.lattice().pose(*state).difference(&self.goal);
-        c * super::weighted_length(&d, r)
+        let d = A::increment(&self.nodes.lattice().pose(*state), &self.goal);
+        c * scaled_length(&d, r)
     }
 
     fn admissibility(&self) -> Admissibility {

@@ -1,5 +1,6 @@
-//! Edge costs for a planar arm on the SE(2) lattice: the covariant metric of the paper, its
-//! Σ-optimal variant, the Euclidean baseline, and heuristics for them.
+//! Edge costs for an arm on its task lattice (a planar arm on SE(2), a spatial arm on SE(3)):
+//! the covariant metric of the paper, its Σ-optimal variant, the Euclidean baseline, and
+//! heuristics for them.
 //!
 //! The paper carries the joint covariance Σ to the task space with the *inverse pullback*
 //! `M = (J⁺)ᵀ Σ J⁺` (its eq. 1/13) and prices a task-space segment `Δx` at `sqrt(Δxᵀ M Δx)`
@@ -9,6 +10,7 @@
 //! | --- | --- |
 //! | [`Tensor`] | `M = (J⁺)ᵀΣJ⁺` (the paper) or `M* = (JΣ⁻¹Jᵀ)⁻¹` (the least Σ-weighted joint motion for a task motion) |
 //! | [`CostRule`] | how an edge is integrated: left point (eq. 11), trapezoid (default), midpoint, Gauss–Legendre 2, joint chord |
+//! | [`TaskArm`], [`TaskLattice`] | what the node table and metric need of an arm and its lattice, beyond [`Kinematics`](crate::kinematics::Kinematics): one table and one metric serve planar and spatial arms |
 //! | [`ArmNodes`] | per-node inverse kinematics, Jacobian and tensors, computed on first use and cached; the [`IkPolicy`] |
 //! | [`ArmMetric`] | the [`Metric`](crate::search::Metric) of the lattice: covariant or Euclidean costs |
 //! | [`CertifiedBound`], [`JointDistance`], [`StraightLine`] | heuristics (and `search::Zero`) |
@@ -24,6 +26,7 @@ mod nodes;
 mod roadmap;
 #[cfg(feature = "spatial")]
 mod spatial;
+mod task;
 mod tensor;
 
 pub use arm_metric::{ArmMetric, EdgeCost};
@@ -34,9 +37,10 @@ pub use nodes::{ArmNodes, ArmStats, Endpoint, EvaluatedEdge, IkPolicy, Node, Que
 pub use roadmap::{RoadmapDistance, RoadmapMetric};
 #[cfg(feature = "spatial")]
 pub use spatial::{SpatialBound, SpatialMetric, SpatialNode, SpatialNodes, SpatialQueryError};
+pub use task::{TaskArm, TaskLattice};
 pub use tensor::{Tensors, certified_constant, covariant_tensors, length_under, scaled_length};
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, SVector};
 
 use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable, adjugate, clamped_sqrt};
 
@@ -235,44 +239,7 @@ fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
 /// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
 #[inline]
 pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    Products::of(d).length(tensor)
-}
-
-/// The products `dᵢdⱼ` of a task increment `d` that its quadratic forms `dᵀTd` take: a cached
-/// edge evaluates up to four forms of one increment, so they are computed once.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Products([f64; 6]);
-
-impl Products {
-    /// `[dx², dy², dφ², 2dx·dy, 2dx·dφ, 2dy·dφ]`.
-    #[inline]
-    pub(crate) fn of(d: &[f64; 3]) -> Self {
-        let [dx, dy, dphi] = *d;
-        Self([
-            dx * dx,
-            dy * dy,
-            dphi * dphi,
-            2.0 * dx * dy,
-            2.0 * dx * dphi,
-            2.0 * dy * dphi,
-        ])
-    }
-
-    /// `dᵀ T d` for a symmetric `T`.
-    #[inline]
-    pub(crate) fn form(&self, tensor: &Matrix3<f64>) -> f64 {
-        let [xx, yy, pp, xy, xp, yp] = self.0;
-        tensor[(0, 0)] * xx
-            + tensor[(1, 1)] * yy
-            + tensor[(2, 2)] * pp
-            + (tensor[(0, 1)] * xy + tensor[(0, 2)] * xp + tensor[(1, 2)] * yp)
-    }
-
-    /// `sqrt(dᵀ T d)`; NaN stays NaN, so that the search reports it.
-    #[inline]
-    pub(crate) fn length(&self, tensor: &Matrix3<f64>) -> f64 {
-        clamped_sqrt(self.form(tensor))
-    }
+    clamped_sqrt(task::form(tensor, &task::form_products(&SVector::from(*d))))
 }
 
 /// The constant `c` of the certified bound `cost ≥ c·|Δx|_W` (`W = diag(1, 1, r)`) for an arm and

@@ -1,18 +1,19 @@
-//! Per-node arm data: configuration, tensors; computed when a search first asks, then cached.
+//! Per-node arm data (configuration, Jacobian, tensors) for any [`TaskArm`]: computed when a
+//! search first asks, then cached.
 
 use std::cell::{Cell, OnceCell, RefCell};
 use std::time::{Duration, Instant};
 
-use nalgebra::Matrix3;
+use nalgebra::SMatrix;
 
-use super::{Grams, Tensor};
-use crate::collision::Workspace;
+use super::{TaskArm, TaskLattice, Tensor};
+use crate::collision::ArmWorkspace;
 use crate::kinematics::{
-    Covariance, IkSettings, Jacobian, Joints, KinematicsError, PlanarArm, Pose, Reference,
-    Unusable, smallest_singular_value,
+    Covariance, IkSettings, Joints, KinematicsError, PlanarArm, Pose, Unusable,
+    smallest_singular_value,
 };
-use crate::lattice::{Se2Cell, Se2Error, Se2Lattice};
-use crate::search::MetricStats;
+use crate::lattice::{Se2Cell, Se2Error};
+use crate::search::{Lattice, MetricStats};
 
 /// How a lattice node gets its arm configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,28 +49,23 @@ impl<const N: usize> IkPolicy<N> {
     }
 }
 
-/// What a usable node knows: its configuration and the task-space tensors there.
+/// What a usable node knows: its configuration, the world-frame Jacobian there and the
+/// task-space tensors, `D × D` (`D = 3` for a planar arm, 6 for a spatial one).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Node<const N: usize> {
-    /// The configuration, angles wrapped to (−π, π].
+pub struct Node<const N: usize, const D: usize = 3> {
+    /// The configuration, revolute joints wrapped to their range.
     pub q: Joints<N>,
     /// The world-frame Jacobian at `q`.
-    pub jacobian: Jacobian<N>,
+    pub jacobian: SMatrix<f64, D, N>,
     /// `M = (J⁺)ᵀΣJ⁺`.
-    pub m: Matrix3<f64>,
+    pub m: SMatrix<f64, D, D>,
     /// `M* = (JΣ⁻¹Jᵀ)⁻¹`.
-    pub m_star: Matrix3<f64>,
+    pub m_star: SMatrix<f64, D, D>,
 }
 
-impl<const N: usize> Node<N> {
-    /// `σ_min(J)`, the node's distance from a singularity (computed on each call: planning only
-    /// needs to know that it clears [`IkSettings::min_singular_value`]).
-    pub fn sigma_min(&self) -> f64 {
-        smallest_singular_value(&self.jacobian)
-    }
-
+impl<const N: usize, const D: usize> Node<N, D> {
     /// The tensor `T` of the given kind.
-    pub fn tensor(&self, tensor: Tensor) -> &Matrix3<f64> {
+    pub fn tensor(&self, tensor: Tensor) -> &SMatrix<f64, D, D> {
         match tensor {
             Tensor::InversePullback => &self.m,
             Tensor::Submersion => &self.m_star,
@@ -77,7 +73,15 @@ impl<const N: usize> Node<N> {
     }
 }
 
-type Entry<const N: usize> = Result<Node<N>, Unusable>;
+impl<const N: usize> Node<N, 3> {
+    /// `σ_min(J)`, the node's distance from a singularity (computed on each call: planning only
+    /// needs to know that it clears [`IkSettings::min_singular_value`]).
+    pub fn sigma_min(&self) -> f64 {
+        smallest_singular_value(&self.jacobian)
+    }
+}
+
+type Entry<const N: usize, const D: usize> = Result<Node<N, D>, Unusable>;
 
 /// Which end of a query.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -97,49 +101,137 @@ impl std::fmt::Display for Endpoint {
     }
 }
 
-/// Why a query's start or goal cannot be planned from or to.
-#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+/// Why a query's start or goal cannot be planned from or to: `P` is the arm's pose type and
+/// `E` why a pose has no lattice cell ([`Se2Error`] in the plane).
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
-pub enum QueryError {
+pub enum QueryError<P = Pose, E = Se2Error> {
     /// The pose is not a lattice point.
-    #[error("the {endpoint} pose has no lattice cell: {error}")]
     NotOnLattice {
         /// Start or goal.
         endpoint: Endpoint,
         /// Why.
-        error: Se2Error,
+        error: E,
     },
     /// The pose is a lattice point but not a usable node.
-    #[error("the {endpoint} pose {pose:.6} cannot be a node: {reason}")]
     Unusable {
         /// Start or goal.
         endpoint: Endpoint,
         /// The pose.
-        pose: Pose,
+        pose: P,
         /// Why.
         reason: Unusable,
     },
 }
 
-/// Seeded-policy state: configurations change as the search settles nodes.
-#[derive(Debug)]
-struct Seeded<const N: usize> {
-    /// The configuration of each node the search has expanded, from its parent at that time.
-    settled: Vec<Option<Entry<N>>>,
-    /// The configuration most recently computed for each node (what a heuristic sees).
-    latest: Vec<Option<Entry<N>>>,
+impl<P, E: std::fmt::Display> QueryError<P, E> {
+    /// The message, with `pose` the way the pose reads.
+    pub(super) fn write(
+        &self,
+        f: &mut std::fmt::Formatter<'_>,
+        pose: impl FnOnce(&P) -> String,
+    ) -> std::fmt::Result {
+        match self {
+            Self::NotOnLattice { endpoint, error } => {
+                write!(f, "the {endpoint} pose has no lattice cell: {error}")
+            }
+            Self::Unusable {
+                endpoint,
+                pose: at,
+                reason,
+            } => write!(
+                f,
+                "the {endpoint} pose {} cannot be a node: {reason}",
+                pose(at)
+            ),
+        }
+    }
 }
 
-/// An arm on an SE(2) lattice: each node's configuration and tensors, computed on first use and
-/// kept (canonical policy) or tracked along the search (seeded policy).
+impl std::fmt::Display for QueryError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.write(f, |pose| format!("{pose:.6}"))
+    }
+}
+
+impl<P: std::fmt::Debug, E: std::error::Error + 'static> std::error::Error for QueryError<P, E>
+where
+    Self: std::fmt::Display,
+{
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::NotOnLattice { error, .. } => Some(error),
+            Self::Unusable { reason, .. } => Some(reason),
+        }
+    }
+}
+
+/// Nodes are allocated in blocks of this many cells, on first use: an SE(3) lattice has
+/// millions of cells, of which a search touches a few thousand.
+const BLOCK: usize = 256;
+
+/// A slot per lattice cell, allocated a block at a time when a cell of the block is first
+/// written.
+#[derive(Debug)]
+struct Blocks<T> {
+    blocks: Vec<OnceCell<Box<[T]>>>,
+    cells: usize,
+}
+
+impl<T: Default> Blocks<T> {
+    fn new(cells: usize) -> Self {
+        Self {
+            blocks: (0..cells.div_ceil(BLOCK))
+                .map(|_| OnceCell::new())
+                .collect(),
+            cells,
+        }
+    }
+
+    /// The slot of cell `index`, its block allocated now if it was not; `None` outside the
+    /// table.
+    #[inline]
+    fn slot(&self, index: usize) -> Option<&T> {
+        if index >= self.cells {
+            return None;
+        }
+        let block =
+            self.blocks[index / BLOCK].get_or_init(|| (0..BLOCK).map(|_| T::default()).collect());
+        Some(&block[index % BLOCK])
+    }
+
+    /// The slot of cell `index` if its block exists.
+    #[inline]
+    fn existing(&self, index: usize) -> Option<&T> {
+        let block = self.blocks.get(index / BLOCK)?.get()?;
+        block.get(index % BLOCK)
+    }
+}
+
+/// Seeded-policy state: configurations change as the search settles nodes.
+#[derive(Debug)]
+struct Seeded<const N: usize, const D: usize> {
+    /// The configuration of each node the search has expanded, from its parent at that time.
+    settled: Blocks<Cell<Option<Entry<N, D>>>>,
+    /// The configuration most recently computed for each node (what a heuristic sees).
+    latest: Blocks<Cell<Option<Entry<N, D>>>>,
+}
+
+/// An arm on a task lattice: each node's configuration and tensors, computed on first use and
+/// kept (canonical policy) or tracked along the search (seeded policy). One table serves every
+/// [`TaskArm`]: a planar arm on the SE(2) lattice (the defaults, `ArmNodes<N>`) and a spatial arm
+/// on the SE(3) lattice ([`SpatialNodes`](super::SpatialNodes), `ArmNodes<N, SpatialArm<N>, 6>`).
 ///
 /// A node is usable if its pose passes, in this order, the reachability test, inverse
-/// kinematics, the conditioning test `σ_min(J) ≥ ε` and the joint limits
-/// ([`IkSettings`] has the tolerances); an unusable node remembers why ([`Unusable`]). Metrics
-/// and heuristics share one table by reference, so a node solved for an edge cost is not solved
-/// again for the heuristic.
+/// kinematics, the conditioning test `σ_min(J) ≥ ε`, the joint limits
+/// ([`IkSettings`] has the tolerances) and, with a [workspace](Self::with_workspace), the
+/// collision test; an unusable node remembers why ([`Unusable`]). Metrics and heuristics share
+/// one table by reference, so a node solved for an edge cost is not solved again for the
+/// heuristic.
 ///
-/// Memory: one entry (about `8·(4N + 19)` bytes) per lattice cell, allocated up front.
+/// Memory: one entry (about `8·(N + DN + 2D² + 4)` bytes; for a planar arm, `8·(4N + 22)`) per
+/// cell, allocated in blocks of 256 cells when a search first touches one (twice that under the
+/// seeded policy).
 ///
 /// # Example
 ///
@@ -161,16 +253,19 @@ struct Seeded<const N: usize> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug)]
-pub struct ArmNodes<const N: usize> {
-    arm: PlanarArm<N>,
+pub struct ArmNodes<const N: usize, A = PlanarArm<N>, const D: usize = 3>
+where
+    A: TaskArm<N, D>,
+{
+    arm: A,
     sigma: Covariance<N>,
-    lattice: Se2Lattice,
+    lattice: A::Lattice,
     policy: IkPolicy<N>,
     /// The policy's configuration as the reference of canonical IK.
-    reference: Reference<N>,
+    reference: A::Reference,
     settings: IkSettings,
-    canonical: Vec<OnceCell<Entry<N>>>,
-    seeded: RefCell<Seeded<N>>,
+    canonical: Blocks<OnceCell<Entry<N, D>>>,
+    seeded: Seeded<N, D>,
     stats: Cell<ArmStats>,
     /// Kept apart from `stats`: counted on every edge, where copying the whole struct in and out
     /// of its cell would cost more than the count.
@@ -178,21 +273,25 @@ pub struct ArmNodes<const N: usize> {
     /// Edge costs computed by the metrics over this table (any number of copies of them).
     edge_computations: Cell<u64>,
     /// The entry of a cell that is not in the lattice.
-    foreign: Entry<N>,
+    foreign: Entry<N, D>,
     /// Obstacles and the collision model, if any.
-    workspace: Option<Workspace>,
+    workspace: Option<A::Workspace>,
     /// Every edge cost computed, when asked to keep them.
-    edge_log: Option<RefCell<Vec<EvaluatedEdge>>>,
+    edge_log: Option<RefCell<Vec<EvaluatedEdge<CellOf<N, A, D>>>>>,
 }
+
+/// The cell type of an arm's lattice.
+type CellOf<const N: usize, A, const D: usize> =
+    <<A as TaskArm<N, D>>::Lattice as crate::search::Lattice>::State;
 
 /// An edge whose true cost a metric over an [`ArmNodes`] table computed (see
 /// [`ArmNodes::recording_edges`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EvaluatedEdge {
+pub struct EvaluatedEdge<C = Se2Cell> {
     /// Its source.
-    pub from: Se2Cell,
+    pub from: C,
     /// Its target.
-    pub to: Se2Cell,
+    pub to: C,
     /// Its cost; `None` when it is not traversable.
     pub cost: Option<f64>,
 }
@@ -250,22 +349,26 @@ impl ArmStats {
     }
 }
 
-impl<const N: usize> ArmNodes<N> {
+impl<const N: usize, A, const D: usize> ArmNodes<N, A, D>
+where
+    A: TaskArm<N, D>,
+{
     /// The node table of `arm` with joint covariance `sigma` on `lattice`.
     ///
     /// # Errors
     ///
-    /// [`KinematicsError::TooFewLinksToPlan`] for an arm of fewer than 3 links,
-    /// [`KinematicsError::NonFiniteJoints`] when the policy's configuration has a NaN or infinite
-    /// angle, [`KinematicsError::InvalidIkSettings`] for settings out of range.
+    /// [`KinematicsError::TooFewLinksToPlan`] for an arm of fewer joints than task coordinates
+    /// ([`TaskArm::FEWEST_JOINTS`]), [`KinematicsError::NonFiniteJoints`] when the policy's
+    /// configuration has a NaN or infinite angle, [`KinematicsError::InvalidIkSettings`] for
+    /// settings out of range.
     pub fn new(
-        arm: PlanarArm<N>,
+        arm: A,
         sigma: Covariance<N>,
-        lattice: Se2Lattice,
+        lattice: A::Lattice,
         policy: IkPolicy<N>,
         settings: IkSettings,
     ) -> Result<Self, KinematicsError> {
-        if N < 3 {
+        if N < A::FEWEST_JOINTS {
             return Err(KinematicsError::TooFewLinksToPlan { links: N });
         }
         settings.validate()?;
@@ -277,23 +380,23 @@ impl<const N: usize> ArmNodes<N> {
         {
             return Err(KinematicsError::NonFiniteJoints { joint, value });
         }
-        let cells = lattice.len();
+        let cells = lattice.cell_count();
         let (canonical, seeded) = match policy {
-            IkPolicy::Canonical { .. } => ((0..cells).map(|_| OnceCell::new()).collect(), 0),
-            IkPolicy::Seeded { .. } => (Vec::new(), cells),
+            IkPolicy::Canonical { .. } => (cells, 0),
+            IkPolicy::Seeded { .. } => (0, cells),
         };
         Ok(Self {
+            reference: arm.reference(policy.joints()),
             arm,
             sigma,
             lattice,
             policy,
-            reference: arm.reference(policy.joints()),
             settings,
-            canonical,
-            seeded: RefCell::new(Seeded {
-                settled: vec![None; seeded],
-                latest: vec![None; seeded],
-            }),
+            canonical: Blocks::new(canonical),
+            seeded: Seeded {
+                settled: Blocks::new(seeded),
+                latest: Blocks::new(seeded),
+            },
             stats: Cell::new(ArmStats::default()),
             node_cache_hits: Cell::new(0),
             edge_computations: Cell::new(0),
@@ -317,7 +420,7 @@ impl<const N: usize> ArmNodes<N> {
 
     /// The edge costs computed so far, in the order they were computed (an edge computed twice
     /// appears twice); empty unless the table is [`recording_edges`](Self::recording_edges).
-    pub fn evaluated_edges(&self) -> Vec<EvaluatedEdge> {
+    pub fn evaluated_edges(&self) -> Vec<EvaluatedEdge<CellOf<N, A, D>>> {
         self.edge_log
             .as_ref()
             .map(|log| log.borrow().clone())
@@ -325,7 +428,7 @@ impl<const N: usize> ArmNodes<N> {
     }
 
     /// Counts an edge cost computed by a metric over this table, and keeps it if recording.
-    pub(crate) fn count_edge(&self, from: Se2Cell, to: Se2Cell, cost: Option<f64>) {
+    pub(crate) fn count_edge(&self, from: CellOf<N, A, D>, to: CellOf<N, A, D>, cost: Option<f64>) {
         self.edge_computations.set(self.edge_computations.get() + 1);
         if let Some(log) = &self.edge_log {
             log.borrow_mut().push(EvaluatedEdge { from, to, cost });
@@ -336,15 +439,21 @@ impl<const N: usize> ArmNodes<N> {
     /// ([`Unusable::Collision`]), and an edge whose motion collides is not traversable (see
     /// [`collision`](crate::collision) for how motions are checked). The tests are counted in
     /// [`ArmStats::collision_checks`] and [`ArmStats::collision_time`]. A workspace in
-    /// which nothing [can collide](Workspace::can_collide) is dropped, so costs nothing.
+    /// which nothing [can collide](ArmWorkspace::can_collide) is dropped, so costs nothing.
+    /// Nodes solved before are forgotten, to be solved again among the obstacles.
     #[must_use]
-    pub fn with_workspace(mut self, workspace: Workspace) -> Self {
+    pub fn with_workspace(mut self, workspace: A::Workspace) -> Self {
         self.workspace = workspace.can_collide().then_some(workspace);
+        self.canonical = Blocks::new(self.canonical.cells);
+        self.seeded = Seeded {
+            settled: Blocks::new(self.seeded.settled.cells),
+            latest: Blocks::new(self.seeded.latest.cells),
+        };
         self
     }
 
     /// The obstacles, if any can collide.
-    pub fn workspace(&self) -> Option<&Workspace> {
+    pub fn workspace(&self) -> Option<&A::Workspace> {
         self.workspace.as_ref()
     }
 
@@ -365,7 +474,7 @@ impl<const N: usize> ArmNodes<N> {
     }
 
     /// The arm.
-    pub fn arm(&self) -> &PlanarArm<N> {
+    pub fn arm(&self) -> &A {
         &self.arm
     }
 
@@ -375,7 +484,7 @@ impl<const N: usize> ArmNodes<N> {
     }
 
     /// The lattice.
-    pub fn lattice(&self) -> &Se2Lattice {
+    pub fn lattice(&self) -> &A::Lattice {
         &self.lattice
     }
 
@@ -414,15 +523,26 @@ impl<const N: usize> ArmNodes<N> {
     /// # Errors
     ///
     /// [`QueryError`] naming the endpoint: not a lattice point (with the nearest one), or not
-    /// usable (out of reach, singular, outside the joint limits).
-    pub fn query(&self, start: &Pose, goal: &Pose) -> Result<(Se2Cell, Se2Cell), QueryError> {
-        let cell = |endpoint, pose: &Pose| {
+    /// usable (out of reach, singular, outside the joint limits, colliding).
+    #[allow(
+        clippy::type_complexity,
+        reason = "the arm's pose and lattice error, spelt out"
+    )]
+    pub fn query(
+        &self,
+        start: &A::Pose,
+        goal: &A::Pose,
+    ) -> Result<
+        (CellOf<N, A, D>, CellOf<N, A, D>),
+        QueryError<A::Pose, <A::Lattice as TaskLattice<D>>::Error>,
+    > {
+        let cell = |endpoint, pose: &A::Pose| {
             self.lattice
                 .cell_at(pose)
                 .map_err(|error| QueryError::NotOnLattice { endpoint, error })
         };
         let (start_cell, goal_cell) = (cell(Endpoint::Start, start)?, cell(Endpoint::Goal, goal)?);
-        let unusable = |endpoint, pose: Pose| {
+        let unusable = |endpoint, pose: A::Pose| {
             move |reason| QueryError::Unusable {
                 endpoint,
                 pose,
@@ -433,12 +553,8 @@ impl<const N: usize> ArmNodes<N> {
             self.solve(&self.lattice.pose(start_cell), self.policy.joints())
                 .map_err(unusable(Endpoint::Start, *start))?;
             let pose = self.lattice.pose(goal_cell);
-            self.arm
-                .canonical_solution(&pose, &self.reference, &self.sigma, &self.settings)
-                .and_then(|(q, jacobian)| {
-                    let gram = jacobian * jacobian.transpose();
-                    self.arm.validate(&q, &gram, &self.settings)
-                })
+            self.configure(&pose, self.policy.joints(), None, false)
+                .and_then(|node| self.collision_free(node))
                 .map_err(unusable(Endpoint::Goal, *goal))?;
         } else {
             self.node(start_cell)
@@ -458,30 +574,31 @@ impl<const N: usize> ArmNodes<N> {
     /// # Errors
     ///
     /// The [`Unusable`] reason when the node is not usable.
-    pub fn node(&self, cell: Se2Cell) -> Result<Node<N>, Unusable> {
-        self.check(cell)?;
+    pub fn node(&self, cell: CellOf<N, A, D>) -> Result<Node<N, D>, Unusable> {
+        let index = self.index(cell)?;
         if !self.is_seeded() {
             return *self.canonical(cell);
         }
-        let latest = self.seeded.borrow().latest[cell.0 as usize];
+        let latest = self.seeded.latest.existing(index).and_then(Cell::get);
         latest.unwrap_or_else(|| self.solve(&self.lattice.pose(cell), self.policy.joints()))
     }
 
-    /// `Ok` for a cell of the lattice.
-    fn check(&self, cell: Se2Cell) -> Result<(), Unusable> {
-        if (cell.0 as usize) < self.lattice.len() {
-            Ok(())
-        } else {
-            Err(Unusable::NotACell {
-                index: cell.0,
-                cells: self.lattice.len(),
-            })
-        }
+    /// The dense index of a cell of the lattice.
+    fn index(&self, cell: CellOf<N, A, D>) -> Result<usize, Unusable> {
+        self.lattice.index_of(&cell).ok_or(Unusable::NotACell {
+            index: A::Lattice::number(cell),
+            cells: self.lattice.cell_count(),
+        })
     }
 
     /// The canonical node of `cell`, computed on first use.
-    pub(crate) fn canonical(&self, cell: Se2Cell) -> &Entry<N> {
-        let Some(slot) = self.canonical.get(cell.0 as usize) else {
+    #[inline]
+    pub(crate) fn canonical(&self, cell: CellOf<N, A, D>) -> &Entry<N, D> {
+        let Some(slot) = self
+            .lattice
+            .index_of(&cell)
+            .and_then(|index| self.canonical.slot(index))
+        else {
             return &self.foreign;
         };
         if let Some(entry) = slot.get() {
@@ -493,39 +610,47 @@ impl<const N: usize> ArmNodes<N> {
 
     /// Seeded policy: records (and returns) the configuration of `cell` as the search expands
     /// it, found from `parent`'s settled configuration (from the start configuration for `None`).
-    pub(crate) fn settle(&self, cell: Se2Cell, parent: Option<Se2Cell>) -> Entry<N> {
-        self.check(cell)?;
+    pub(crate) fn settle(
+        &self,
+        cell: CellOf<N, A, D>,
+        parent: Option<CellOf<N, A, D>>,
+    ) -> Entry<N, D> {
+        let index = self.index(cell)?;
         let pose = self.lattice.pose(cell);
         let entry = match parent.and_then(|p| self.settled(p).ok()) {
             Some(node) => self.solve_from(&pose, &node),
             None => self.solve(&pose, self.policy.joints()),
         };
-        let mut seeded = self.seeded.borrow_mut();
-        seeded.settled[cell.0 as usize] = Some(entry);
-        seeded.latest[cell.0 as usize] = Some(entry);
+        for table in [&self.seeded.settled, &self.seeded.latest] {
+            if let Some(slot) = table.slot(index) {
+                slot.set(Some(entry));
+            }
+        }
         entry
     }
 
     /// Seeded policy: the settled node of `cell`, settled from the start configuration if the
     /// search has not settled it.
-    pub(crate) fn settled(&self, cell: Se2Cell) -> Entry<N> {
-        self.check(cell)?;
-        let settled = self.seeded.borrow().settled[cell.0 as usize];
+    pub(crate) fn settled(&self, cell: CellOf<N, A, D>) -> Entry<N, D> {
+        let index = self.index(cell)?;
+        let settled = self.seeded.settled.existing(index).and_then(Cell::get);
         settled.unwrap_or_else(|| self.settle(cell, None))
     }
 
     /// Seeded policy: the configuration of `cell` reached from `from`, remembered as its latest.
-    pub(crate) fn seeded_from(&self, cell: Se2Cell, from: &Node<N>) -> Entry<N> {
-        self.check(cell)?;
+    pub(crate) fn seeded_from(&self, cell: CellOf<N, A, D>, from: &Node<N, D>) -> Entry<N, D> {
+        let index = self.index(cell)?;
         let entry = self.solve_from(&self.lattice.pose(cell), from);
-        self.seeded.borrow_mut().latest[cell.0 as usize] = Some(entry);
+        if let Some(slot) = self.seeded.latest.slot(index) {
+            slot.set(Some(entry));
+        }
         entry
     }
 
     /// The node data of a pose inside an edge: Newton–Raphson seeded with `seed` (the end
     /// configurations interpolated to the point, so that the point stays on their branch), under
     /// either policy. Counted as an IK call, not a node.
-    pub(crate) fn interior(&self, pose: &Pose, seed: &Joints<N>) -> Entry<N> {
+    pub(crate) fn interior(&self, pose: &A::Pose, seed: &Joints<N>) -> Entry<N, D> {
         let started = Instant::now();
         let entry = self.configure(pose, seed, None, true);
         self.count(|s| {
@@ -542,18 +667,18 @@ impl<const N: usize> ArmNodes<N> {
     /// # Errors
     ///
     /// The [`Unusable`] reason when the pose is not a usable node.
-    pub fn solve(&self, pose: &Pose, seed: &Joints<N>) -> Result<Node<N>, Unusable> {
+    pub fn solve(&self, pose: &A::Pose, seed: &Joints<N>) -> Result<Node<N, D>, Unusable> {
         self.solve_node(pose, seed, None)
     }
 
     /// [`solve`](Self::solve) seeded from a neighbouring node, as the seeded policy solves each
     /// successor from its parent: Newton–Raphson starts from the node's configuration and
-    /// Jacobian, which saves it one evaluation of forward kinematics.
+    /// Jacobian, which may save it one evaluation of forward kinematics.
     ///
     /// # Errors
     ///
     /// The [`Unusable`] reason when the pose is not a usable node.
-    pub fn solve_from(&self, pose: &Pose, from: &Node<N>) -> Result<Node<N>, Unusable> {
+    pub fn solve_from(&self, pose: &A::Pose, from: &Node<N, D>) -> Result<Node<N, D>, Unusable> {
         self.solve_node(pose, &from.q, Some(&from.jacobian))
     }
 
@@ -561,30 +686,34 @@ impl<const N: usize> ArmNodes<N> {
     /// configured and timed, the collision test, the counters.
     fn solve_node(
         &self,
-        pose: &Pose,
+        pose: &A::Pose,
         seed: &Joints<N>,
-        seed_jacobian: Option<&Jacobian<N>>,
-    ) -> Result<Node<N>, Unusable> {
+        seed_jacobian: Option<&SMatrix<f64, D, N>>,
+    ) -> Result<Node<N, D>, Unusable> {
         let started = Instant::now();
         let entry = self.configure(pose, seed, seed_jacobian, self.is_seeded());
-        let solved = Instant::now();
-        let contact = match (&entry, &self.workspace) {
-            (Ok(node), Some(workspace)) => workspace.collision(&self.arm, &node.q),
-            _ => None,
-        };
-        let checked = u64::from(entry.is_ok() && self.workspace.is_some());
         self.count(|s| {
             s.metric.node_computations += 1;
             s.ik_calls += 1;
-            s.metric.evaluation_time += solved - started;
-            s.collision_checks += checked;
-            if checked > 0 {
-                s.collision_time += solved.elapsed();
-            }
+            s.metric.evaluation_time += started.elapsed();
+        });
+        self.collision_free(entry?)
+    }
+
+    /// `node`, unless its configuration collides (the test timed and counted).
+    fn collision_free(&self, node: Node<N, D>) -> Result<Node<N, D>, Unusable> {
+        let Some(workspace) = &self.workspace else {
+            return Ok(node);
+        };
+        let started = Instant::now();
+        let contact = workspace.collision(&self.arm, &node.q);
+        self.count(|s| {
+            s.collision_checks += 1;
+            s.collision_time += started.elapsed();
         });
         match contact {
             Some(contact) => Err(Unusable::Collision { contact }),
-            None => entry,
+            None => Ok(node),
         }
     }
 
@@ -592,33 +721,26 @@ impl<const N: usize> ArmNodes<N> {
     /// reference), conditioning, limits, tensors.
     fn configure(
         &self,
-        pose: &Pose,
+        pose: &A::Pose,
         seed: &Joints<N>,
-        seed_jacobian: Option<&Jacobian<N>>,
+        seed_jacobian: Option<&SMatrix<f64, D, N>>,
         seeded: bool,
-    ) -> Entry<N> {
-        let solution = if seeded {
+    ) -> Entry<N, D> {
+        let (q, jacobian) = if seeded {
             self.arm
                 .seeded_solution(pose, seed, seed_jacobian, &self.settings)?
         } else {
             self.arm
                 .canonical_solution(pose, &self.reference, &self.sigma, &self.settings)?
         };
-        let (q, jacobian) = solution;
-        let grams = Grams::new(&jacobian, &self.sigma);
-        self.arm.validate(&q, &grams.plain, &self.settings)?;
-        let tensors = grams.inverse_pullback().zip(grams.submersion());
-        let Some((m, m_star)) = tensors else {
-            return Err(Unusable::IllConditioned {
-                sigma_min: smallest_singular_value(&jacobian),
-                threshold: self.settings.min_singular_value,
-            });
-        };
+        let tensors = self
+            .arm
+            .node_tensors(&q, &jacobian, &self.sigma, &self.settings)?;
         Ok(Node {
             q,
             jacobian,
-            m,
-            m_star,
+            m: tensors.m,
+            m_star: tensors.m_star,
         })
     }
 

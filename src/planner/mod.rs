@@ -38,7 +38,7 @@ use crate::lattice::{JointLatticeError, Se2Cell, Se2Error};
 use crate::metric::{
     AnyClass, ArmMetric, ArmNodes, ArmStats, CertifiedBound, ClassCell, ClassError, ClassMetric,
     ClassNodes, Endpoint, JointDistance, JointNode, MetricError, Node, QueryError, StraightLine,
-    weighted_length,
+    TaskArm, TaskLattice, weighted_length,
 };
 use crate::search::{
     AStar, Dijkstra, Goal, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
@@ -132,10 +132,22 @@ pub enum PlanError {
     /// A node of a spatial path found is not usable when asked again (never, for the
     /// canonical table: a defect if seen).
     #[cfg(feature = "spatial")]
-    #[error("a node of the spatial path is not usable: {reason}")]
+    #[error("node {cell:?} of the spatial path could not be solved again: {reason}")]
     SpatialReplay {
+        /// The node.
+        cell: crate::lattice::Se3Cell,
         /// Why.
         reason: Unusable,
+    },
+    /// An edge of a spatial path found is not traversable when priced on the configurations
+    /// along it (a seeded replay that diverged from the search's).
+    #[cfg(feature = "spatial")]
+    #[error("the edge {from:?} -> {to:?} of the spatial path is not traversable as replayed")]
+    SpatialReplayedEdge {
+        /// Its source.
+        from: crate::lattice::Se3Cell,
+        /// Its target.
+        to: crate::lattice::Se3Cell,
     },
     /// A node of the path found could not be solved again for its configuration (a seeded
     /// replay that diverged from the search's).
@@ -280,7 +292,8 @@ pub(crate) fn plan_counted<const N: usize>(
     };
     let searched = |error: PlanError| (error, arm_stats);
     let path = path.map_err(|e| searched(e.into()))?;
-    let executed = executed_nodes(nodes, &path.states).map_err(searched)?;
+    let executed = executed_nodes(nodes, &path.states)
+        .map_err(|(cell, reason)| searched(PlanError::Replay { cell, reason }))?;
     let cost = if nodes.is_seeded() {
         metric
             .chained_cost(&path.states, &executed)
@@ -388,16 +401,27 @@ fn plan_classes<const N: usize>(
     })
 }
 
-/// The search `settings` name, with `heuristic` (Dijkstra ignores it), and the arm table's work
-/// during it.
-fn search<const N: usize, H: Heuristic<Se2Cell>>(
-    nodes: &ArmNodes<N>,
-    metric: ArmMetric<'_, N>,
+/// The search `settings` name on the lattice of `nodes`, with `heuristic` (Dijkstra ignores
+/// it), and the arm table's work during it: planar and spatial arms alike.
+#[allow(
+    clippy::type_complexity,
+    reason = "the search's result and the table's work"
+)]
+fn search<const N: usize, A, const D: usize, H>(
+    nodes: &ArmNodes<N, A, D>,
+    metric: ArmMetric<'_, N, A, D>,
     heuristic: H,
     settings: &PlannerSettings,
-    start: Se2Cell,
-    goal: Se2Cell,
-) -> (Result<Path<Se2Cell>, SearchError<Se2Cell>>, ArmStats) {
+    start: CellOf<N, A, D>,
+    goal: CellOf<N, A, D>,
+) -> (
+    Result<Path<CellOf<N, A, D>>, SearchError<CellOf<N, A, D>>>,
+    ArmStats,
+)
+where
+    A: TaskArm<N, D>,
+    H: Heuristic<CellOf<N, A, D>>,
+{
     let before = nodes.stats();
     let found = run_search(
         nodes.lattice(),
@@ -440,14 +464,19 @@ where
     }
 }
 
+/// The cell type of an arm's lattice.
+type CellOf<const N: usize, A, const D: usize> =
+    <<A as TaskArm<N, D>>::Lattice as crate::search::Lattice>::State;
+
 /// The nodes along `cells` as the policy gives them: canonical per cell, or seeded IK chained
-/// from the start configuration.
-fn executed_nodes<const N: usize>(
-    nodes: &ArmNodes<N>,
-    cells: &[Se2Cell],
-) -> Result<Vec<Node<N>>, PlanError> {
-    let mut executed: Vec<Node<N>> = Vec::with_capacity(cells.len());
-    let mut previous: Option<Node<N>> = None;
+/// from the start configuration; `Err` with the first cell that is not a usable node.
+#[allow(clippy::type_complexity, reason = "the cell and why")]
+fn executed_nodes<const N: usize, A: TaskArm<N, D>, const D: usize>(
+    nodes: &ArmNodes<N, A, D>,
+    cells: &[CellOf<N, A, D>],
+) -> Result<Vec<Node<N, D>>, (CellOf<N, A, D>, Unusable)> {
+    let mut executed: Vec<Node<N, D>> = Vec::with_capacity(cells.len());
+    let mut previous: Option<Node<N, D>> = None;
     for &cell in cells {
         let pose = nodes.lattice().pose(cell);
         let node = match (&previous, nodes.is_seeded()) {
@@ -456,7 +485,7 @@ fn executed_nodes<const N: usize>(
             (None, true) => nodes.solve(&pose, nodes.policy().joints()),
             (_, false) => nodes.node(cell),
         }
-        .map_err(|reason| PlanError::Replay { cell, reason })?;
+        .map_err(|reason| (cell, reason))?;
         executed.push(node);
         previous = Some(node);
     }

@@ -5,7 +5,9 @@ use std::f64::consts::PI;
 
 use nalgebra::Isometry3;
 
-use super::{Algorithm, HeuristicKind, PlanError, PlannerSettings, PolicyKind, Space, run_search};
+use super::{
+    Algorithm, HeuristicKind, PlanError, PlannerSettings, Space, executed_nodes, run_search, search,
+};
 use crate::collision::SpatialWorkspace;
 use crate::kinematics::spatial::SpatialArm;
 use crate::kinematics::{Covariance, IkSettings, Joints, Unusable};
@@ -14,7 +16,7 @@ use crate::metric::{
     ArmStats, Endpoint, RoadmapDistance, RoadmapMetric, SpatialBound, SpatialMetric, SpatialNodes,
     SpatialQueryError, certified_constant,
 };
-use crate::search::{GoalState, Stats, Zero};
+use crate::search::{Stats, Zero};
 
 /// A plan of a spatial arm: the lattice path, the canonical configuration at each of its cells,
 /// its cost and how it was found.
@@ -45,15 +47,19 @@ impl<const N: usize> SpatialPlan<N> {
 /// Plans `start → goal` (both lattice poses) on the SE(3) lattice of `nodes`, as `settings`
 /// say: the algorithm, weight, metric, cost rule, rotation scale (`heading_scale`) and limits.
 /// The heuristic is [`SpatialBound`] (for the Euclidean metric, the straight-line distance)
-/// unless `settings.heuristic` is `none`.
+/// unless `settings.heuristic` is `none`. The search, and the replay of the configurations
+/// along the path, are the planar planner's ([`plan_with`](super::plan_with)); the IK policy is
+/// the table's, and under the seeded policy the cost is priced on the configurations chained
+/// along the path.
 ///
 /// # Errors
 ///
 /// [`PlanError::Settings`] for settings that a spatial task-space plan does not take (joint
-/// space, the seeded policy, configuration classes, anytime), [`PlanError::SpatialQuery`] for
-/// an endpoint that is not a usable lattice node, [`PlanError::Metric`] for a bad rotation
+/// space, configuration classes, anytime, the planar heuristics), [`PlanError::SpatialQuery`]
+/// for an endpoint that is not a usable lattice node, [`PlanError::Metric`] for a bad rotation
 /// scale, [`PlanError::SpatialSearch`] when the search ends without a path (its statistics in
-/// the error).
+/// the error), [`PlanError::SpatialReplay`] or [`PlanError::SpatialReplayedEdge`] when a seeded
+/// replay diverges from the search.
 ///
 /// # Example
 ///
@@ -61,13 +67,13 @@ impl<const N: usize> SpatialPlan<N> {
 /// use covplan::kinematics::spatial::models;
 /// use covplan::kinematics::{Covariance, IkSettings, Joints};
 /// use covplan::lattice::{Orientations, Se3Lattice};
-/// use covplan::metric::SpatialNodes;
+/// use covplan::metric::{IkPolicy, SpatialNodes, TaskLattice};
 /// use covplan::planner::{PlannerSettings, plan_spatial};
 ///
 /// let lattice = Se3Lattice::new([0.3, -0.2, 0.3], [0.6, 0.2, 0.5], 0.05, Orientations::yaw_only(8)?)?;
 /// let sigma = Covariance::from_std_devs([0.01; 7])?;
-/// let reference = Joints::from(models::PANDA_READY);
-/// let nodes = SpatialNodes::new(models::panda(), sigma, lattice, reference, IkSettings::default())?;
+/// let policy = IkPolicy::Canonical { reference: Joints::from(models::PANDA_READY) };
+/// let nodes = SpatialNodes::new(models::panda(), sigma, lattice, policy, IkSettings::default())?;
 /// let cell = |c| nodes.lattice().cell(c).ok_or("no cell");
 /// let (start, goal) = (nodes.lattice().pose(cell([0, 2, 2, 0])?), nodes.lattice().pose(cell([6, 6, 2, 2])?));
 /// let plan = plan_spatial(&nodes, &PlannerSettings::default(), &start, &goal)?;
@@ -83,39 +89,31 @@ pub fn plan_spatial<const N: usize>(
     check::<N>(settings)?;
     let (start, goal) = nodes.query(start, goal)?;
     let metric = SpatialMetric::new(nodes, settings.cost())?;
-    let before = nodes.stats();
-    let found = match (settings.algorithm, settings.heuristic) {
-        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => run_search(
-            nodes.lattice(),
-            metric,
-            Zero,
-            settings,
-            &start,
-            GoalState(goal),
-        ),
-        _ => run_search(
-            nodes.lattice(),
-            metric,
-            SpatialBound::new(&metric, goal),
-            settings,
-            &start,
-            GoalState(goal),
-        ),
+    let (found, arm_stats) = match (settings.algorithm, settings.heuristic) {
+        (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
+            search(nodes, metric, Zero, settings, start, goal)
+        }
+        _ => {
+            let heuristic = SpatialBound::new(&metric, goal);
+            search(nodes, metric, heuristic, settings, start, goal)
+        }
     };
-    let arm_stats = nodes.stats().since(&before);
     let path = found?;
+    let executed = executed_nodes(nodes, &path.states)
+        .map_err(|(cell, reason)| PlanError::SpatialReplay { cell, reason })?;
+    let cost = if nodes.is_seeded() {
+        metric
+            .chained_cost(&path.states, &executed)
+            .map_err(|(from, to)| PlanError::SpatialReplayedEdge { from, to })?
+    } else {
+        path.cost
+    };
     let lattice = nodes.lattice();
-    let joints = path
-        .states
-        .iter()
-        .map(|&cell| nodes.node(cell).map(|node| node.q))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|reason| PlanError::SpatialReplay { reason })?;
     Ok(SpatialPlan {
         poses: path.states.iter().map(|&cell| lattice.pose(cell)).collect(),
         cells: path.states,
-        joints,
-        cost: path.cost,
+        joints: executed.iter().map(|node| node.q).collect(),
+        cost,
         stats: path.stats,
         arm_stats,
     })
@@ -134,12 +132,6 @@ fn check<const N: usize>(settings: &PlannerSettings) -> Result<(), PlanError> {
             "space",
             "plan_spatial plans on the SE(3) lattice; plan_spatial_joint_space plans spatial \
              arms in joint space, on a roadmap",
-        );
-    }
-    if settings.ik != PolicyKind::Canonical {
-        return refuse(
-            "ik",
-            "the SE(3) node table is canonical (seeded IK is available from the arm itself)",
         );
     }
     if settings.classes != 1 {
@@ -283,7 +275,15 @@ pub fn plan_spatial_joint_space<const N: usize>(
         workspace.is_some_and(|w| w.collision(arm, q).is_some())
     };
     let unusable = |endpoint, reason| {
-        PlanError::SpatialQuery(SpatialQueryError::Unusable { endpoint, reason })
+        let pose = match endpoint {
+            Endpoint::Start => arm.pose(start),
+            Endpoint::Goal => *goal,
+        };
+        PlanError::SpatialQuery(SpatialQueryError::Unusable {
+            endpoint,
+            pose,
+            reason,
+        })
     };
     arm.check_limits(start)
         .map_err(|reason| unusable(Endpoint::Start, reason))?;
@@ -307,24 +307,9 @@ pub fn plan_spatial_joint_space<const N: usize>(
     let start_node = roadmap.add(*start)?;
     let goals = goal_configurations(arm, sigma, start, goal, &roadmap, roadmap_settings, &ik)
         .map_err(|reason| unusable(Endpoint::Goal, reason))?;
-    let mut usable = Vec::with_capacity(goals.len());
-    let mut refused = None;
-    for q in goals {
-        let verdict = arm.validate(&q, &arm.jacobian(&q), &ik).and_then(|()| {
-            match workspace.and_then(|w| w.collision(arm, &q)) {
-                Some(contact) => Err(Unusable::Collision { contact }),
-                None => Ok(()),
-            }
-        });
-        checks.set(checks.get() + u64::from(workspace.is_some()));
-        match verdict {
-            Ok(()) => usable.push(q),
-            Err(reason) => refused = refused.or(Some(reason)),
-        }
-    }
-    if let (true, Some(reason)) = (usable.is_empty(), refused) {
-        return Err(unusable(Endpoint::Goal, reason));
-    }
+    checks.set(checks.get() + u64::from(workspace.is_some()) * goals.len() as u64);
+    let usable = usable_goals(arm, workspace, goals, &ik)
+        .map_err(|reason| unusable(Endpoint::Goal, reason))?;
     let mut goal_nodes = Vec::with_capacity(usable.len());
     for q in &usable {
         goal_nodes.push(roadmap.add(*q)?);
@@ -368,6 +353,34 @@ pub fn plan_spatial_joint_space<const N: usize>(
         certified_lower: certified_constant(arm, sigma, 1.0) * distance.hypot(angle),
         collision_checks: checks.get(),
     })
+}
+
+/// The configurations of `goals` that are usable nodes (well conditioned, within the limits,
+/// free); `Err` with the first one's reason when none is.
+fn usable_goals<const N: usize>(
+    arm: &SpatialArm<N>,
+    workspace: Option<&SpatialWorkspace>,
+    goals: Vec<Joints<N>>,
+    ik: &IkSettings,
+) -> Result<Vec<Joints<N>>, Unusable> {
+    let mut usable = Vec::with_capacity(goals.len());
+    let mut refused = None;
+    for q in goals {
+        let verdict = arm.validate(&q, &arm.jacobian(&q), ik).and_then(|()| {
+            match workspace.and_then(|w| w.collision(arm, &q)) {
+                Some(contact) => Err(Unusable::Collision { contact }),
+                None => Ok(()),
+            }
+        });
+        match verdict {
+            Ok(()) => usable.push(q),
+            Err(reason) => refused = refused.or(Some(reason)),
+        }
+    }
+    match (usable.is_empty(), refused) {
+        (true, Some(reason)) => Err(reason),
+        _ => Ok(usable),
+    }
 }
 
 /// Configurations of `goal`: canonical IK from the start, then seeded IK from roadmap samples

@@ -17,17 +17,18 @@ pub const STATIONARY: f64 = 1e-9;
 /// A configuration found by inverse kinematics and the Jacobian there.
 pub(crate) type Solution<const N: usize> = (Joints<N>, SpatialJacobian<N>);
 
-/// The reference posture of canonical IK with the bearing of its end effector about the
-/// vertical (when the first joint turns about it), computed once.
+/// The reference posture of a spatial arm's canonical IK with the bearing of its end effector
+/// about the vertical (when the first joint turns about it), computed once
+/// ([`Kinematics::reference`](crate::kinematics::Kinematics::reference)).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct SpatialReference<const N: usize> {
+pub struct SpatialReference<const N: usize> {
     q: Joints<N>,
     bearing: Option<f64>,
 }
 
 impl<const N: usize> SpatialReference<N> {
     /// The posture.
-    pub(crate) fn joints(&self) -> &Joints<N> {
+    pub fn joints(&self) -> &Joints<N> {
         &self.q
     }
 }

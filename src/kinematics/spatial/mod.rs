@@ -27,8 +27,7 @@ mod urdf;
 pub use chain::{ChainJoint, JointKind, SpatialArm};
 pub use dh::Dh;
 pub use error::SpatialError;
-pub(crate) use ik::SpatialReference;
-pub use ik::{STATIONARY, smallest_singular_value};
+pub use ik::{STATIONARY, SpatialReference, smallest_singular_value};
 
 use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
 
@@ -62,7 +61,12 @@ pub fn twist_between(from: &Isometry3<f64>, to: &Isometry3<f64>) -> Twist {
 
 /// The pose at `t ∈ [0, 1]` along the motion of [`twist_between`]`(from, to)`.
 pub fn interpolate(from: &Isometry3<f64>, to: &Isometry3<f64>, t: f64) -> Isometry3<f64> {
-    let d = twist_between(from, to);
+    interpolate_twist(from, &twist_between(from, to), t)
+}
+
+/// The pose a fraction `t` along the motion out of `from` by the world-axes twist `d`: the
+/// position moved by `t·d_v`, the orientation turned by `exp(t·d_ω)`.
+pub fn interpolate_twist(from: &Isometry3<f64>, d: &Twist, t: f64) -> Isometry3<f64> {
     let turn = nalgebra::UnitQuaternion::from_scaled_axis(Vector3::new(d[3], d[4], d[5]) * t);
     Isometry3::from_parts(
         (from.translation.vector + Vector3::new(d[0], d[1], d[2]) * t).into(),
