@@ -446,10 +446,16 @@ fn check_canonical<const N: usize>(
             .unwrap();
         assert_eq!(again.map(f64::to_bits), found.map(f64::to_bits));
         if N > 6 {
-            // The facing reference: the reference turned at the base towards the target.
+            // The facing reference: the reference turned at the base towards the target, then
+            // at the last joint by the part of the remaining rotation along its axis.
             let end = arm.pose(&reference).translation.vector;
             let mut facing = reference;
             facing[0] += target.translation.y.atan2(target.translation.x) - end.y.atan2(end.x);
+            facing = arm.wrapped(&facing);
+            let remaining = (target.rotation * arm.pose(&facing).rotation.inverse()).scaled_axis();
+            let axis = arm.jacobian(&facing).fixed_view::<3, 1>(3, N - 1).into_owned();
+            facing[N - 1] += remaining.dot(&axis);
+            let facing = arm.wrapped(&facing);
             let from_reference = arm.step(&facing, &found);
             let null = self_motion(&arm.jacobian(&found));
             let gradient = sigma.matrix() * from_reference;

@@ -1,20 +1,22 @@
 //! The 6-D covariant metric, the SO(3) grids, the SE(3) lattice and planning on it: the generic
 //! tensors against the planar closed forms, the tensors' algebra and invariances, the certified
-//! bound, the lattice's indices and moves, and Dijkstra = A\* = LRA\* on spatial queries.
+//! bound, the lattice's indices and moves, Dijkstra = A\* = LRA\* on spatial queries, one
+//! generic node table and metric for planar and spatial arms, and the seeded policy in space.
 
 #![cfg(feature = "spatial")]
 
 use std::f64::consts::PI;
 
 use covplan::kinematics::spatial::{models, twist_between};
-use covplan::kinematics::{Covariance, IkSettings, Joints, Kinematics, PlanarArm};
-use covplan::lattice::{Orientations, Se3Lattice};
+use covplan::kinematics::{Covariance, IkSettings, Joints, Kinematics, PlanarArm, Pose};
+use covplan::lattice::{Orientations, Se2Lattice, Se3Lattice};
 use covplan::metric::{
-    CostRule, EdgeCost, IkPolicy, SpatialMetric, SpatialNodes, Tensor, certified_constant,
+    ArmMetric, ArmNodes, CertifiedBound, CostRule, EdgeCost, Endpoint, IkPolicy, QueryError,
+    SpatialMetric, SpatialNodes, TaskArm, TaskLattice, Tensor, certified_constant,
     covariant_tensors, inverse_pullback, length_under, scaled_length, submersion,
 };
 use covplan::planner::{Algorithm, HeuristicKind, MetricKind, PlannerSettings, plan_spatial};
-use covplan::search::{Lattice, Metric};
+use covplan::search::{AStar, Dijkstra, GoalState, Heuristic, Lattice, LraStar, Metric};
 use nalgebra::{Isometry3, SMatrix, SVector, SymmetricEigen, UnitQuaternion};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -558,4 +560,151 @@ fn planar_and_spatial_arms_answer_the_same_trait() {
     solve_through_the_trait(&planar, Joints::from([0.3, 0.8, -0.4, 0.6]), &sigma4);
     let sigma7 = Covariance::from_std_devs([0.02, 0.02, 0.02, 0.015, 0.01, 0.01, 0.01]).unwrap();
     solve_through_the_trait(&models::panda(), Joints::from(models::PANDA_READY), &sigma7);
+}
+
+/// Dijkstra, A\* with the certified bound, and LRA\* at lookaheads 1 and ∞, run through the one
+/// generic node table and metric: the costs agree and the bound never exceeds a cost to go.
+fn searches_agree_on<A, const N: usize, const D: usize>(
+    nodes: &ArmNodes<N, A, D>,
+    start: <A::Lattice as Lattice>::State,
+    goal: <A::Lattice as Lattice>::State,
+) -> f64
+where
+    A: TaskArm<N, D>,
+{
+    let metric = ArmMetric::new(nodes, EdgeCost::default()).unwrap();
+    let optimal = Dijkstra::new(nodes.lattice(), metric)
+        .search(&start, GoalState(goal))
+        .unwrap();
+    let mut bound = CertifiedBound::new(&metric, goal);
+    let mut to_go = optimal.cost;
+    for (i, state) in optimal.states.iter().enumerate() {
+        assert!(bound.estimate(state) <= to_go * (1.0 + 1e-12) + 1e-12);
+        if let Some(next) = optimal.states.get(i + 1) {
+            let edge = nodes.lattice().edge_between(*state, *next).unwrap();
+            to_go -= ArmMetric::new(nodes, EdgeCost::default())
+                .unwrap()
+                .cost(state, next, edge)
+                .unwrap();
+        }
+    }
+    let costs = [
+        AStar::new(nodes.lattice(), metric, bound)
+            .search(&start, GoalState(goal))
+            .unwrap()
+            .cost,
+        LraStar::new(nodes.lattice(), metric, bound)
+            .lookahead(1)
+            .search(&start, GoalState(goal))
+            .unwrap()
+            .cost,
+        LraStar::new(nodes.lattice(), metric, bound)
+            .lookahead(u32::MAX)
+            .search(&start, GoalState(goal))
+            .unwrap()
+            .cost,
+    ];
+    for cost in costs {
+        assert!(
+            (cost - optimal.cost).abs() <= 1e-9 * optimal.cost,
+            "{cost} against Dijkstra's {}",
+            optimal.cost
+        );
+    }
+    optimal.cost
+}
+
+#[test]
+fn one_generic_core_plans_planar_and_spatial_arms() {
+    let arm = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+    let sigma = Covariance::from_std_devs([1.0, 0.5, 0.25]).unwrap();
+    let lattice = Se2Lattice::around_base(arm.reach(), 0.2, 4).unwrap();
+    let policy = IkPolicy::Canonical {
+        reference: Joints::from([0.5, 1.0, 0.0]),
+    };
+    let planar = ArmNodes::new(arm, sigma, lattice, policy, IkSettings::default()).unwrap();
+    let up = std::f64::consts::FRAC_PI_2;
+    let (start, goal) = planar
+        .query(&Pose::new(1.2, 1.0, up), &Pose::new(-1.2, 1.0, up))
+        .unwrap();
+    assert!(searches_agree_on(&planar, start, goal) > 0.0);
+
+    let spatial = panda_nodes(Orientations::yaw_only(8).unwrap());
+    let lattice = spatial.lattice();
+    let (start, goal) = spatial
+        .query(
+            &lattice.pose(lattice.cell([0, 0, 1, 0]).unwrap()),
+            &lattice.pose(lattice.cell([3, 5, 3, 2]).unwrap()),
+        )
+        .unwrap();
+    assert!(searches_agree_on(&spatial, start, goal) > 0.0);
+}
+
+#[test]
+fn a_seeded_spatial_table_plans_and_replays_its_path() {
+    let canonical = panda_nodes(Orientations::yaw_only(8).unwrap());
+    let lattice = canonical.lattice();
+    let start = lattice.pose(lattice.cell([0, 0, 1, 0]).unwrap());
+    let goal = lattice.pose(lattice.cell([4, 6, 3, 3]).unwrap());
+    let q0 = canonical.node(lattice.cell_at(&start).unwrap()).unwrap().q;
+    let seeded = SpatialNodes::new(
+        models::panda(),
+        *canonical.sigma(),
+        lattice.clone(),
+        IkPolicy::Seeded { start: q0 },
+        IkSettings::default(),
+    )
+    .unwrap();
+    assert!(seeded.is_seeded());
+    let settings = PlannerSettings {
+        ik: covplan::planner::PolicyKind::Seeded,
+        ..PlannerSettings::default()
+    };
+    let plan = plan_spatial(&seeded, &settings, &start, &goal).unwrap();
+    // Each configuration reaches its pose, and each is seeded IK from the one before it.
+    assert!(plan.joints[0].relative_eq(&q0, 1e-9, 1e-9));
+    let arm = models::panda();
+    let settings_ik = IkSettings::default();
+    for (i, (pose, q)) in plan.poses.iter().zip(&plan.joints).enumerate() {
+        assert!(twist_between(&arm.pose(q), pose).amax() < 1e-9);
+        if i > 0 {
+            let chained = arm
+                .seeded_ik(pose, &plan.joints[i - 1], &settings_ik)
+                .unwrap();
+            assert!(arm.step(&chained, q).amax() < 1e-9, "node {i}");
+        }
+    }
+    // Its cost is what its edges cost between those configurations, at least the certified
+    // bound, and close to the canonical plan's.
+    let metric = SpatialMetric::new(&seeded, EdgeCost::default()).unwrap();
+    let (c, r) = metric.bound();
+    assert!(plan.cost >= c * scaled_length(&twist_between(&start, &goal), r));
+    let best = plan_spatial(&canonical, &PlannerSettings::default(), &start, &goal).unwrap();
+    assert!(
+        (plan.cost - best.cost).abs() < 0.1 * best.cost,
+        "{} {}",
+        plan.cost,
+        best.cost
+    );
+}
+
+#[test]
+fn a_spatial_query_error_names_the_endpoint_and_its_pose() {
+    let nodes = panda_nodes(Orientations::yaw_only(8).unwrap());
+    let lattice = nodes.lattice();
+    let start = lattice.pose(lattice.cell([0, 0, 1, 0]).unwrap());
+    let far = Isometry3::translation(2.0, 0.0, 0.0);
+    let error = nodes.query(&start, &far).unwrap_err();
+    let message = error.to_string();
+    assert!(
+        message.contains("goal") && message.contains("lattice"),
+        "{message}"
+    );
+    assert!(matches!(
+        error,
+        QueryError::NotOnLattice {
+            endpoint: Endpoint::Goal,
+            ..
+        }
+    ));
 }

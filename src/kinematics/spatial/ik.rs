@@ -3,7 +3,7 @@
 
 use nalgebra::{Isometry3, SMatrix, SymmetricEigen};
 
-use super::{SpatialArm, SpatialJacobian, Twist, twist_between};
+use super::{JointKind, SpatialArm, SpatialJacobian, Twist, twist_between};
 use crate::kinematics::{Covariance, IkSettings, Joints, Unusable, clamped_sqrt};
 
 type Gram = SMatrix<f64, 6, 6>;
@@ -79,7 +79,10 @@ impl<const N: usize> SpatialArm<N> {
     /// takes them).
     ///
     /// Newton starts from `reference`, turned at the base towards the pose when the first joint
-    /// turns the arm about the vertical. Each step `Δq` is the least change in the Σ-norm,
+    /// turns the arm about the vertical, then at the last joint (when it is revolute) by the
+    /// component along its axis of the rotation that remains to the pose's orientation, as the
+    /// planar arm turns its last joint to the pose's heading; the Σ-distance is measured from
+    /// that turned posture. Each step `Δq` is the least change in the Σ-norm,
     /// *measured from the reference*, that cancels the linearised pose error: with
     /// `n = q − q_ref`, `Δq = Σ⁻¹Jᵀ(JΣ⁻¹Jᵀ)⁻¹(e + Jn) − n`. For six joints this is the Newton
     /// step `J⁻¹e`; for seven the extra term moves the arm along its self-motion towards the
@@ -124,6 +127,13 @@ impl<const N: usize> SpatialArm<N> {
             && target.xy().norm() > 1e-9
         {
             facing[0] += target.y.atan2(target.x) - bearing;
+            facing = self.wrapped(&facing);
+        }
+        if self.joints()[N - 1].kind == JointKind::Revolute {
+            let (at, jacobian) = self.pose_and_jacobian(&facing);
+            let turn = twist_between(&at, pose).fixed_rows::<3>(3).into_owned();
+            let axis = jacobian.fixed_view::<3, 1>(3, N - 1).into_owned();
+            facing[N - 1] += turn.dot(&axis);
             facing = self.wrapped(&facing);
         }
         let pull = Pull {
