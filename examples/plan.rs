@@ -1,5 +1,11 @@
 //! Plans a scenario file: `cargo run --release --example plan -- scenarios/narrow-passage.toml`.
 //!
+//! A spatial scenario file (its `[arm]` has `model`, `dh` or `urdf`, as
+//! `scenarios/spatial/panda-shelf.toml`) is planned on its SE(3) lattice or, with
+//! `--space joint`, on a joint-space roadmap; `--svg` then draws top and side views, and the
+//! planar-only options (`--export-edges`, `--classes`, `--anytime`, the planar heuristics) are
+//! refused.
+//!
 //! Options override the file's `[planner]` table. `--json` prints one JSON object (`solved`,
 //! `cost`, `lattice_cost` in joint space, `path`, `executed_sigma_length`, `least_sigma_length`, `stats`, `settings`, ...);
 //! `--svg FILE` draws the workspace, the obstacles,
@@ -159,6 +165,10 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<Status, Failure> {
+    #[cfg(feature = "spatial")]
+    if is_spatial_file(&args.scenario) {
+        return spatial::run(args);
+    }
     let mut problem = Problem::load(&args.scenario).map_err(|e| Failure::Input(e.to_string()))?;
     problem
         .planning
@@ -193,6 +203,88 @@ fn run(args: &Args) -> Result<Status, Failure> {
         eprintln!("drew {}", file.display());
     }
     Ok(solution.plan.status)
+}
+
+/// Whether the file is a spatial scenario (an unreadable file is not: the planar loader says
+/// why it cannot be read).
+#[cfg(feature = "spatial")]
+fn is_spatial_file(path: &std::path::Path) -> bool {
+    use std::io::Read as _;
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|file| {
+            file.take(covplan::scenario::MAX_FILE_BYTES + 1)
+                .read_to_string(&mut text)
+        })
+        .is_ok_and(|_| covplan::scenario::is_spatial(&text))
+}
+
+/// Spatial scenario files: planned, printed and drawn.
+#[cfg(feature = "spatial")]
+mod spatial {
+    use super::{Args, Failure, option_error};
+    use covplan::planner::{PlanError, Status};
+    use covplan::render::{SpatialTrace, spatial_extent, spatial_figure};
+    use covplan::scenario::{SpatialProblem, SpatialScenario};
+
+    pub(super) fn run(args: &Args) -> Result<Status, Failure> {
+        if args.export_edges.is_some() {
+            return Err(Failure::Usage(
+                "--export-edges: edges are exported for planar scenarios only".to_owned(),
+            ));
+        }
+        match SpatialScenario::load(&args.scenario) {
+            Ok(SpatialScenario::Six(mut problem)) => plan(&mut problem, args),
+            Ok(SpatialScenario::Seven(mut problem)) => plan(&mut problem, args),
+            Ok(_) => Err(Failure::Input(
+                "arms of 6 or 7 joints are planned".to_owned(),
+            )),
+            Err(error) => Err(Failure::Input(error.to_string())),
+        }
+    }
+
+    fn plan<const N: usize>(
+        problem: &mut SpatialProblem<N>,
+        args: &Args,
+    ) -> Result<Status, Failure> {
+        problem
+            .planning
+            .apply(&args.overrides())
+            .and_then(|()| problem.planning.check(N))
+            .map_err(|e| Failure::Usage(option_error(&e)))?;
+        let solution = problem.solve().map_err(|e| match e {
+            // Settings a spatial plan does not take are options that do not go together.
+            PlanError::Settings(error) => Failure::Usage(option_error(&error)),
+            _ => Failure::Input(format!("{}: {e}", args.scenario.display())),
+        })?;
+        if args.json {
+            let json = serde_json::to_string_pretty(&solution)
+                .map_err(|e| Failure::Output(e.to_string()))?;
+            println!("{json}");
+        } else {
+            println!("{solution}");
+        }
+        if let Some(file) = &args.svg {
+            let joints: Vec<_> = solution
+                .path
+                .iter()
+                .map(|waypoint| covplan::kinematics::Joints::<N>::from_row_slice(&waypoint.q))
+                .collect();
+            let label = match solution.cost {
+                Some(cost) => format!(
+                    "{} ({} space), cost {cost:.4}",
+                    solution.settings.algorithm, solution.space
+                ),
+                None => solution.status.to_string(),
+            };
+            let trace = SpatialTrace::of_motion(&problem.arm, &joints, label, (200, 40, 40));
+            let extent = spatial_extent(&problem.lattice);
+            spatial_figure(file, &problem.name, extent, &problem.workspace, &[trace])
+                .map_err(|e| Failure::Output(e.to_string()))?;
+            eprintln!("drew {}", file.display());
+        }
+        Ok(solution.status)
+    }
 }
 
 /// The end effector's pose of an arm with links `links` at the joint angles `q`.

@@ -23,7 +23,7 @@ use covplan::metric::{IkPolicy, SpatialNodes};
 use covplan::planner::{
     MetricKind, PlannerSettings, SpatialJointPlan, plan_spatial, plan_spatial_joint_space,
 };
-use covplan::render::{SpatialTrace, spatial_figure};
+use covplan::render::{SpatialTrace, spatial_extent, spatial_figure};
 use covplan::scenario::{SpatialProblem, SpatialScenario};
 use covplan::uncertainty::{NoiseModel, simulate_errors};
 use nalgebra::SVector;
@@ -251,60 +251,14 @@ fn figure<const N: usize>(
     file: &Path,
 ) -> Result<(), String> {
     let colours = [(200, 30, 30), (30, 90, 200), (20, 140, 60)];
-    let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
     let traces: Vec<SpatialTrace> = rows
         .iter()
         .zip(colours)
-        .map(|(row, colour)| {
-            let last = row.joints.len().saturating_sub(1);
-            let sampled = [0, last / 2, last];
-            SpatialTrace {
-                label: row.name.to_owned(),
-                colour,
-                path: densified(&problem.arm, &row.joints)
-                    .iter()
-                    .map(|q| point(problem.arm.pose(q).translation.vector))
-                    .collect(),
-                arms: sampled
-                    .iter()
-                    .map(|&i| {
-                        let mut points = vec![[0.0; 3]];
-                        points.extend(
-                            problem
-                                .arm
-                                .joint_positions(&row.joints[i])
-                                .into_iter()
-                                .map(point),
-                        );
-                        points
-                    })
-                    .collect(),
-            }
-        })
+        .map(|(row, colour)| SpatialTrace::of_motion(&problem.arm, &row.joints, row.name, colour))
         .collect();
-    let (min, max) = problem.lattice.bounds();
-    let extent = [
-        [min[0].min(0.0) - 0.1, max[0] + 0.2],
-        [min[1] - 0.2, max[1] + 0.2],
-        [0.0_f64.min(min[2]) - 0.05, (max[2] + 0.4).max(1.0)],
-    ];
+    let extent = spatial_extent(&problem.lattice);
     spatial_figure(file, &problem.name, extent, &problem.workspace, &traces)
         .map_err(|e| e.to_string())
-}
-
-/// The joint path with straight joint motions cut into steps of at most 0.05 rad, so that the
-/// drawn end-effector path is the one the arm executes.
-fn densified<const N: usize>(arm: &SpatialArm<N>, path: &[Joints<N>]) -> Vec<Joints<N>> {
-    let mut out = Vec::new();
-    for pair in path.windows(2) {
-        let step = arm.step(&pair[0], &pair[1]);
-        let pieces = (step.amax() / 0.05).ceil().max(1.0) as usize;
-        for k in 0..pieces {
-            out.push(arm.wrapped(&pair[0]) + step * (k as f64 / pieces as f64));
-        }
-    }
-    out.extend(path.last());
-    out
 }
 
 fn slug(name: &str) -> String {

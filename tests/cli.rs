@@ -109,3 +109,47 @@ fn a_snapped_goal_is_announced() {
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(json["snapped_goal"]["given"][0], -1.23);
 }
+
+#[cfg(feature = "spatial")]
+#[test]
+fn a_spatial_file_is_planned_with_the_same_options_and_codes() {
+    let file = temp_scenario(
+        "spatial",
+        &include_str!("../scenarios/spatial/panda-shelf.toml")
+            .replace("min = [0.2, -0.45, 0.2]", "min = [0.35, -0.3, 0.25]")
+            .replace("max = [0.7, 0.45, 0.75]", "max = [0.55, 0.3, 0.4]")
+            .replace("center = [0.55, 0.0, 0.25]", "center = [0.55, 0.0, -0.3]"),
+    );
+    let path = file.to_str().unwrap();
+    let svg = std::env::temp_dir().join(format!("covplan-cli-spatial-{}.svg", std::process::id()));
+    let solved = plan(&[path, "--svg", svg.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&solved.stdout);
+    assert_eq!(
+        code(&solved),
+        0,
+        "{}",
+        String::from_utf8_lossy(&solved.stderr)
+    );
+    assert!(stdout.starts_with("solved (task space)"), "{stdout}");
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("from the side")
+    );
+    std::fs::remove_file(&svg).unwrap();
+    let json = plan(&[path, "--json", "--algorithm", "dijkstra"]);
+    let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(json["status"], "solved");
+    assert_eq!(json["settings"]["algorithm"], "dijkstra");
+    assert_eq!(code(&plan(&[path, "--max-expansions", "3"])), 4);
+    // Options for planar arms only: a bad command line.
+    for planar_only in [
+        &["--classes", "2"][..],
+        &["--heuristic", "straight-line"],
+        &["--export-edges", "edges.csv"],
+    ] {
+        let refused = plan(&[&[path][..], planar_only].concat());
+        assert_eq!(code(&refused), 2, "{planar_only:?}");
+    }
+    std::fs::remove_file(&file).unwrap();
+}

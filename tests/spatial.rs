@@ -453,7 +453,10 @@ fn check_canonical<const N: usize>(
             facing[0] += target.translation.y.atan2(target.translation.x) - end.y.atan2(end.x);
             facing = arm.wrapped(&facing);
             let remaining = (target.rotation * arm.pose(&facing).rotation.inverse()).scaled_axis();
-            let axis = arm.jacobian(&facing).fixed_view::<3, 1>(3, N - 1).into_owned();
+            let axis = arm
+                .jacobian(&facing)
+                .fixed_view::<3, 1>(3, N - 1)
+                .into_owned();
             facing[N - 1] += remaining.dot(&axis);
             let facing = arm.wrapped(&facing);
             let from_reference = arm.step(&facing, &found);

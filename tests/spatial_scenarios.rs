@@ -139,3 +139,60 @@ fn bad_files_say_which_key_to_fix() {
         "{message}"
     );
 }
+
+/// The shelf shrunk for tests: a lattice of 2 080 cells round the start and goal, the divider
+/// moved under the table, a roadmap of 500 samples.
+fn small_shelf() -> String {
+    SHELF
+        .replace("min = [0.2, -0.45, 0.2]", "min = [0.35, -0.3, 0.25]")
+        .replace("max = [0.7, 0.45, 0.75]", "max = [0.55, 0.3, 0.4]")
+        .replace("center = [0.55, 0.0, 0.25]", "center = [0.55, 0.0, -0.3]")
+        .replace("samples = 3000", "samples = 500")
+}
+
+#[test]
+fn a_spatial_file_is_told_apart_and_solved_as_its_planner_table_says() {
+    use covplan::planner::{Space, Status};
+    use covplan::scenario::{Problem, is_spatial};
+
+    assert!(is_spatial(SHELF));
+    assert!(!is_spatial(include_str!("../scenarios/three-link.toml")));
+    let refused = Problem::from_toml(SHELF, "shelf.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(refused.contains("spatial scenario"), "{refused}");
+
+    let SpatialScenario::Seven(mut problem) = load(&small_shelf()).unwrap() else {
+        panic!("seven joints");
+    };
+    let arm = problem.arm;
+    for space in [Space::Task, Space::Joint] {
+        problem.planning.space = space;
+        let solution = problem.solve().unwrap();
+        assert!(
+            solution.solved && solution.status == Status::Solved,
+            "{space:?}"
+        );
+        let joints: Vec<_> = solution
+            .path
+            .iter()
+            .map(|w| covplan::kinematics::Joints::<7>::from_row_slice(&w.q))
+            .collect();
+        let (first, last) = (&joints[0], &joints[joints.len() - 1]);
+        assert!(twist_between(&arm.pose(first), &problem.start).amax() < 1e-9);
+        assert!(twist_between(&arm.pose(last), &problem.goal).amax() < 1e-9);
+        let executed = solution.executed_sigma_length.unwrap();
+        assert!(executed >= solution.certified_lower);
+        assert_eq!(solution.least_found.is_some(), space == Space::Joint);
+        let json = serde_json::to_value(&solution).unwrap();
+        assert_eq!(json["status"], "solved");
+        let text = solution.to_string();
+        assert!(text.starts_with("solved ("), "{text}");
+    }
+    // A limit is an outcome, not an error.
+    problem.planning.space = Space::Task;
+    problem.planning.limits.max_expansions = Some(3);
+    let limited = problem.solve().unwrap();
+    assert!(!limited.solved && limited.status == Status::ExpansionLimit);
+    assert!(limited.path.is_empty() && limited.stats.expansions <= 3);
+}

@@ -42,6 +42,18 @@ impl Status {
     }
 }
 
+impl Status {
+    /// How a search that found no path ended, or `None` for an error that is not an ending.
+    pub fn ending<S>(error: &SearchError<S>) -> Option<Self> {
+        match error {
+            SearchError::NoPath { .. } => Some(Self::NoPath),
+            SearchError::ExpansionLimit { .. } => Some(Self::ExpansionLimit),
+            SearchError::TimeLimit { .. } => Some(Self::TimeLimit),
+            _ => None,
+        }
+    }
+}
+
 impl fmt::Display for Status {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
@@ -176,7 +188,7 @@ impl<const N: usize> PreparedQuery<N> {
                 }
                 Err((PlanError::JointSearch(error), arm_stats)) => {
                     let stats = error.stats().copied().unwrap_or_default();
-                    let status = ended(&error).ok_or(PlanError::JointSearch(error))?;
+                    let status = Status::ending(&error).ok_or(PlanError::JointSearch(error))?;
                     Ok((unsolved(status, stats), arm_stats))
                 }
                 Err((error, _)) => Err(error),
@@ -200,7 +212,7 @@ impl<const N: usize> PreparedQuery<N> {
                 }
                 Err((PlanError::Search(error), arm_stats)) => {
                     let stats = error.stats().copied().unwrap_or_default();
-                    let status = ended(&error).ok_or(PlanError::Search(error))?;
+                    let status = Status::ending(&error).ok_or(PlanError::Search(error))?;
                     Ok((unsolved(status, stats), arm_stats))
                 }
                 Err((error, _)) => Err(error),
@@ -226,16 +238,6 @@ impl<const N: usize> PreparedQuery<N> {
             least_sigma_length,
             first_solution_seconds,
         })
-    }
-}
-
-/// How a search that found no path ended, or `None` for an error that is not an ending.
-fn ended<S>(error: &SearchError<S>) -> Option<Status> {
-    match error {
-        SearchError::NoPath { .. } => Some(Status::NoPath),
-        SearchError::ExpansionLimit { .. } => Some(Status::ExpansionLimit),
-        SearchError::TimeLimit { .. } => Some(Status::TimeLimit),
-        _ => None,
     }
 }
 

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use crate::collision::{Outline, Workspace};
 use crate::kinematics::Pose;
 #[cfg(feature = "spatial")]
-pub use spatial::{SpatialTrace, spatial_figure};
+pub use spatial::{SpatialTrace, spatial_extent, spatial_figure};
 
 /// Why a picture could not be drawn.
 #[derive(Debug, thiserror::Error)]

@@ -6,6 +6,9 @@ use plotters::prelude::*;
 
 use super::{RenderError, failure, rgb, titled_canvas};
 use crate::collision::{Solid, SpatialWorkspace};
+use crate::kinematics::Joints;
+use crate::kinematics::spatial::SpatialArm;
+use crate::lattice::Se3Lattice;
 
 /// One planner's path of a spatial arm to draw.
 #[derive(Clone, Debug)]
@@ -18,6 +21,63 @@ pub struct SpatialTrace {
     pub path: Vec<[f64; 3]>,
     /// The arm (base, joints, end effector) at a few points along the path.
     pub arms: Vec<Vec<[f64; 3]>>,
+}
+
+/// The longest joint step between two drawn points of a path, radians (or metres): short
+/// enough that the drawn end-effector path is the one the arm executes.
+const DRAWN_STEP: f64 = 0.05;
+
+impl SpatialTrace {
+    /// The trace of the joint path `joints` of `arm`: the end effector along the straight
+    /// joint motions between the configurations (as the arm executes them, not the straight
+    /// task-space segments), and the arm at the first, middle and last configurations.
+    pub fn of_motion<const N: usize>(
+        arm: &SpatialArm<N>,
+        joints: &[Joints<N>],
+        label: impl Into<String>,
+        colour: (u8, u8, u8),
+    ) -> Self {
+        let point = |v: nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        let mut path = Vec::new();
+        for pair in joints.windows(2) {
+            let step = arm.step(&pair[0], &pair[1]);
+            let pieces = (step.amax() / DRAWN_STEP).ceil().max(1.0) as usize;
+            for k in 0..pieces {
+                let q = arm.wrapped(&pair[0]) + step * (k as f64 / pieces as f64);
+                path.push(point(arm.pose(&q).translation.vector));
+            }
+        }
+        path.extend(joints.last().map(|q| point(arm.pose(q).translation.vector)));
+        let last = joints.len().saturating_sub(1);
+        let mut sampled = vec![0, last / 2, last];
+        sampled.dedup();
+        let arms = sampled
+            .iter()
+            .filter_map(|&i| joints.get(i))
+            .map(|q| {
+                let mut points = vec![[0.0; 3]];
+                points.extend(arm.joint_positions(q).into_iter().map(point));
+                points
+            })
+            .collect();
+        Self {
+            label: label.into(),
+            colour,
+            path,
+            arms,
+        }
+    }
+}
+
+/// The box a figure of plans on `lattice` shows: the lattice with a margin, the base, and room
+/// above for the arm.
+pub fn spatial_extent(lattice: &Se3Lattice) -> [[f64; 2]; 3] {
+    let (min, max) = lattice.bounds();
+    [
+        [min[0].min(0.0) - 0.1, max[0] + 0.2],
+        [min[1] - 0.2, max[1] + 0.2],
+        [0.0_f64.min(min[2]) - 0.05, (max[2] + 0.4).max(1.0)],
+    ]
 }
 
 /// The coordinates a view shows: (x, y) from above, (x, z) from the side.

@@ -109,7 +109,7 @@ pub use error::{Location, ScenarioError};
 use format::File;
 pub use solve::{EdgeRow, SettingsReport, Solution, SolveError};
 #[cfg(feature = "spatial")]
-pub use spatial::{SpatialProblem, SpatialScenario};
+pub use spatial::{SpatialProblem, SpatialScenario, SpatialSolution, SpatialWaypoint};
 use validate::Reader;
 
 use crate::collision::Workspace;
@@ -142,6 +142,22 @@ fn read_capped(path: &Path) -> std::io::Result<String> {
     std::fs::File::open(path)
         .and_then(|opened| opened.take(MAX_FILE_BYTES + 1).read_to_string(&mut text))?;
     Ok(text)
+}
+
+/// Whether a scenario file's text describes a spatial arm (its `[arm]` has `model`, `dh` or
+/// `urdf`) rather than a planar one (`links`): which of [`Problem`] and `SpatialScenario`
+/// (feature `spatial`) reads it. `false` for text that is not TOML, which [`Problem`] then
+/// reports.
+pub fn is_spatial(text: &str) -> bool {
+    text.parse::<toml::Table>().is_ok_and(|file| {
+        file.get("arm")
+            .and_then(toml::Value::as_table)
+            .is_some_and(|arm| {
+                ["model", "dh", "urdf"]
+                    .iter()
+                    .any(|key| arm.contains_key(*key))
+            })
+    })
 }
 
 /// The scenario files (`*.toml`) in `folder`, in name order.
@@ -210,6 +226,13 @@ impl Problem {
     /// [`ScenarioError`] naming `origin`, the line and the key.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
         let reader = Reader { text, origin };
+        if is_spatial(text) {
+            return Err(reader.invalid(
+                &[format::Step::from("arm")],
+                "this is a spatial scenario (its arm has `model`, `dh` or `urdf`, a planar one \
+                 `links`): read it with `SpatialScenario` (feature `spatial`)",
+            ));
+        }
         let file: File = reader.parse()?;
         reader.check(&file)
     }

@@ -4,16 +4,24 @@
 use std::path::Path;
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use serde::Deserialize;
+
+use serde::{Deserialize, Serialize};
 
 use super::ScenarioError;
 use super::format::Step;
 use super::validate::Reader;
 use crate::collision::{CollisionError, DEFAULT_RESOLUTION, Solid, SpatialWorkspace};
-use crate::kinematics::spatial::{Dh, JointKind, SpatialArm, SpatialError, models};
-use crate::kinematics::{Covariance, JointLimits, Joints, shown};
+use crate::kinematics::spatial::{Dh, JointKind, SpatialArm, SpatialError, models, twist_between};
+use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, shown};
 use crate::lattice::{Orientations, Se3Lattice};
-use crate::planner::{PlannerSettings, RoadmapSettings};
+use crate::metric::{
+    Endpoint, IkPolicy, QueryError, SpatialNodes, certified_constant, scaled_length,
+};
+use crate::planner::{
+    Choice, PlanError, PlannerSettings, PolicyKind, RoadmapSettings, Space, Status, plan_spatial,
+    plan_spatial_joint_space,
+};
+use crate::search::Stats;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -521,4 +529,257 @@ fn roadmap(reader: &Reader<'_>, file: &File) -> Result<RoadmapSettings, Scenario
         settings.radius = Some(radius);
     }
     Ok(settings)
+}
+
+/// A node of a spatial path: the end effector's position and orientation, and the arm's
+/// configuration.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SpatialWaypoint {
+    /// Position, metres.
+    pub position: [f64; 3],
+    /// Orientation as scenario files write it: roll, pitch, yaw in degrees, fixed axes
+    /// (`R = Rz(yaw) Ry(pitch) Rx(roll)`).
+    pub rpy: [f64; 3],
+    /// The configuration: radians for revolute joints, metres for prismatic ones.
+    pub q: Vec<f64>,
+}
+
+impl SpatialWaypoint {
+    fn of<const N: usize>(arm: &SpatialArm<N>, q: &Joints<N>) -> Self {
+        let pose = arm.pose(q);
+        let (roll, pitch, yaw) = pose.rotation.euler_angles();
+        let p = pose.translation.vector;
+        Self {
+            position: [p.x, p.y, p.z],
+            rpy: [roll, pitch, yaw].map(f64::to_degrees),
+            q: q.iter().copied().collect(),
+        }
+    }
+}
+
+/// What planning a [`SpatialProblem`] found, as the `plan` example prints it (`Display`) or
+/// writes it (`--json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SpatialSolution {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Whether a path was found.
+    pub solved: bool,
+    /// How the search ended.
+    pub status: Status,
+    /// Where it searched: the SE(3) lattice (`task`) or a joint-space roadmap (`joint`).
+    pub space: &'static str,
+    /// The path's cost under the metric the search minimised, when solved.
+    pub cost: Option<f64>,
+    /// The path from start to goal; empty when not solved.
+    pub path: Vec<SpatialWaypoint>,
+    /// Σ-length of the joint path executed, when solved.
+    pub executed_sigma_length: Option<f64>,
+    /// A certified lower bound on the Σ-length of any motion from the start pose to the goal
+    /// pose: `c·sqrt(|Δp|² + θ²)` ([`certified_constant`](crate::metric::certified_constant) at
+    /// 1 m/rad).
+    pub certified_lower: f64,
+    /// Joint space: the least Σ-length of a straight motion from the start configuration to a
+    /// goal configuration found, obstacles ignored.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub least_found: Option<f64>,
+    /// Every counter the search keeps.
+    pub stats: Stats,
+    /// Configurations tested for collision, at nodes, along edges and (joint space) while the
+    /// roadmap was built.
+    pub collision_checks: u64,
+    /// The planner settings used.
+    pub settings: PlannerSettings,
+}
+
+impl<const N: usize> SpatialProblem<N> {
+    /// The start configuration: canonical IK of the start pose from the posture.
+    ///
+    /// # Errors
+    ///
+    /// [`PlanError::SpatialQuery`] when the start pose is not reachable.
+    pub fn start_configuration(&self) -> Result<Joints<N>, PlanError> {
+        self.arm
+            .solve_canonical(
+                &self.start,
+                &self.posture,
+                &self.sigma,
+                &IkSettings::default(),
+            )
+            .map_err(|reason| {
+                PlanError::SpatialQuery(QueryError::Unusable {
+                    endpoint: Endpoint::Start,
+                    pose: self.start,
+                    reason,
+                })
+            })
+    }
+
+    /// Plans the problem as its `[planner]` table says: on the SE(3) lattice
+    /// ([`plan_spatial`], the IK policy canonical from the posture, or seeded from the start
+    /// configuration), or in joint space on a roadmap ([`plan_spatial_joint_space`]), among the
+    /// obstacles. A search that ends without a path is a solution that says so, with its
+    /// statistics.
+    ///
+    /// # Errors
+    ///
+    /// [`PlanError`]: an endpoint that is not a usable lattice node, settings a spatial plan
+    /// does not take, a roadmap that cannot be built.
+    pub fn solve(&self) -> Result<SpatialSolution, PlanError> {
+        let settings = self.planning;
+        let start_q = self.start_configuration()?;
+        let (c, r) = (certified_constant(&self.arm, &self.sigma, 1.0), 1.0);
+        let certified_lower = c * scaled_length(&twist_between(&self.start, &self.goal), r);
+        let unsolved = |status, stats, collision_checks| SpatialSolution {
+            scenario: self.name.clone(),
+            solved: false,
+            status,
+            space: settings.space.name(),
+            cost: None,
+            path: Vec::new(),
+            executed_sigma_length: None,
+            certified_lower,
+            least_found: None,
+            stats,
+            collision_checks,
+            settings,
+        };
+        let (joints, cost, stats, collision_checks, least_found) = match settings.space {
+            Space::Task => {
+                let policy = match settings.ik {
+                    PolicyKind::Seeded => IkPolicy::Seeded { start: start_q },
+                    _ => IkPolicy::Canonical {
+                        reference: self.posture,
+                    },
+                };
+                let nodes = SpatialNodes::new(
+                    self.arm,
+                    self.sigma,
+                    self.lattice.clone(),
+                    policy,
+                    IkSettings::default(),
+                )?
+                .with_workspace(self.workspace.clone());
+                match plan_spatial(&nodes, &settings, &self.start, &self.goal) {
+                    Ok(plan) => (
+                        plan.joints,
+                        plan.cost,
+                        plan.stats,
+                        plan.arm_stats.collision_checks,
+                        None,
+                    ),
+                    Err(PlanError::SpatialSearch(error)) => {
+                        let stats = error.stats().copied().unwrap_or_default();
+                        let status =
+                            Status::ending(&error).ok_or(PlanError::SpatialSearch(error))?;
+                        let checks = nodes.stats().collision_checks;
+                        return Ok(unsolved(status, stats, checks));
+                    }
+                    Err(error) => return Err(error),
+                }
+            }
+            Space::Joint => {
+                let found = plan_spatial_joint_space(
+                    &self.arm,
+                    &self.sigma,
+                    Some(&self.workspace),
+                    &start_q,
+                    &self.goal,
+                    &settings,
+                    &self.roadmap,
+                );
+                match found {
+                    Ok(plan) => (
+                        plan.joints,
+                        plan.cost,
+                        plan.stats,
+                        plan.collision_checks,
+                        Some(plan.least_found),
+                    ),
+                    Err(PlanError::RoadmapSearch(error)) => {
+                        let stats = error.stats().copied().unwrap_or_default();
+                        let status =
+                            Status::ending(&error).ok_or(PlanError::RoadmapSearch(error))?;
+                        return Ok(unsolved(status, stats, 0));
+                    }
+                    Err(error) => return Err(error),
+                }
+            }
+        };
+        Ok(SpatialSolution {
+            scenario: self.name.clone(),
+            solved: true,
+            status: Status::Solved,
+            space: settings.space.name(),
+            cost: Some(cost),
+            executed_sigma_length: Some(self.arm.path_sigma_length(&self.sigma, &joints)),
+            path: joints
+                .iter()
+                .map(|q| SpatialWaypoint::of(&self.arm, q))
+                .collect(),
+            certified_lower,
+            least_found,
+            stats,
+            collision_checks,
+            settings,
+        })
+    }
+}
+
+/// The result, the bound, the path (positions in metres, orientations and joints in degrees)
+/// and the work done.
+impl std::fmt::Display for SpatialSolution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.cost {
+            Some(cost) => writeln!(
+                f,
+                "solved ({} space): cost {cost:.6} over {} edges",
+                self.space,
+                self.path.len().saturating_sub(1)
+            )?,
+            None => writeln!(f, "not solved ({} space): {}", self.space, self.status)?,
+        }
+        if let Some(executed) = self.executed_sigma_length {
+            write!(
+                f,
+                "executed Σ-length {executed:.4}: {:.3}× the certified lower bound ({:.4})",
+                executed / self.certified_lower,
+                self.certified_lower
+            )?;
+            if let Some(least) = self.least_found {
+                write!(
+                    f,
+                    ", {:.3}× the best straight motion to a goal configuration found \
+                     ({least:.4}, obstacles ignored)",
+                    executed / least
+                )?;
+            }
+            writeln!(f)?;
+        }
+        // Rounded first, so that rounding noise below the last digit shows no minus sign.
+        let fixed = |values: &mut dyn Iterator<Item = f64>, digits: i32| {
+            let scale = 10_f64.powi(digits);
+            let shown: Vec<String> = values
+                .map(|v| format!("{:.*}", digits as usize, (v * scale).round() / scale + 0.0))
+                .collect();
+            shown.join(", ")
+        };
+        for waypoint in &self.path {
+            writeln!(
+                f,
+                "  ({}) m, rpy ({})°  q = [{}]°",
+                fixed(&mut waypoint.position.iter().copied(), 4),
+                fixed(&mut waypoint.rpy.iter().copied(), 1),
+                fixed(&mut waypoint.q.iter().map(|a| a.to_degrees()), 2)
+            )?;
+        }
+        write!(
+            f,
+            "{} expansions, {} edge evaluations, {} collision checks in {:.3} ms",
+            self.stats.expansions,
+            self.stats.edge_evaluations,
+            self.collision_checks,
+            self.stats.elapsed.as_secs_f64() * 1e3
+        )
+    }
 }
