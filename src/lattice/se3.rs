@@ -101,6 +101,8 @@ pub struct Se3Lattice {
     orientations: Orientations,
     /// `m + 1`, the edge numbers' stride per translation.
     stride: u32,
+    /// The number of cells, `nx·ny·nz·K` (asked on every node lookup).
+    cells: usize,
 }
 
 impl Se3Lattice {
@@ -144,6 +146,7 @@ impl Se3Lattice {
             size,
             orientations,
             stride,
+            cells: cells as usize,
         })
     }
 
@@ -188,7 +191,7 @@ impl Se3Lattice {
 
     /// The number of cells.
     pub fn len(&self) -> usize {
-        self.size().iter().map(|&n| n as usize).product()
+        self.cells
     }
 
     /// Whether the lattice has no cells (never, once built).
@@ -324,26 +327,13 @@ impl Se3Lattice {
         found
     }
 
-    /// The cell that `edge` out of `from` leads to, if the lattice has that edge.
-    pub fn target(&self, from: Se3Cell, edge: u32) -> Option<Se3Cell> {
-        let code = (edge / self.stride) as usize;
-        let slot = (edge % self.stride) as usize;
-        if from.0 as usize >= self.len() || code >= TRANSLATIONS {
-            return None;
-        }
-        let [x, y, z, orientation] = self.coords(from);
-        let orientation = match slot {
-            0 if code == STAY => return None,
-            0 => orientation,
-            _ => *self.orientations.neighbours(orientation).get(slot - 1)?,
-        };
-        let delta = translation_of(code);
-        let [x, y, z] = [
-            x.checked_add_signed(delta[0])?,
-            y.checked_add_signed(delta[1])?,
-            z.checked_add_signed(delta[2])?,
-        ];
-        self.cell([x, y, z, orientation])
+    /// Whether some cell of the lattice's orientation at `from` has an edge numbered `edge`
+    /// (its translation code and orientation slot exist; the target may lie outside the grid).
+    pub fn has_edge_number(&self, from: Se3Cell, edge: u32) -> bool {
+        let (code, slot) = ((edge / self.stride) as usize, (edge % self.stride) as usize);
+        let orientation = from.0 % self.orientations.len() as u32;
+        code < TRANSLATIONS
+            && (slot == 0 || slot <= self.orientations.neighbours(orientation).len())
     }
 
     /// The task increment of an edge out of `from`: the translation and the world-frame

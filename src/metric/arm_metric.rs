@@ -2,7 +2,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::task::{form, form_products};
+use super::task::{pair_form, pair_products};
 use super::{
     ArmNodes, CostRule, MetricError, Node, TaskArm, TaskLattice, Tensor, certified_constant,
     scaled_length,
@@ -89,26 +89,35 @@ const MIDPOINT_DEVIATION: f64 = 0.25;
 /// and spatial (any positive value gives a valid bound).
 const BOUND_HEADING_SCALE: f64 = 1.0;
 
-/// An edge's task increment `d` and the products its quadratic forms take.
+/// An edge's task increment `d`, and for `D = 3` the products its quadratic forms take: a cached
+/// planar edge evaluates up to four forms of one increment, and the planar closed forms are kept
+/// bit for bit. For `D = 6` the forms are `dᵀ(T d)`, which vectorises better.
 #[derive(Clone, Copy, Debug)]
 struct Increment<const D: usize> {
     d: SVector<f64, D>,
-    products: SMatrix<f64, D, D>,
+    /// `[dx², dy², dφ², 2dx·dy, 2dx·dφ, 2dy·dφ]` when `D = 3`.
+    pairs: [f64; 6],
 }
 
 impl<const D: usize> Increment<D> {
     #[inline]
     fn new(d: SVector<f64, D>) -> Self {
-        Self {
-            d,
-            products: form_products(&d),
-        }
+        let pairs = if D == 3 {
+            pair_products(&[d[0], d[1], d[2]])
+        } else {
+            [0.0; 6]
+        };
+        Self { d, pairs }
     }
 
     /// `dᵀ T d`.
     #[inline]
     fn form(&self, tensor: &SMatrix<f64, D, D>) -> f64 {
-        form(tensor, &self.products)
+        if D == 3 {
+            pair_form(&self.pairs, |i, j| tensor[(i, j)])
+        } else {
+            (tensor * self.d).dot(&self.d)
+        }
     }
 
     /// `sqrt(dᵀ T d)`; NaN stays NaN, so that the search reports it.

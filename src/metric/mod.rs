@@ -40,7 +40,7 @@ pub use spatial::{SpatialBound, SpatialMetric, SpatialNode, SpatialNodes, Spatia
 pub use task::{TaskArm, TaskLattice};
 pub use tensor::{Tensors, certified_constant, covariant_tensors, length_under, scaled_length};
 
-use nalgebra::{Matrix3, SVector};
+use nalgebra::Matrix3;
 
 use crate::kinematics::{Covariance, Jacobian, PlanarArm, Pose, Unusable, adjugate, clamped_sqrt};
 
@@ -239,7 +239,9 @@ fn symmetrised(m: &Matrix3<f64>) -> Matrix3<f64> {
 /// `sqrt(dᵀ T d)`, the length of the task increment `d` under the tensor `T`.
 #[inline]
 pub fn tensor_length(tensor: &Matrix3<f64>, d: &[f64; 3]) -> f64 {
-    clamped_sqrt(task::form(tensor, &task::form_products(&SVector::from(*d))))
+    clamped_sqrt(task::pair_form(&task::pair_products(d), |i, j| {
+        tensor[(i, j)]
+    }))
 }
 
 /// The constant `c` of the certified bound `cost ≥ c·|Δx|_W` (`W = diag(1, 1, r)`) for an arm and

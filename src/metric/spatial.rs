@@ -3,10 +3,8 @@
 
 use nalgebra::{Isometry3, SMatrix, SVector};
 
-use super::{
-    ArmMetric, ArmNodes, CertifiedBound, Node, QueryError, TaskArm, TaskLattice, Tensors,
-    covariant_tensors,
-};
+use super::tensor::tensors_with_gram;
+use super::{ArmMetric, ArmNodes, CertifiedBound, Node, QueryError, TaskArm, TaskLattice, Tensors};
 use crate::collision::SpatialWorkspace;
 use crate::kinematics::spatial::{SpatialArm, smallest_singular_value};
 use crate::kinematics::{Covariance, IkSettings, Joints, Unusable};
@@ -90,8 +88,9 @@ impl TaskLattice<6> for Se3Lattice {
     }
 
     fn increment(&self, from: Se3Cell, edge: u32) -> Option<SVector<f64, 6>> {
-        self.target(from, edge)
-            .map(|_| Se3Lattice::increment(self, from, edge))
+        // The cheap test: the metric prices edges the lattice gave it.
+        self.has_edge_number(from, edge)
+            .then(|| Se3Lattice::increment(self, from, edge))
     }
 
     fn edge_between(&self, from: Se3Cell, to: Se3Cell) -> Option<u32> {
@@ -110,8 +109,9 @@ impl<const N: usize> TaskArm<N, 6> for SpatialArm<N> {
         sigma: &Covariance<N>,
         settings: &IkSettings,
     ) -> Result<Tensors<6>, Unusable> {
-        self.validate(q, jacobian, settings)?;
-        covariant_tensors(jacobian, sigma).ok_or_else(|| Unusable::IllConditioned {
+        let gram = jacobian * jacobian.transpose();
+        self.validate_gram(q, &gram, settings)?;
+        tensors_with_gram(jacobian, &gram, sigma).ok_or_else(|| Unusable::IllConditioned {
             sigma_min: smallest_singular_value(jacobian),
             threshold: settings.min_singular_value,
         })

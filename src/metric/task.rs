@@ -39,7 +39,9 @@ pub trait TaskLattice<const D: usize>: Lattice<State: Copy, Edge: Debug> + Debug
     /// Why `pose` is not a lattice pose.
     fn cell_at(&self, pose: &Self::Pose) -> Result<Self::State, Self::Error>;
 
-    /// The task increment of `edge` out of `from`; `None` for an edge the lattice does not have.
+    /// The task increment of `edge` out of `from`; `None` for an edge number the lattice does
+    /// not use there (the metric prices the edges the lattice gave it, so the test may be
+    /// cheaper than "is the target a cell").
     fn increment(&self, from: Self::State, edge: Self::Edge) -> Option<SVector<f64, D>>;
 
     /// The edge `from → to`, if `to` is a successor of `from`.
@@ -233,37 +235,23 @@ impl<const N: usize> TaskArm<N, 3> for PlanarArm<N> {
     }
 }
 
-/// `sqrt(dᵀ T d)` of a symmetric `T` from the products `p` of [`form_products`]: the
-/// diagonal terms, then the off-diagonal ones, each pair once.
+/// The products `[dx², dy², dφ², 2dx·dy, 2dx·dφ, 2dy·dφ]` of a planar increment that its
+/// quadratic forms `dᵀTd` take.
 #[inline]
-pub(crate) fn form<const D: usize>(
-    tensor: &nalgebra::SMatrix<f64, D, D>,
-    products: &nalgebra::SMatrix<f64, D, D>,
-) -> f64 {
-    let mut diagonal = 0.0;
-    for i in 0..D {
-        diagonal += tensor[(i, i)] * products[(i, i)];
-    }
-    let mut off = 0.0;
-    for i in 0..D {
-        for j in i + 1..D {
-            off += tensor[(i, j)] * products[(i, j)];
-        }
-    }
-    diagonal + off
+pub(crate) fn pair_products(&[dx, dy, dphi]: &[f64; 3]) -> [f64; 6] {
+    [
+        dx * dx,
+        dy * dy,
+        dphi * dphi,
+        2.0 * dx * dy,
+        2.0 * dx * dphi,
+        2.0 * dy * dphi,
+    ]
 }
 
-/// The products a quadratic form `dᵀTd` of a symmetric `T` takes: `dᵢ²` on the diagonal,
-/// `2dᵢdⱼ` above it (a cached edge evaluates up to four forms of one increment, so they are
-/// computed once).
+/// `dᵀ T d` of a symmetric 3 × 3 `T` (entry `(i, j)` is `t(i, j)`) from [`pair_products`].
 #[inline]
-pub(crate) fn form_products<const D: usize>(d: &SVector<f64, D>) -> nalgebra::SMatrix<f64, D, D> {
-    let mut products = nalgebra::SMatrix::<f64, D, D>::zeros();
-    for i in 0..D {
-        products[(i, i)] = d[i] * d[i];
-        for j in i + 1..D {
-            products[(i, j)] = 2.0 * d[i] * d[j];
-        }
-    }
-    products
+pub(crate) fn pair_form(pairs: &[f64; 6], t: impl Fn(usize, usize) -> f64) -> f64 {
+    let [xx, yy, pp, xy, xp, yp] = *pairs;
+    t(0, 0) * xx + t(1, 1) * yy + t(2, 2) * pp + (t(0, 1) * xy + t(0, 2) * xp + t(1, 2) * yp)
 }

@@ -27,7 +27,8 @@ impl<const D: usize> Tensors<D> {
 
 /// `M` and `M*` of a `D × N` Jacobian, through Cholesky factors: `M = A (JΣJᵀ) A` with
 /// `A = (JJᵀ)⁻¹`, and `M* = (JΣ⁻¹Jᵀ)⁻¹`. `None` when `JJᵀ` or `JΣ⁻¹Jᵀ` is [numerically
-/// singular](NUMERICALLY_SINGULAR): its smallest eigenvalue at most `1e-12` times its trace.
+/// singular](NUMERICALLY_SINGULAR): `1 / tr(g⁻¹)`, a lower bound on its smallest eigenvalue
+/// within a factor `D`, at most `1e-12` times its trace.
 ///
 /// For `D = 3` this is [`inverse_pullback`](super::inverse_pullback) and
 /// [`submersion`](super::submersion), which the planar nodes compute in closed form; the tests
@@ -52,6 +53,16 @@ pub fn covariant_tensors<const N: usize, const D: usize>(
     jacobian: &SMatrix<f64, D, N>,
     sigma: &Covariance<N>,
 ) -> Option<Tensors<D>> {
+    tensors_with_gram(jacobian, &(jacobian * jacobian.transpose()), sigma)
+}
+
+/// [`covariant_tensors`] with the Gram matrix `JJᵀ` already computed (the node table's
+/// conditioning test computes it first).
+pub(crate) fn tensors_with_gram<const N: usize, const D: usize>(
+    jacobian: &SMatrix<f64, D, N>,
+    gram: &SMatrix<f64, D, D>,
+    sigma: &Covariance<N>,
+) -> Option<Tensors<D>> {
     let transpose = jacobian.transpose();
     let (weighted, precision_weighted) = match sigma.variances() {
         Some(variances) => {
@@ -67,25 +78,26 @@ pub fn covariant_tensors<const N: usize, const D: usize>(
         }
         None => (sigma.matrix() * transpose, sigma.inverse() * transpose),
     };
-    let plain = symmetrised(&(jacobian * transpose));
     let pushed = symmetrised(&(jacobian * weighted));
     let pulled = symmetrised(&(jacobian * precision_weighted));
-    let a = safe_inverse(&plain)?;
+    let a = safe_inverse(&symmetrised(gram))?;
     Some(Tensors {
         m: symmetrised(&(a * pushed * a)),
         m_star: safe_inverse(&pulled)?,
     })
 }
 
-/// The inverse of a symmetric positive semi-definite `g` whose smallest eigenvalue exceeds
-/// [`NUMERICALLY_SINGULAR`] times its trace (one Cholesky factor of `g − εI` certifies it).
+/// The inverse of a symmetric positive semi-definite `g` that is safely invertible: `1 / tr(g⁻¹)`,
+/// which bounds its smallest eigenvalue from below (`‖g⁻¹‖ ≤ tr(g⁻¹)`) within a factor `D`,
+/// exceeds [`NUMERICALLY_SINGULAR`] times its trace. One Cholesky factor gives the inverse and
+/// the test.
 fn safe_inverse<const D: usize>(g: &SMatrix<f64, D, D>) -> Option<SMatrix<f64, D, D>> {
     let floor = NUMERICALLY_SINGULAR * g.trace();
     if floor.is_nan() || floor <= 0.0 {
         return None;
     }
-    (g - SMatrix::<f64, D, D>::identity() * floor).cholesky()?;
-    Some(symmetrised(&g.cholesky()?.inverse()))
+    let inverse = symmetrised(&g.cholesky()?.inverse());
+    (inverse.trace() * floor < 1.0).then_some(inverse)
 }
 
 fn symmetrised<const D: usize>(m: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {

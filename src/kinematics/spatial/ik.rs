@@ -129,10 +129,13 @@ impl<const N: usize> SpatialArm<N> {
             facing[0] += target.y.atan2(target.x) - bearing;
             facing = self.wrapped(&facing);
         }
-        if self.joints()[N - 1].kind == JointKind::Revolute {
-            let (at, jacobian) = self.pose_and_jacobian(&facing);
+        let last = &self.joints()[N - 1];
+        if last.kind == JointKind::Revolute {
+            let at = self.pose(&facing);
             let turn = twist_between(&at, pose).fixed_rows::<3>(3).into_owned();
-            let axis = jacobian.fixed_view::<3, 1>(3, N - 1).into_owned();
+            // The last joint turns the flange about its own axis: in world axes, the axis is
+            // the flange's rotation (tool frame undone) applied to it.
+            let axis = at.rotation * self.tool().rotation.inverse() * last.axis.into_inner();
             facing[N - 1] += turn.dot(&axis);
             facing = self.wrapped(&facing);
         }
@@ -219,13 +222,22 @@ impl<const N: usize> SpatialArm<N> {
         jacobian: &SpatialJacobian<N>,
         settings: &IkSettings,
     ) -> Result<(), Unusable> {
+        self.validate_gram(q, &(jacobian * jacobian.transpose()), settings)
+    }
+
+    /// [`validate`](Self::validate) with the Gram matrix `JJᵀ` computed.
+    pub(crate) fn validate_gram(
+        &self,
+        q: &Joints<N>,
+        gram: &Gram,
+        settings: &IkSettings,
+    ) -> Result<(), Unusable> {
         let threshold = settings.min_singular_value;
-        let gram = jacobian * jacobian.transpose();
         // λ_min(JJᵀ) ≥ t² exactly when JJᵀ − t²I is positive semi-definite: one Cholesky
         // certifies it, and only a failure pays for the eigenvalues.
         let floor = threshold * threshold;
         if (gram - Gram::identity() * floor).cholesky().is_none() {
-            let sigma_min = smallest_singular_value_of(&gram);
+            let sigma_min = smallest_singular_value_of(gram);
             if sigma_min.is_nan() || sigma_min < threshold {
                 return Err(Unusable::IllConditioned {
                     sigma_min,
