@@ -458,7 +458,15 @@ fn check_canonical<const N: usize>(
                 .fixed_view::<3, 1>(3, N - 1)
                 .into_owned();
             facing[N - 1] += remaining.dot(&axis);
-            let facing = arm.wrapped(&facing);
+            let mut facing = arm.wrapped(&facing);
+            if let (false, Some(limits)) = (arm.turns_freely(N - 1), arm.limits()) {
+                let (lower, upper) = (limits.lower()[N - 1], limits.upper()[N - 1]);
+                if facing[N - 1] > upper {
+                    let past = facing[N - 1] - upper;
+                    let short = lower + std::f64::consts::TAU - facing[N - 1];
+                    facing[N - 1] = if past <= short { upper } else { lower };
+                }
+            }
             let from_reference = arm.step(&facing, &found);
             let null = self_motion(&arm.jacobian(&found));
             let gradient = sigma.matrix() * from_reference;

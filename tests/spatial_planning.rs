@@ -708,3 +708,48 @@ fn a_spatial_query_error_names_the_endpoint_and_its_pose() {
         }
     ));
 }
+
+#[test]
+fn too_few_joints_and_foreign_edges_are_refused() {
+    use covplan::kinematics::KinematicsError;
+    use covplan::kinematics::spatial::{ChainJoint, SpatialArm};
+    let link = |z: f64| ChainJoint::revolute_z(Isometry3::translation(0.0, 0.0, z));
+    let five = SpatialArm::new(
+        [link(0.3), link(0.3), link(0.3), link(0.3), link(0.3)],
+        Isometry3::identity(),
+    )
+    .unwrap();
+    let lattice = Se3Lattice::new(
+        [0.2, -0.2, 0.2],
+        [0.4, 0.2, 0.4],
+        0.1,
+        Orientations::yaw_only(4).unwrap(),
+    )
+    .unwrap();
+    let policy = IkPolicy::Canonical {
+        reference: Joints::from_element(0.3),
+    };
+    let sigma = Covariance::from_std_devs([0.01; 5]).unwrap();
+    let refused =
+        SpatialNodes::new(five, sigma, lattice.clone(), policy, IkSettings::default()).unwrap_err();
+    assert!(matches!(
+        refused,
+        KinematicsError::TooFewJointsForPoses {
+            joints: 5,
+            coordinates: 6
+        }
+    ));
+    assert!(refused.to_string().contains("at least 6 joints"), "{refused}");
+    // Every edge the lattice gives has an increment; staying put in place is not an edge.
+    let cell = lattice.cell([1, 2, 1, 0]).unwrap();
+    let mut successors = Vec::new();
+    lattice.successors(&cell, &mut successors);
+    for &(_, edge) in &successors {
+        assert!(TaskLattice::increment(&lattice, cell, edge).is_some());
+    }
+    // Edge numbers are `code·(m + 1) + slot` for translation codes 0..27 (13 stays put) and
+    // orientation slots 0..=m; yaw-only sets have m = 2 neighbours.
+    let stride = successors.iter().map(|&(_, e)| e).max().unwrap() / 26;
+    assert_eq!(stride, 3);
+    assert!(TaskLattice::increment(&lattice, cell, 13 * stride).is_none());
+}

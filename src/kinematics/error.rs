@@ -105,6 +105,19 @@ pub enum KinematicsError {
         /// The number of links.
         links: usize,
     },
+    /// An arm of fewer joints than its task has coordinates (6 for an SE(3) pose) cannot hold a
+    /// pose: `JJᵀ` is singular everywhere, so the covariant metric is undefined.
+    #[error(
+        "an arm of {joints} joints cannot be planned on a lattice of {coordinates}-coordinate \
+         poses: its Jacobian has rank at most {joints}, so the covariant metric is undefined \
+         everywhere; plan an arm of at least {coordinates} joints"
+    )]
+    TooFewJointsForPoses {
+        /// The number of joints.
+        joints: usize,
+        /// The task coordinates of a pose.
+        coordinates: usize,
+    },
     /// An arm needs at least two links.
     #[error("an arm needs at least 2 links, got {links}")]
     TooFewLinks {

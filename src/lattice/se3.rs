@@ -327,13 +327,16 @@ impl Se3Lattice {
         found
     }
 
-    /// Whether some cell of the lattice's orientation at `from` has an edge numbered `edge`
-    /// (its translation code and orientation slot exist; the target may lie outside the grid).
+    /// Whether `edge` is an edge number for the orientation of `from`: its translation code and
+    /// orientation slot exist, and it is not the move that stays put (the target may lie
+    /// outside the grid).
     pub fn has_edge_number(&self, from: Se3Cell, edge: u32) -> bool {
         let (code, slot) = ((edge / self.stride) as usize, (edge % self.stride) as usize);
         let orientation = from.0 % self.orientations.len() as u32;
-        code < TRANSLATIONS
-            && (slot == 0 || slot <= self.orientations.neighbours(orientation).len())
+        match slot {
+            0 => code < TRANSLATIONS && code != STAY,
+            _ => code < TRANSLATIONS && slot <= self.orientations.neighbours(orientation).len(),
+        }
     }
 
     /// The task increment of an edge out of `from`: the translation and the world-frame

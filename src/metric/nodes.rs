@@ -357,7 +357,8 @@ where
     ///
     /// # Errors
     ///
-    /// [`KinematicsError::TooFewLinksToPlan`] for an arm of fewer joints than task coordinates
+    /// [`KinematicsError::TooFewLinksToPlan`] (planar) or
+    /// [`KinematicsError::TooFewJointsForPoses`] for an arm of fewer joints than task coordinates
     /// ([`TaskArm::FEWEST_JOINTS`]), [`KinematicsError::NonFiniteJoints`] when the policy's
     /// configuration has a NaN or infinite angle, [`KinematicsError::InvalidIkSettings`] for
     /// settings out of range.
@@ -369,7 +370,14 @@ where
         settings: IkSettings,
     ) -> Result<Self, KinematicsError> {
         if N < A::FEWEST_JOINTS {
-            return Err(KinematicsError::TooFewLinksToPlan { links: N });
+            return Err(if D == 3 {
+                KinematicsError::TooFewLinksToPlan { links: N }
+            } else {
+                KinematicsError::TooFewJointsForPoses {
+                    joints: N,
+                    coordinates: D,
+                }
+            });
         }
         settings.validate()?;
         if let Some((joint, &value)) = policy
@@ -553,8 +561,8 @@ where
             self.solve(&self.lattice.pose(start_cell), self.policy.joints())
                 .map_err(unusable(Endpoint::Start, *start))?;
             let pose = self.lattice.pose(goal_cell);
+            // Not its collision test: the configuration a seeded search reaches may differ.
             self.configure(&pose, self.policy.joints(), None, false)
-                .and_then(|node| self.collision_free(node))
                 .map_err(unusable(Endpoint::Goal, *goal))?;
         } else {
             self.node(start_cell)

@@ -18,8 +18,9 @@ use crate::metric::{
 };
 use crate::search::{Stats, Zero};
 
-/// A plan of a spatial arm: the lattice path, the canonical configuration at each of its cells,
-/// its cost and how it was found.
+/// A plan of a spatial arm: the lattice path, the configuration at each of its cells (canonical,
+/// or under the seeded policy chained along the path from the start), its cost and how it was
+/// found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpatialPlan<const N: usize> {
     /// The lattice cells from start to goal.
@@ -28,7 +29,8 @@ pub struct SpatialPlan<const N: usize> {
     pub poses: Vec<Isometry3<f64>>,
     /// The arm's configuration at each cell.
     pub joints: Vec<Joints<N>>,
-    /// The path's cost under the metric the search minimised.
+    /// The path's cost under the metric the search minimised; under the seeded policy, priced
+    /// on `joints`.
     pub cost: f64,
     /// The search's statistics.
     pub stats: Stats,
@@ -268,6 +270,12 @@ pub fn plan_spatial_joint_space<const N: usize>(
 ) -> Result<SpatialJointPlan<N>, PlanError> {
     settings.check(N)?;
     spatial_heuristic(settings)?;
+    if settings.anytime {
+        return Err(PlanError::Settings(super::SettingsError::Invalid {
+            key: "anytime",
+            message: "anytime planning is for planar arms".to_owned(),
+        }));
+    }
     let ik = IkSettings::default();
     let checks = Cell::new(0_u64);
     let collides = |q: &Joints<N>| {

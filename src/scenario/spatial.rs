@@ -585,8 +585,9 @@ pub struct SpatialSolution {
     pub least_found: Option<f64>,
     /// Every counter the search keeps.
     pub stats: Stats,
-    /// Configurations tested for collision, at nodes, along edges and (joint space) while the
-    /// roadmap was built.
+    /// Configurations tested for collision: in task space at nodes (the query's included) and
+    /// along edges; in joint space while the roadmap was built and searched, when solved (0
+    /// otherwise: a failed roadmap search does not return the count).
     pub collision_checks: u64,
     /// The planner settings used.
     pub settings: PlannerSettings,
@@ -665,7 +666,7 @@ impl<const N: usize> SpatialProblem<N> {
                         plan.joints,
                         plan.cost,
                         plan.stats,
-                        plan.arm_stats.collision_checks,
+                        nodes.stats().collision_checks,
                         None,
                     ),
                     Err(PlanError::SpatialSearch(error)) => {
@@ -740,12 +741,15 @@ impl std::fmt::Display for SpatialSolution {
             None => writeln!(f, "not solved ({} space): {}", self.space, self.status)?,
         }
         if let Some(executed) = self.executed_sigma_length {
-            write!(
-                f,
-                "executed Σ-length {executed:.4}: {:.3}× the certified lower bound ({:.4})",
-                executed / self.certified_lower,
-                self.certified_lower
-            )?;
+            write!(f, "executed Σ-length {executed:.4}")?;
+            if self.certified_lower > 0.0 {
+                write!(
+                    f,
+                    ": {:.3}× the certified lower bound ({:.4})",
+                    executed / self.certified_lower,
+                    self.certified_lower
+                )?;
+            }
             if let Some(least) = self.least_found {
                 write!(
                     f,

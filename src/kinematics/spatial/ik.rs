@@ -1,6 +1,8 @@
 //! Inverse kinematics of spatial arms: damped Newton steps on the pose error, seeded or
 //! canonical, with null-space motion towards a reference posture for redundant arms.
 
+use std::f64::consts::TAU;
+
 use nalgebra::{Isometry3, SMatrix, SymmetricEigen};
 
 use super::{JointKind, SpatialArm, SpatialJacobian, Twist, twist_between};
@@ -81,8 +83,8 @@ impl<const N: usize> SpatialArm<N> {
     /// Newton starts from `reference`, turned at the base towards the pose when the first joint
     /// turns the arm about the vertical, then at the last joint (when it is revolute) by the
     /// component along its axis of the rotation that remains to the pose's orientation, as the
-    /// planar arm turns its last joint to the pose's heading; the Σ-distance is measured from
-    /// that turned posture. Each step `Δq` is the least change in the Σ-norm,
+    /// planar arm turns its last joint to the pose's heading (to the nearer limit, if that turn
+    /// passes one); the Σ-distance is measured from that turned posture. Each step `Δq` is the least change in the Σ-norm,
     /// *measured from the reference*, that cancels the linearised pose error: with
     /// `n = q − q_ref`, `Δq = Σ⁻¹Jᵀ(JΣ⁻¹Jᵀ)⁻¹(e + Jn) − n`. For six joints this is the Newton
     /// step `J⁻¹e`; for seven the extra term moves the arm along its self-motion towards the
@@ -138,6 +140,14 @@ impl<const N: usize> SpatialArm<N> {
             let axis = at.rotation * self.tool().rotation.inverse() * last.axis.into_inner();
             facing[N - 1] += turn.dot(&axis);
             facing = self.wrapped(&facing);
+            // Turned past a limit narrower than a turn: start at the nearer limit instead.
+            if let (false, Some(limits)) = (self.turns_freely(N - 1), self.limits()) {
+                let (lower, upper) = (limits.lower()[N - 1], limits.upper()[N - 1]);
+                if facing[N - 1] > upper {
+                    let (past, short) = (facing[N - 1] - upper, lower + TAU - facing[N - 1]);
+                    facing[N - 1] = if past <= short { upper } else { lower };
+                }
+            }
         }
         let pull = Pull {
             reference: facing,
