@@ -739,7 +739,10 @@ fn too_few_joints_and_foreign_edges_are_refused() {
             coordinates: 6
         }
     ));
-    assert!(refused.to_string().contains("at least 6 joints"), "{refused}");
+    assert!(
+        refused.to_string().contains("at least 6 joints"),
+        "{refused}"
+    );
     // Every edge the lattice gives has an increment; staying put in place is not an edge.
     let cell = lattice.cell([1, 2, 1, 0]).unwrap();
     let mut successors = Vec::new();
