@@ -139,15 +139,19 @@ fn check<const N: usize>(settings: &PlannerSettings) -> Result<(), PlanError> {
     if settings.classes != 1 {
         return refuse("classes", "configuration classes are for planar arms");
     }
-    if settings.anytime {
-        return refuse("anytime", "anytime planning is for planar arms");
-    }
-    spatial_heuristic(settings)
+    spatial_only(settings)
 }
 
-/// Spatial plans take the heuristics `none` and `certified` (for the Euclidean metric the
-/// straight-line distance; in joint space the distance to the goal configurations).
-fn spatial_heuristic(settings: &PlannerSettings) -> Result<(), PlanError> {
+/// What task-space and joint-space spatial plans both refuse: anytime planning, and heuristics
+/// other than `none` and `certified` (for the Euclidean metric the straight-line distance; in
+/// joint space the distance to the goal configurations).
+fn spatial_only(settings: &PlannerSettings) -> Result<(), PlanError> {
+    if settings.anytime {
+        return Err(PlanError::Settings(super::SettingsError::Invalid {
+            key: "anytime",
+            message: "anytime planning is for planar arms".to_owned(),
+        }));
+    }
     if matches!(
         settings.heuristic,
         HeuristicKind::JointDistance | HeuristicKind::StraightLine
@@ -269,13 +273,7 @@ pub fn plan_spatial_joint_space<const N: usize>(
     roadmap_settings: &RoadmapSettings,
 ) -> Result<SpatialJointPlan<N>, PlanError> {
     settings.check(N)?;
-    spatial_heuristic(settings)?;
-    if settings.anytime {
-        return Err(PlanError::Settings(super::SettingsError::Invalid {
-            key: "anytime",
-            message: "anytime planning is for planar arms".to_owned(),
-        }));
-    }
+    spatial_only(settings)?;
     let ik = IkSettings::default();
     let checks = Cell::new(0_u64);
     let collides = |q: &Joints<N>| {
