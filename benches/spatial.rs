@@ -10,7 +10,9 @@
 //! orientations in front of the arm, obstacles of `scenarios/spatial/panda-shelf.toml`:
 //! - `spatial-node/canonical-MODEL`: a usable cell solved from scratch (cycling over them);
 //! - `spatial-edge/trapezoid-MODEL`: an edge's covariant cost (trapezoid, `M`) between two
-//!   cached nodes, without its collision test;
+//!   cached nodes, without its collision test, cycling over edges of the whole table (about
+//!   10 MB of nodes, so most reads miss the cache);
+//! - `spatial-edge/trapezoid-in-cache-MODEL`: the same over 300 edges whose nodes stay in cache;
 //! - `spatial-kinematics/fk-jacobian-MODEL`: the pose and the `6 × N` Jacobian;
 //! - `spatial-collision/configuration-MODEL`: one configuration among two boxes.
 //!
@@ -27,6 +29,10 @@ use covplan::metric::{CostRule, EdgeCost, IkPolicy, SpatialMetric, SpatialNodes,
 use covplan::search::{Lattice, Metric};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, UnitQuaternion};
+
+/// The edges of `spatial-edge/trapezoid-in-cache-MODEL`: the successors of a dozen cells, whose
+/// nodes (about 300 KB) stay in cache, as a search's neighbourhood does.
+const IN_CACHE: usize = 300;
 
 fn divider() -> SpatialWorkspace {
     let boxed = |centre: [f64; 3], size: [f64; 3]| Solid::Box {
@@ -117,13 +123,18 @@ fn bench_arm<const N: usize>(
 
     let mut group = c.benchmark_group("spatial-edge");
     group.measurement_time(Duration::from_secs(3));
-    let mut cycle = edges.iter().cycle();
-    group.bench_function(format!("trapezoid-{name}"), |b| {
-        b.iter(|| {
-            let (from, to, edge) = cycle.next().expect("usable edges");
-            black_box(metric.estimate(from, to, *edge))
+    for (kind, sample) in [
+        ("", &edges[..]),
+        ("in-cache-", &edges[..IN_CACHE.min(edges.len())]),
+    ] {
+        let mut cycle = sample.iter().cycle();
+        group.bench_function(format!("trapezoid-{kind}{name}"), |b| {
+            b.iter(|| {
+                let (from, to, edge) = cycle.next().expect("usable edges");
+                black_box(metric.estimate(from, to, *edge))
+            });
         });
-    });
+    }
     group.finish();
 
     let configurations: Vec<Joints<N>> = usable

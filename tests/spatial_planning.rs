@@ -222,7 +222,9 @@ fn the_se3_lattice_indexes_densely_and_its_moves_are_inverse_pairs() {
                 lattice.edge_between(next, cell).is_some(),
                 "no inverse move"
             );
-            let d = lattice.increment(cell, edge);
+            let d = lattice
+                .increment(cell, edge)
+                .expect("a successor's edge has an increment");
             let exact = twist_between(&lattice.pose(cell), &lattice.pose(next));
             assert!((d - exact).amax() < 1e-12);
         }

@@ -630,6 +630,7 @@ fn families_parse_and_the_sweep_lists_every_combination() {
                         index,
                         problem,
                         planner,
+                        weight: 1.0,
                         seed,
                         run,
                     });

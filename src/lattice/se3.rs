@@ -327,39 +327,40 @@ impl Se3Lattice {
         found
     }
 
-    /// Whether `edge` is an edge number for the orientation of `from`: its translation code and
-    /// orientation slot exist, and it is not the move that stays put (the target may lie
-    /// outside the grid).
-    pub fn has_edge_number(&self, from: Se3Cell, edge: u32) -> bool {
-        let (code, slot) = ((edge / self.stride) as usize, (edge % self.stride) as usize);
-        let orientation = from.0 % self.orientations.len() as u32;
-        match slot {
-            0 => code < TRANSLATIONS && code != STAY,
-            _ => code < TRANSLATIONS && slot <= self.orientations.neighbours(orientation).len(),
-        }
-    }
-
     /// The task increment of an edge out of `from`: the translation and the world-frame
     /// rotation vector `log(R_to R_fromᵀ)`, as [`twist_between`](crate::kinematics::spatial::twist_between)
-    /// gives it for the two cells' poses, from tables (no trigonometry).
-    pub fn increment(&self, from: Se3Cell, edge: u32) -> Twist {
-        let [dx, dy, dz] = self.translation(edge);
-        let slot = edge % self.stride;
-        let turn = if slot == 0 {
-            Vector3::zeros()
-        } else {
-            self.orientations
-                .turn(from.0 % self.orientations.len() as u32, slot as usize - 1)
+    /// gives it for the two cells' poses, from tables (no trigonometry). `None` unless `edge` is
+    /// an edge number for the orientation of `from`: its translation code and orientation slot
+    /// exist, and it is not the move that stays put (the target may lie outside the grid).
+    pub fn increment(&self, from: Se3Cell, edge: u32) -> Option<Twist> {
+        // One division for the code and one for the orientation: this is on every edge's path.
+        let code = edge / self.stride;
+        let slot = (edge - code * self.stride) as usize;
+        let code = code as usize;
+        if code >= TRANSLATIONS {
+            return None;
+        }
+        let turn = match slot {
+            0 if code == STAY => return None,
+            0 => Vector3::zeros(),
+            _ => {
+                let orientation = from.0 % self.orientations.len() as u32;
+                if slot > self.orientations.neighbours(orientation).len() {
+                    return None;
+                }
+                self.orientations.turn(orientation, slot - 1)
+            }
         };
+        let [dx, dy, dz] = translation_of(code);
         let h = self.step;
-        Twist::new(
+        Some(Twist::new(
             f64::from(dx) * h,
             f64::from(dy) * h,
             f64::from(dz) * h,
             turn.x,
             turn.y,
             turn.z,
-        )
+        ))
     }
 
     /// The translation `(dx, dy, dz)` (in steps) of an edge number.

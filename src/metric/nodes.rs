@@ -51,16 +51,18 @@ impl<const N: usize> IkPolicy<N> {
 
 /// What a usable node knows: its configuration, the world-frame Jacobian there and the
 /// task-space tensors, `D × D` (`D = 3` for a planar arm, 6 for a spatial one).
+///
+/// The fields an edge reads (`q`, `m`, `m_star`) come first, so that they share cache lines.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Node<const N: usize, const D: usize = 3> {
     /// The configuration, revolute joints wrapped to their range.
     pub q: Joints<N>,
-    /// The world-frame Jacobian at `q`.
-    pub jacobian: SMatrix<f64, D, N>,
     /// `M = (J⁺)ᵀΣJ⁺`.
     pub m: SMatrix<f64, D, D>,
     /// `M* = (JΣ⁻¹Jᵀ)⁻¹`.
     pub m_star: SMatrix<f64, D, D>,
+    /// The world-frame Jacobian at `q`.
+    pub jacobian: SMatrix<f64, D, N>,
 }
 
 impl<const N: usize, const D: usize> Node<N, D> {

@@ -88,9 +88,7 @@ impl TaskLattice<6> for Se3Lattice {
     }
 
     fn increment(&self, from: Se3Cell, edge: u32) -> Option<SVector<f64, 6>> {
-        // The cheap test: the metric prices edges the lattice gave it.
-        self.has_edge_number(from, edge)
-            .then(|| Se3Lattice::increment(self, from, edge))
+        Se3Lattice::increment(self, from, edge)
     }
 
     fn edge_between(&self, from: Se3Cell, to: Se3Cell) -> Option<u32> {

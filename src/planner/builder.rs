@@ -9,6 +9,7 @@ use crate::collision::Workspace;
 use crate::kinematics::{Covariance, IkSettings, JointLimits, Joints, PlanarArm, Pose, shown};
 use crate::lattice::Se2Lattice;
 use crate::metric::{ArmNodes, ArmStats, Endpoint, QueryError};
+use crate::search::BoundedSolution;
 
 /// Plans a planar arm from a start pose to a goal pose under joint noise Σ: the arm, the lattice,
 /// the obstacles and the search, each with a default that can be changed by one call.
@@ -259,7 +260,9 @@ impl<const N: usize> PreparedQuery<N> {
     /// As [`plan_with`](super::plan_with); a snapped goal that is unusable is [`PlanError::Goal`], with the goal
     /// as given and as planned to.
     pub fn plan(&self) -> Result<ArmPlan<N>, PlanError> {
-        self.plan_counted().map_err(|(error, _)| error)
+        self.plan_counted()
+            .map(|(plan, _)| plan)
+            .map_err(|(error, _)| error)
     }
 
     /// Plans the query in joint space ([`plan_joint_space`](super::plan_joint_space)), from the start configuration to
@@ -287,13 +290,20 @@ impl<const N: usize> PreparedQuery<N> {
         )
     }
 
-    /// [`plan`](Self::plan), with the table's work during the search beside an error.
-    pub(super) fn plan_counted(&self) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
+    /// [`plan`](Self::plan), with every solution found and its bound, and the table's work
+    /// during the search beside an error.
+    #[allow(
+        clippy::type_complexity,
+        reason = "the plan and its solutions, or why not"
+    )]
+    pub(super) fn plan_counted(
+        &self,
+    ) -> Result<(ArmPlan<N>, Vec<BoundedSolution>), (PlanError, ArmStats)> {
         let snapped_goal = self.snapped_goal();
         match plan_counted(&self.nodes, &self.settings, &self.start, &self.planned_goal) {
-            Ok(mut plan) => {
+            Ok((mut plan, solutions)) => {
                 plan.snapped_goal = snapped_goal;
-                Ok(plan)
+                Ok((plan, solutions))
             }
             Err((
                 PlanError::Query(QueryError::Unusable {

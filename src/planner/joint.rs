@@ -157,6 +157,7 @@ pub(crate) fn plan_joint_counted<const N: usize>(
             )
         }
     }
+    .map(|(path, _)| path)
     .map_err(|error| (error.into(), metric.arm_stats()))?;
     let mut joints: Vec<Joints<N>> = Vec::with_capacity(path.states.len());
     for pair in path.states.windows(2) {

@@ -23,8 +23,8 @@ use joint::plan_joint_counted;
 pub use joint::{Improvement, JointPlan, plan_joint_space, shortcut};
 pub use report::{PlanReport, Status, Waypoint};
 pub use settings::{
-    Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, PlannerSettings, PolicyKind,
-    SettingsError, SettingsFile, Space, parse_lookahead, time_limit,
+    ARA_WEIGHT_STEP, Algorithm, Choice, HeuristicKind, Lookahead, MetricKind, Planner,
+    PlannerSettings, PolicyKind, SettingsError, SettingsFile, Space, parse_lookahead, time_limit,
 };
 #[cfg(feature = "spatial")]
 pub use spatial::{
@@ -41,7 +41,8 @@ use crate::metric::{
     TaskArm, TaskLattice, weighted_length,
 };
 use crate::search::{
-    AStar, Dijkstra, Goal, GoalState, Heuristic, LraStar, Metric, Path, SearchError, Stats, Zero,
+    AStar, Ara, BoundedSolution, Dijkstra, Goal, GoalState, Heuristic, LraStar, Metric, Path,
+    SearchError, Stats, Zero,
 };
 
 /// Why [`plan_with`] or [`ArmPlanner`] found no plan.
@@ -256,17 +257,20 @@ pub fn plan_with<const N: usize>(
     start: &Pose,
     goal: &Pose,
 ) -> Result<ArmPlan<N>, PlanError> {
-    plan_counted(nodes, settings, start, goal).map_err(|(error, _)| error)
+    plan_counted(nodes, settings, start, goal)
+        .map(|(plan, _)| plan)
+        .map_err(|(error, _)| error)
 }
 
-/// [`plan_with`], with the table's work during the search beside an error (zero when the search
-/// did not start), so that a search without a path still reports it.
+/// [`plan_with`], with every solution the search found and its bound (see
+/// [`PlanReport::solutions`]), and with the table's work during the search beside an error (zero
+/// when the search did not start), so that a search without a path still reports it.
 pub(crate) fn plan_counted<const N: usize>(
     nodes: &ArmNodes<N>,
     settings: &PlannerSettings,
     start: &Pose,
     goal: &Pose,
-) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
+) -> Result<(ArmPlan<N>, Vec<BoundedSolution>), (PlanError, ArmStats)> {
     let unsearched = |error: PlanError| (error, ArmStats::default());
     if settings.classes > 1 {
         return plan_classes(nodes, settings, start, goal);
@@ -291,7 +295,7 @@ pub(crate) fn plan_counted<const N: usize>(
         }
     };
     let searched = |error: PlanError| (error, arm_stats);
-    let path = path.map_err(|e| searched(e.into()))?;
+    let (path, solutions) = path.map_err(|e| searched(e.into()))?;
     let executed = executed_nodes(nodes, &path.states)
         .map_err(|(cell, reason)| searched(PlanError::Replay { cell, reason }))?;
     let cost = if nodes.is_seeded() {
@@ -302,15 +306,18 @@ pub(crate) fn plan_counted<const N: usize>(
         path.cost
     };
     let lattice = nodes.lattice();
-    Ok(ArmPlan {
-        poses: path.states.iter().map(|&cell| lattice.pose(cell)).collect(),
-        cells: path.states,
-        joints: executed.iter().map(|node| node.q).collect(),
-        cost,
-        stats: path.stats,
-        arm_stats,
-        snapped_goal: None,
-    })
+    Ok((
+        ArmPlan {
+            poses: path.states.iter().map(|&cell| lattice.pose(cell)).collect(),
+            cells: path.states,
+            joints: executed.iter().map(|node| node.q).collect(),
+            cost,
+            stats: path.stats,
+            arm_stats,
+            snapped_goal: None,
+        },
+        solutions,
+    ))
 }
 
 /// [`plan_counted`] on the lattice of `settings.classes` configuration classes
@@ -321,7 +328,7 @@ fn plan_classes<const N: usize>(
     settings: &PlannerSettings,
     start: &Pose,
     goal: &Pose,
-) -> Result<ArmPlan<N>, (PlanError, ArmStats)> {
+) -> Result<(ArmPlan<N>, Vec<BoundedSolution>), (PlanError, ArmStats)> {
     let unsearched = |error: PlanError| (error, ArmStats::default());
     // Settings built by hand reach here unchecked (`ArmPlanner` checks them).
     settings.check(N).map_err(|e| unsearched(e.into()))?;
@@ -376,7 +383,7 @@ fn plan_classes<const N: usize>(
         }
     };
     let arm_stats = classes.stats().since(&before);
-    let path = found.map_err(|e| (e.map_states(|s| s.cell).into(), arm_stats))?;
+    let (path, solutions) = found.map_err(|e| (e.map_states(|s| s.cell).into(), arm_stats))?;
     // Every state of a path is usable: its edges were priced.
     let joints = path
         .states
@@ -390,23 +397,22 @@ fn plan_classes<const N: usize>(
             },
             arm_stats,
         ))?;
-    Ok(ArmPlan {
-        cells: path.states.iter().map(|s| s.cell).collect(),
-        poses: path.states.iter().map(|s| lattice.pose(s.cell)).collect(),
-        joints,
-        cost: path.cost,
-        stats: path.stats,
-        arm_stats,
-        snapped_goal: None,
-    })
+    Ok((
+        ArmPlan {
+            cells: path.states.iter().map(|s| s.cell).collect(),
+            poses: path.states.iter().map(|s| lattice.pose(s.cell)).collect(),
+            joints,
+            cost: path.cost,
+            stats: path.stats,
+            arm_stats,
+            snapped_goal: None,
+        },
+        solutions,
+    ))
 }
 
 /// The search `settings` name on the lattice of `nodes`, with `heuristic` (Dijkstra ignores
 /// it), and the arm table's work during it: planar and spatial arms alike.
-#[allow(
-    clippy::type_complexity,
-    reason = "the search's result and the table's work"
-)]
 fn search<const N: usize, A, const D: usize, H>(
     nodes: &ArmNodes<N, A, D>,
     metric: ArmMetric<'_, N, A, D>,
@@ -414,10 +420,7 @@ fn search<const N: usize, A, const D: usize, H>(
     settings: &PlannerSettings,
     start: CellOf<N, A, D>,
     goal: CellOf<N, A, D>,
-) -> (
-    Result<Path<CellOf<N, A, D>>, SearchError<CellOf<N, A, D>>>,
-    ArmStats,
-)
+) -> (Searched<CellOf<N, A, D>>, ArmStats)
 where
     A: TaskArm<N, D>,
     H: Heuristic<CellOf<N, A, D>>,
@@ -434,22 +437,40 @@ where
     (found, nodes.stats().since(&before))
 }
 
+/// A search's path with every solution found on the way, or why there is none.
+pub(crate) type Searched<S> = Result<(Path<S>, Vec<BoundedSolution>), SearchError<S>>;
+
 /// The search `settings` name on `lattice` from `start` to `goal`: Dijkstra (which ignores
-/// `heuristic`), weighted A\* or LRA\*, under the settings' limits. Task and joint space alike.
-fn run_search<L, M, H>(
+/// `heuristic`), weighted A\*, LRA\* or ARA\*, under the settings' limits. Task and joint space
+/// alike. Returns the path with every solution found on the way and its bound: ARA\*'s
+/// sequence, or the one path of the others. The one dispatch on [`Algorithm`]: sweeps use it
+/// too.
+pub(crate) fn run_search<L, M, H>(
     lattice: &L,
     metric: M,
     heuristic: H,
     settings: &PlannerSettings,
     start: &L::State,
     goal: impl Goal<L::State>,
-) -> Result<Path<L::State>, SearchError<L::State>>
+) -> Searched<L::State>
 where
     L: crate::search::Lattice,
     M: Metric<L::State, L::Edge>,
     H: Heuristic<L::State>,
 {
-    match settings.algorithm {
+    let route_dependent = metric.route_dependent();
+    // What a one-shot search proves: its weight for an admissible heuristic on costs that do
+    // not depend on the route (Dijkstra's is 1 whatever the heuristic), nothing otherwise.
+    let proven = if route_dependent {
+        f64::INFINITY
+    } else if settings.algorithm == Algorithm::Dijkstra {
+        1.0
+    } else if heuristic.admissibility().is_admissible() {
+        settings.weight
+    } else {
+        f64::INFINITY
+    };
+    let found = match settings.algorithm {
         Algorithm::Dijkstra => Dijkstra::new(lattice, metric)
             .limits(settings.limits)
             .search(start, goal),
@@ -461,7 +482,24 @@ where
             .weight(settings.weight)
             .limits(settings.limits)
             .search(start, goal),
-    }
+        Algorithm::Ara(_) => {
+            let first = settings.algorithm.initial_weight().unwrap_or(1.0);
+            let found = Ara::new(lattice, metric, heuristic)
+                .initial_weight(first)
+                .weight_step(ARA_WEIGHT_STEP)
+                .limits(settings.limits)
+                .search(start, goal)?;
+            return Ok((found.path, found.solutions));
+        }
+    }?;
+    let solution = BoundedSolution {
+        cost: found.cost,
+        bound: proven,
+        weight: settings.weight,
+        elapsed: found.stats.elapsed,
+        expansions: found.stats.expansions,
+    };
+    Ok((found, vec![solution]))
 }
 
 /// The cell type of an arm's lattice.

@@ -9,7 +9,7 @@ use super::{PlanError, PreparedQuery, SnappedGoal, Space};
 use crate::kinematics::{Joints, Pose};
 use crate::lattice::Se2Cell;
 use crate::metric::{ArmNodes, ArmStats};
-use crate::search::{SearchError, Stats};
+use crate::search::{BoundedSolution, SearchError, Stats};
 
 /// How a planning attempt ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -151,9 +151,15 @@ pub struct PlanReport {
     /// ([`ArmPlan::least_sigma_length`](super::ArmPlan::least_sigma_length)), when solved.
     pub least_sigma_length: Option<f64>,
     /// When the first path was found, seconds from the start of the search: the search's
-    /// elapsed time, earlier for an [anytime](super::plan_joint_anytime) plan; `None` when not
-    /// solved.
+    /// elapsed time, earlier for an [anytime](super::plan_joint_anytime) plan or ARA\*; `None`
+    /// when not solved.
     pub first_solution_seconds: Option<f64>,
+    /// Task space: every path the search found, in order, with its proven bound on the cost over
+    /// the optimum of the lattice: ARA\*'s sequence, or the one path of the other searches
+    /// (bound 1 for the optimal ones, the weight for weighted A\*; infinite where nothing is
+    /// proven: an inadmissible heuristic, the seeded policy). Empty in joint space and when not
+    /// solved.
+    pub solutions: Vec<BoundedSolution>,
 }
 
 impl<const N: usize> PreparedQuery<N> {
@@ -167,6 +173,7 @@ impl<const N: usize> PreparedQuery<N> {
         let nodes = &self.nodes;
         let (mut executed_sigma_length, mut least_sigma_length) = (None, None);
         let (mut lattice_cost, mut first_solution_seconds) = (None, None);
+        let mut solutions = Vec::new();
         let unsolved = |status, stats| (status, None, Vec::new(), stats);
         let outcome = if self.settings.space == Space::Joint {
             match self.plan_joint_counted() {
@@ -195,10 +202,16 @@ impl<const N: usize> PreparedQuery<N> {
             }
         } else {
             match self.plan_counted() {
-                Ok(plan) => {
+                Ok((plan, found)) => {
                     executed_sigma_length = Some(plan.executed_sigma_length(nodes.sigma()));
                     least_sigma_length = plan.least_sigma_length(nodes.arm(), nodes.sigma());
-                    first_solution_seconds = Some(plan.stats.elapsed.as_secs_f64());
+                    first_solution_seconds = Some(
+                        found
+                            .first()
+                            .map_or(plan.stats.elapsed, |first| first.elapsed)
+                            .as_secs_f64(),
+                    );
+                    solutions = found;
                     let path = plan
                         .cells
                         .iter()
@@ -237,8 +250,37 @@ impl<const N: usize> PreparedQuery<N> {
             executed_sigma_length,
             least_sigma_length,
             first_solution_seconds,
+            solutions,
         })
     }
+}
+
+/// The proven bound of the path found, and the sequence of an anytime search: one line each.
+pub(super) fn write_solutions(
+    f: &mut fmt::Formatter<'_>,
+    solutions: &[BoundedSolution],
+) -> fmt::Result {
+    let Some(last) = solutions.last() else {
+        return Ok(());
+    };
+    if last.bound.is_finite() {
+        writeln!(f, "bound: cost <= {} × the lattice optimum", last.bound)?;
+    } else {
+        writeln!(f, "bound: none proven")?;
+    }
+    if solutions.len() > 1 {
+        for solution in solutions {
+            writeln!(
+                f,
+                "  at {:.3} s (weight {}): cost {:.6}, bound {:.4}",
+                solution.elapsed.as_secs_f64(),
+                solution.weight,
+                solution.cost,
+                solution.bound
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// The path, one pose (heading in degrees) and configuration (degrees) a line.
@@ -283,6 +325,7 @@ impl fmt::Display for PlanReport {
         if let Some(snapped) = &self.snapped_goal {
             writeln!(f, "note: {snapped}")?;
         }
+        write_solutions(f, &self.solutions)?;
         if let (Some(executed), Some(least)) = (self.executed_sigma_length, self.least_sigma_length)
         {
             writeln!(

@@ -64,28 +64,63 @@ pub enum Algorithm {
     /// ([`INFINITE_LOOKAHEAD`] for LazySP). Needs the canonical IK policy: it refuses
     /// route-dependent costs.
     Lra(u32),
+    /// [`Ara`](crate::search::Ara), anytime repairing A\*, with the chosen heuristic: its first
+    /// weight `ε₀` in hundredths (300 for 3, the default), lowered by
+    /// [`ARA_WEIGHT_STEP`] an iteration to 1 or until the time limit.
+    Ara(u32),
 }
 
+/// How much ARA\*'s weight falls from one iteration to the next in a plan or a sweep.
+pub const ARA_WEIGHT_STEP: f64 = 0.5;
+
+/// The first weight of a bare `ara`, in hundredths.
+const ARA_DEFAULT_WEIGHT: u32 = 300;
+
+/// The largest first weight ARA\* takes, in hundredths.
+const ARA_MOST_WEIGHT: u32 = 100_000;
+
 impl Algorithm {
-    /// Parses `dijkstra`, `astar`, `lra` (α = 1), `lra:N` or `lra:inf`.
+    /// Parses `dijkstra`, `astar`, `lra` (α = 1), `lra:N`, `lra:inf`, `ara` (ε₀ = 3) or `ara:E`
+    /// (ε₀ = E ≥ 1, to two decimals).
     ///
     /// # Errors
     ///
     /// A message saying what is allowed.
     pub fn parse(text: &str) -> Result<Self, String> {
+        let unknown = || {
+            format!(
+                "`{text}` is not one of dijkstra | astar | lra | lra:N (N >= 1) | lra:inf | ara | \
+                 ara:E (E >= 1, to two decimals)"
+            )
+        };
         match text {
             "dijkstra" => Ok(Self::Dijkstra),
             "astar" => Ok(Self::AStar),
             "lra" => Ok(Self::Lra(1)),
-            _ => text
-                .strip_prefix("lra:")
-                .and_then(|alpha| parse_lookahead(alpha).ok())
-                .map(Self::Lra)
-                .ok_or_else(|| {
-                    format!(
-                        "`{text}` is not one of dijkstra | astar | lra | lra:N (N >= 1) | lra:inf"
-                    )
-                }),
+            "ara" => Ok(Self::Ara(ARA_DEFAULT_WEIGHT)),
+            _ => {
+                if let Some(alpha) = text.strip_prefix("lra:") {
+                    return parse_lookahead(alpha).map(Self::Lra).map_err(|_| unknown());
+                }
+                let weight = text.strip_prefix("ara:").ok_or_else(unknown)?;
+                let hundredths = weight
+                    .parse::<f64>()
+                    .ok()
+                    .map(|w| w * 100.0)
+                    .filter(|h| (h - h.round()).abs() < 1e-6)
+                    .map(f64::round)
+                    .filter(|h| (100.0..=f64::from(ARA_MOST_WEIGHT)).contains(h))
+                    .ok_or_else(unknown)?;
+                Ok(Self::Ara(hundredths as u32))
+            }
+        }
+    }
+
+    /// ARA\*'s first weight `ε₀`.
+    pub fn initial_weight(self) -> Option<f64> {
+        match self {
+            Self::Ara(hundredths) => Some(f64::from(hundredths) / 100.0),
+            _ => None,
         }
     }
 
@@ -105,15 +140,17 @@ impl Algorithm {
             Self::AStar => "astar".into(),
             Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
             Self::Lra(alpha) => format!("lra:{alpha}"),
+            Self::Ara(hundredths) => format!("ara:{}", f64::from(hundredths) / 100.0),
         }
     }
 
-    /// The name without the lookahead: `dijkstra`, `astar` or `lra`.
+    /// The name without the lookahead or first weight: `dijkstra`, `astar`, `lra` or `ara`.
     pub const fn family(self) -> &'static str {
         match self {
             Self::Dijkstra => "dijkstra",
             Self::AStar => "astar",
             Self::Lra(_) => "lra",
+            Self::Ara(_) => "ara",
         }
     }
 
@@ -123,6 +160,84 @@ impl Algorithm {
             Self::Lra(alpha) => Some(alpha),
             _ => None,
         }
+    }
+}
+
+/// A planner as a sweep's `--planners` and the `plan` command's `--algorithm` name it: an
+/// [`Algorithm`] and A\*'s weight. `astar:W` is weighted A\* (`W ≥ 1`); every other name is
+/// [`Algorithm::parse`]'s, with weight 1.
+///
+/// # Example
+///
+/// ```
+/// use covplan::planner::{Algorithm, Planner};
+///
+/// let weighted = Planner::parse("astar:1.5")?;
+/// assert_eq!((weighted.algorithm, weighted.weight), (Algorithm::AStar, 1.5));
+/// assert_eq!(weighted.name(), "astar:1.5");
+/// assert_eq!(Planner::parse("lra:4")?, Planner::from(Algorithm::Lra(4)));
+/// # Ok::<(), String>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Planner {
+    /// The search.
+    pub algorithm: Algorithm,
+    /// A\*'s weight ([`PlannerSettings::weight`]); 1 for every other algorithm.
+    pub weight: f64,
+}
+
+impl Planner {
+    /// Parses `astar:W` or any name [`Algorithm::parse`] takes.
+    ///
+    /// # Errors
+    ///
+    /// A message saying what is allowed.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let Some(weight) = text.strip_prefix("astar:") else {
+            return Algorithm::parse(text).map(Self::from);
+        };
+        match weight.parse::<f64>() {
+            Ok(weight) if weight.is_finite() && weight >= 1.0 => Ok(Self {
+                algorithm: Algorithm::AStar,
+                weight,
+            }),
+            _ => Err(format!(
+                "`{text}`: weighted A* is astar:W with a weight W, finite and >= 1"
+            )),
+        }
+    }
+
+    /// Parses a comma-separated list.
+    ///
+    /// # Errors
+    ///
+    /// As [`parse`](Self::parse), for the first bad entry.
+    pub fn parse_list(text: &str) -> Result<Vec<Self>, String> {
+        text.split(',').map(|p| Self::parse(p.trim())).collect()
+    }
+
+    /// The name [`parse`](Self::parse) reads back: `astar:W` for a weight above 1.
+    pub fn name(&self) -> String {
+        if self.weight > 1.0 {
+            format!("{}:{}", self.algorithm.name(), self.weight)
+        } else {
+            self.algorithm.name()
+        }
+    }
+}
+
+impl From<Algorithm> for Planner {
+    fn from(algorithm: Algorithm) -> Self {
+        Self {
+            algorithm,
+            weight: 1.0,
+        }
+    }
+}
+
+impl fmt::Display for Planner {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
     }
 }
 
@@ -413,6 +528,8 @@ impl PlannerSettings {
         (self.space == Space::Joint || self.ik == PolicyKind::Canonical)
             && !self.anytime
             && self.weight <= 1.0
+            // ARA* stopped by a limit returns its best path so far.
+            && !(matches!(self.algorithm, Algorithm::Ara(_)) && self.limits != Limits::default())
             && (self.algorithm == Algorithm::Dijkstra || self.heuristic.is_admissible())
     }
 
@@ -677,7 +794,10 @@ impl TryFrom<SettingsFile> for PlannerSettings {
 impl From<PlannerSettings> for SettingsFile {
     fn from(settings: PlannerSettings) -> Self {
         SettingsFile {
-            algorithm: Some(settings.algorithm.family().into()),
+            algorithm: Some(match settings.algorithm {
+                Algorithm::Ara(_) => settings.algorithm.name(),
+                _ => settings.algorithm.family().into(),
+            }),
             lookahead: settings.algorithm.lookahead().map(|alpha| match alpha {
                 INFINITE_LOOKAHEAD => Lookahead::Word("inf".into()),
                 alpha => Lookahead::Count(i64::from(alpha)),
@@ -746,7 +866,7 @@ impl fmt::Display for PlannerSettings {
     serde(deny_unknown_fields)
 )]
 pub struct SettingsFile {
-    /// `dijkstra | astar | lra` (or `lra:N`, `lra:inf`).
+    /// `dijkstra | astar | lra | ara` (or `lra:N`, `lra:inf`, `ara:E`).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub algorithm: Option<String>,
     /// LRA\*'s lookahead: an integer ≥ 1, or `"inf"`.

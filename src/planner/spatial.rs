@@ -100,7 +100,7 @@ pub fn plan_spatial<const N: usize>(
             search(nodes, metric, heuristic, settings, start, goal)
         }
     };
-    let path = found?;
+    let (path, _) = found?;
     let executed = executed_nodes(nodes, &path.states)
         .map_err(|(cell, reason)| PlanError::SpatialReplay { cell, reason })?;
     let cost = if nodes.is_seeded() {
@@ -337,7 +337,8 @@ pub fn plan_spatial_joint_space<const N: usize>(
             let heuristic = RoadmapDistance::new(&roadmap, sigma, &goal_nodes);
             run_search(&roadmap, metric, heuristic, settings, &start_node, at_goal)
         }
-    }?;
+    }
+    .map(|(path, _)| path)?;
     let least_found = usable
         .iter()
         .map(|q| sigma.norm(&arm.step(start, q)))

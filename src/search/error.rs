@@ -228,6 +228,12 @@ pub enum SearchError<S> {
         /// The weight given.
         weight: f64,
     },
+    /// ARA\*'s weight step is not a finite number > 0.
+    #[error("weight step {step} is invalid: ARA* lowers its weight by a finite step > 0")]
+    InvalidWeightStep {
+        /// The step given.
+        step: f64,
+    },
 }
 
 impl<S> SearchError<S> {
@@ -304,6 +310,7 @@ impl<S> SearchError<S> {
             Self::RouteDependentMetric => E::RouteDependentMetric,
             Self::InvalidLookahead => E::InvalidLookahead,
             Self::InvalidWeight { weight } => E::InvalidWeight { weight },
+            Self::InvalidWeightStep { step } => E::InvalidWeightStep { step },
         }
     }
 

@@ -10,6 +10,7 @@
 //! | --- | --- | --- |
 //! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
+//! | [`Ara`] (ARA\*, anytime: ε falls to 1, each path with a proven bound) | `ara.rs` | lattice, metric, heuristic |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
 //! | [`LazySp`] (LazySP with the Forward, Reverse, Alternate or Expand [`Selector`]) | `lazysp.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`], [`astar_fn_consistent`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
@@ -25,6 +26,7 @@
 //! queries share, so that each costs what it touches). Any other lattice gets a fast (Fx) hash
 //! map. An index spares a hash lookup per edge, so index your lattice if you can.
 
+mod ara;
 mod astar;
 mod cache;
 mod closures;
@@ -41,6 +43,7 @@ use std::fmt::Debug;
 use std::hash::Hash;
 use std::time::Duration;
 
+pub use ara::{AnytimePath, Ara, BoundedSolution};
 pub use astar::AStar;
 pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, astar_fn_consistent, dijkstra_fn};

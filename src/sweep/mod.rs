@@ -40,11 +40,10 @@ use serde::{Deserialize, Serialize};
 pub use memory::PeakAllocator;
 
 use crate::lattice::{Grid, GridDistance, Neighbourhood, movingai};
-use crate::planner::{Algorithm, Space};
+use crate::planner::{Algorithm, Planner, PlannerSettings, Searched, Space, run_search};
 use crate::scenario::Problem;
 use crate::search::{
-    AStar, Dijkstra, GoalState, Heuristic, Lattice, Limits, LraStar, Metric, Path as Found,
-    SearchError, Stats, Zero,
+    BoundedSolution, GoalState, Heuristic, Lattice, Limits, Metric, SearchError, Stats, Zero,
 };
 use families::{BoxPlacement, StraightLineTo, part_conn, unit_square, unit_square_boxes};
 
@@ -233,6 +232,8 @@ pub struct Job {
     pub problem: ProblemSpec,
     /// The planner.
     pub planner: Algorithm,
+    /// A\*'s weight ([`Planner::weight`]); 1 for the other planners.
+    pub weight: f64,
     /// The seed of the problem instance.
     pub seed: u64,
     /// The repetition, from 0.
@@ -241,7 +242,12 @@ pub struct Job {
 
 /// The whole sweep: every problem × planner × seed (`0..seeds`, or each scenario of a MovingAI
 /// map) × run (`0..runs`), problems outermost.
-pub fn jobs(problems: &[ProblemSpec], planners: &[Algorithm], seeds: u64, runs: u32) -> Vec<Job> {
+pub fn jobs<P: Copy + Into<Planner>>(
+    problems: &[ProblemSpec],
+    planners: &[P],
+    seeds: u64,
+    runs: u32,
+) -> Vec<Job> {
     let mut all = Vec::new();
     for problem in problems {
         let instances = match problem {
@@ -249,12 +255,14 @@ pub fn jobs(problems: &[ProblemSpec], planners: &[Algorithm], seeds: u64, runs: 
             _ => seeds,
         };
         for seed in 0..instances {
-            for planner in planners {
+            for &planner in planners {
+                let planner: Planner = planner.into();
                 for run in 0..runs {
                     all.push(Job {
                         index: all.len(),
                         problem: problem.clone(),
-                        planner: *planner,
+                        planner: planner.algorithm,
+                        weight: planner.weight,
                         seed,
                         run,
                     });
@@ -316,7 +324,7 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
 pub struct Record {
     /// The job's position in the sweep.
     pub job: usize,
-    /// The planner, as [`Algorithm::name`] writes it.
+    /// The planner, as [`Planner::name`] writes it (`astar:1.5` for weighted A\*).
     pub planner: String,
     /// LRA\*'s lookahead (`u32::MAX` for ∞); empty for the others.
     pub lookahead: Option<u32>,
@@ -347,6 +355,17 @@ pub struct Record {
     /// goes on improving it until its budget is spent. Empty when none was found.
     #[serde(default)]
     pub time_first_solution: Option<f64>,
+    /// The proven bound on `cost` over the optimum of the problem's graph: 1 for the optimal
+    /// planners, the weight for weighted A\*, ARA\*'s last bound (above 1 when a time limit
+    /// stopped it). Empty when not solved or when nothing is proven (an inadmissible
+    /// heuristic, the seeded policy, an anytime joint-space plan).
+    #[serde(default)]
+    pub bound: Option<f64>,
+    /// Every solution the planner found, in order: `seconds:cost:bound` separated by `;`
+    /// (the bound `inf` where none is proven). One for the one-shot planners, ARA\*'s
+    /// sequence: its anytime curve.
+    #[serde(default, with = "curve")]
+    pub anytime: Vec<CurvePoint>,
     /// Time spent evaluating edges (inverse kinematics, collision checks, true costs), seconds.
     pub time_evaluating: f64,
     /// The rest: the search itself, seconds.
@@ -386,6 +405,71 @@ pub struct Record {
     pub version: String,
 }
 
+/// One solution of an anytime curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    /// When it was found, seconds from the start of the search.
+    pub seconds: f64,
+    /// Its cost.
+    pub cost: f64,
+    /// Its proven bound on the cost over the optimum; infinite where none is proven.
+    pub bound: f64,
+}
+
+impl From<&BoundedSolution> for CurvePoint {
+    fn from(solution: &BoundedSolution) -> Self {
+        Self {
+            seconds: solution.elapsed.as_secs_f64(),
+            cost: solution.cost,
+            bound: solution.bound,
+        }
+    }
+}
+
+/// The text form of an anytime curve in CSV and JSON lines: `seconds:cost:bound;…`.
+mod curve {
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    use super::CurvePoint;
+
+    pub(super) fn serialize<S: Serializer>(
+        points: &[CurvePoint],
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        let text: Vec<String> = points
+            .iter()
+            .map(|p| format!("{}:{}:{}", p.seconds, p.cost, p.bound))
+            .collect();
+        serializer.serialize_str(&text.join(";"))
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Vec<CurvePoint>, D::Error> {
+        let text = String::deserialize(deserializer)?;
+        text.split(';')
+            .filter(|point| !point.is_empty())
+            .map(|point| {
+                let numbers: Vec<f64> = point
+                    .split(':')
+                    .map(str::parse)
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| D::Error::custom(format!("anytime point `{point}`")))?;
+                match numbers[..] {
+                    [seconds, cost, bound] => Ok(CurvePoint {
+                        seconds,
+                        cost,
+                        bound,
+                    }),
+                    _ => Err(D::Error::custom(format!(
+                        "anytime point `{point}`: seconds:cost:bound"
+                    ))),
+                }
+            })
+            .collect()
+    }
+}
+
 /// What a run found, before it becomes a record.
 struct Outcome {
     status: &'static str,
@@ -401,22 +485,25 @@ struct Outcome {
     sigma_lengths: (Option<f64>, Option<f64>),
     /// When the first path was found, seconds, if earlier than the end (an anytime plan).
     first_solution: Option<f64>,
+    /// Every solution found, with its bound.
+    solutions: Vec<BoundedSolution>,
     error: Option<String>,
 }
 
 impl Outcome {
-    fn of<S: std::fmt::Debug>(
-        found: Result<Found<S>, SearchError<S>>,
-        evaluating: Duration,
-    ) -> Self {
+    fn of<S: std::fmt::Debug>(found: Searched<S>, evaluating: Duration) -> Self {
+        let mut solutions = Vec::new();
         let (status, cost, path_edges, stats, error) = match found {
-            Ok(path) => (
-                "solved",
-                Some(path.cost),
-                Some(path.states.len().saturating_sub(1) as u64),
-                path.stats,
-                None,
-            ),
+            Ok((path, found)) => {
+                solutions = found;
+                (
+                    "solved",
+                    Some(path.cost),
+                    Some(path.states.len().saturating_sub(1) as u64),
+                    path.stats,
+                    None,
+                )
+            }
             Err(SearchError::NoPath { stats }) => ("no_path", None, None, stats, None),
             Err(SearchError::TimeLimit { stats, .. }) => ("time_limit", None, None, stats, None),
             Err(SearchError::ExpansionLimit { stats, .. }) => {
@@ -439,7 +526,8 @@ impl Outcome {
             cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits,
             collision_checks: 0,
             sigma_lengths: (None, None),
-            first_solution: None,
+            first_solution: solutions.first().map(|first| first.elapsed.as_secs_f64()),
+            solutions,
             stats,
             error,
         }
@@ -547,6 +635,7 @@ impl Job {
             planning.limits.time_limit = limits.time_limit;
         }
         planning.algorithm = self.planner;
+        planning.weight = self.weight;
         match problem.solve(false) {
             Ok(solution) => {
                 let m = &solution.plan.stats.metric;
@@ -567,6 +656,7 @@ impl Job {
                         solution.plan.least_sigma_length,
                     ),
                     first_solution: solution.plan.first_solution_seconds,
+                    solutions: solution.plan.solutions.clone(),
                     stats: solution.plan.stats,
                     error: None,
                 }
@@ -584,31 +674,36 @@ impl Job {
         start: &L::State,
         goal: L::State,
         limits: Limits,
-    ) -> Result<Found<L::State>, SearchError<L::State>>
+    ) -> Searched<L::State>
     where
         L: Lattice,
         M: Metric<L::State, L::Edge>,
         H: Heuristic<L::State>,
     {
-        let target = GoalState(goal);
-        match self.planner {
-            Algorithm::Dijkstra => Dijkstra::new(lattice, metric)
-                .limits(limits)
-                .search(start, target),
-            Algorithm::AStar => AStar::new(lattice, metric, heuristic)
-                .limits(limits)
-                .search(start, target),
-            Algorithm::Lra(alpha) => LraStar::new(lattice, metric, heuristic)
-                .lookahead(alpha)
-                .limits(limits)
-                .search(start, target),
-        }
+        let settings = PlannerSettings {
+            algorithm: self.planner,
+            weight: self.weight,
+            limits,
+            ..PlannerSettings::default()
+        };
+        run_search(
+            lattice,
+            metric,
+            heuristic,
+            &settings,
+            start,
+            GoalState(goal),
+        )
     }
 
     /// The planner as records name it: an anytime plan of a scenario is `anytime:NAME`, and
     /// `anytime:NAME@Ts` under a time limit of `T` seconds (a budget, as a peer's records say).
     fn planner_name(&self, time_limit: Option<Duration>) -> String {
-        let name = self.planner.name();
+        let name = Planner {
+            algorithm: self.planner,
+            weight: self.weight,
+        }
+        .name();
         match &self.problem {
             ProblemSpec::Scenario { problem, .. } if problem.planning.anytime => {
                 match time_limit.or(problem.planning.limits.time_limit) {
@@ -638,6 +733,12 @@ impl Job {
             time_total: total,
             time_first_solution: (outcome.status == "solved")
                 .then(|| outcome.first_solution.unwrap_or(total).min(total)),
+            bound: outcome
+                .solutions
+                .last()
+                .map(|last| last.bound)
+                .filter(|bound| bound.is_finite() && outcome.status == "solved"),
+            anytime: outcome.solutions.iter().map(CurvePoint::from).collect(),
             time_evaluating: evaluating,
             time_searching: total - evaluating,
             expansions: outcome.stats.expansions,
@@ -668,6 +769,7 @@ fn failed(error: String) -> Outcome {
         collision_checks: 0,
         sigma_lengths: (None, None),
         first_solution: None,
+        solutions: Vec::new(),
         error: Some(error),
     }
 }
