@@ -36,7 +36,8 @@ use covplan::scenario::{Problem, Solution};
 struct Args {
     /// The scenario file (TOML); see `scenarios/` and the `covplan::scenario` docs.
     scenario: PathBuf,
-    /// The search: dijkstra | astar | lra | lra:N | lra:inf [default: astar]
+    /// The search: dijkstra | astar | astar:W (weighted A*) | lra | lra:N | lra:inf | ara (ARA*,
+    /// first weight 3) | ara:E [default: astar]
     #[arg(long)]
     algorithm: Option<String>,
     /// LRA*'s lookahead: an integer >= 1, or inf (LazySP) [default: 1]

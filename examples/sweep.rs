@@ -22,7 +22,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use covplan::planner::{Algorithm, Choice, Space};
+use covplan::planner::{Choice, Planner, Space};
 use covplan::sweep::{
     Job, PeakAllocator, ProblemSpec, Record, jobs, parse_shard, records, shard, summary,
 };
@@ -44,9 +44,10 @@ struct Args {
     /// PATH.scen, or the .scen file), one job per scenario whatever --seeds says.
     #[arg(long, alias = "problems", value_delimiter = ',', value_parser = ProblemSpec::family)]
     families: Vec<ProblemSpec>,
-    /// Planners: dijkstra, astar, lra:N, lra:inf (comma-separated).
-    #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Algorithm::parse)]
-    planners: Vec<Algorithm>,
+    /// Planners (comma-separated): dijkstra, astar, astar:W (weighted A*, W >= 1), lra:N,
+    /// lra:inf, ara (ARA*, first weight 3) or ara:E (first weight E).
+    #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Planner::parse)]
+    planners: Vec<Planner>,
     /// Plan each scenario file in these spaces (comma-separated: task, joint) instead of the
     /// space its `[planner]` table names; a joint-space problem is recorded as `NAME@joint`.
     #[arg(long, value_delimiter = ',', value_parser = Space::parse)]

@@ -544,13 +544,16 @@ impl PlannerSettings {
         let mut next = *self;
         let invalid = |key, message: String| SettingsError::Invalid { key, message };
         if let Some(name) = &file.algorithm {
-            let algorithm = Algorithm::parse(name).map_err(|m| invalid("algorithm", m))?;
+            let planner = Planner::parse(name).map_err(|m| invalid("algorithm", m))?;
             // A bare `lra` keeps the lookahead already set, so that overriding the algorithm
             // alone does not reset it.
             next.algorithm = match (name.as_str(), next.algorithm) {
                 ("lra", Algorithm::Lra(alpha)) => Algorithm::Lra(alpha),
-                _ => algorithm,
+                _ => planner.algorithm,
             };
+            if planner.weight > 1.0 {
+                next.weight = planner.weight;
+            }
         }
         if let Some(lookahead) = &file.lookahead {
             next.algorithm = Algorithm::Lra(lookahead_for(next.algorithm, lookahead)?);
@@ -866,7 +869,7 @@ impl fmt::Display for PlannerSettings {
     serde(deny_unknown_fields)
 )]
 pub struct SettingsFile {
-    /// `dijkstra | astar | lra | ara` (or `lra:N`, `lra:inf`, `ara:E`).
+    /// `dijkstra | astar | lra | ara` (or `astar:W`, `lra:N`, `lra:inf`, `ara:E`).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub algorithm: Option<String>,
     /// LRA\*'s lookahead: an integer ≥ 1, or `"inf"`.

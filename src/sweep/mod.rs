@@ -521,7 +521,8 @@ impl Outcome {
             status,
             cost,
             path_edges,
-            optimal: true,
+            // Proven optimal where solved; any complete planner agrees where none is.
+            optimal: solutions.last().is_none_or(|last| last.bound <= 1.0),
             evaluating,
             cache_hits: stats.lazy.cache_hits + stats.metric.edge_cache_hits,
             collision_checks: 0,
@@ -615,12 +616,15 @@ impl Job {
             limits,
         );
         let mut outcome = Outcome::of(found, timed.time.get());
+        // A bounded planner's length may exceed the optimum by its bound, no more.
+        let bound = outcome.solutions.last().map_or(1.0, |last| last.bound);
         if let Some(cost) = outcome.cost
-            && (cost - scenario.optimal).abs() > scenario.tolerance
+            && (cost < scenario.optimal - scenario.tolerance
+                || cost > bound * scenario.optimal + scenario.tolerance)
         {
             outcome.status = "error";
             outcome.error = Some(format!(
-                "length {cost}, where the .scen file gives {} for scenario {}",
+                "length {cost}, where the .scen file gives {} for scenario {} (bound {bound})",
                 scenario.optimal, self.seed
             ));
         }

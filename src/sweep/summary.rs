@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::Record;
-use crate::planner::Algorithm;
+use crate::planner::{Algorithm, Planner};
 use crate::render::{RenderError, Series, box_plot, line_chart};
 use crate::search::INFINITE_LOOKAHEAD;
 
@@ -110,18 +110,22 @@ pub fn table(records: &[Record]) -> BTreeMap<String, Vec<Line>> {
     tables
 }
 
-/// A planner name ordered as planners are (Dijkstra, A\*, LRA\* by lookahead); unknown names
-/// last, by name.
+/// A planner name ordered as planners are (Dijkstra, A\* by weight, LRA\* by lookahead, ARA\*);
+/// unknown names last, by name.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct PlannerKey {
     unknown: bool,
-    spec: Option<Algorithm>,
+    /// The algorithm and the bits of its weight (which order as the weights do: they are
+    /// positive).
+    spec: Option<(Algorithm, u64)>,
     name: String,
 }
 
 impl PlannerKey {
     fn of(name: &str) -> Self {
-        let spec = Algorithm::parse(name).ok();
+        let spec = Planner::parse(name)
+            .ok()
+            .map(|planner| (planner.algorithm, planner.weight.to_bits()));
         Self {
             unknown: spec.is_none(),
             spec,
@@ -291,7 +295,7 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
         let lazy: Vec<(u32, Vec<&Record>)> = by_planner
             .iter()
             .filter_map(|(key, runs)| match key.spec {
-                Some(Algorithm::Lra(alpha)) => Some((alpha, runs.clone())),
+                Some((Algorithm::Lra(alpha), _)) => Some((alpha, runs.clone())),
                 _ => None,
             })
             .collect();
