@@ -314,6 +314,7 @@ where
     ) -> Result<(), SearchError<L::State>> {
         let lattice = self.lattice;
         let route_dependent = self.metric.route_dependent();
+        let final_consistent = self.consistent && self.weight <= 1.0;
         let mut successors = Vec::new();
         let mut reached = Vec::new();
         while let Some((slot, key)) = queue.pop(|_| false, &mut stats.stale_pops) {
@@ -346,12 +347,17 @@ where
             store.open_successors(lattice, &state, &successors, false, &mut reached)?;
             for &(next_slot, position) in &reached {
                 let (next, edge) = &successors[position as usize];
+                let next_node = *store.record(next_slot);
+                if final_consistent && next_node.closed_in == iteration {
+                    // As in A*: under a consistent heuristic at ε = 1 no edge can improve a
+                    // state expanded in this iteration, so the edge is not evaluated.
+                    continue;
+                }
                 let Some(cost) = evaluate(self.metric, (&state, next, *edge), stats, budget)?
                 else {
                     continue;
                 };
                 let g = extended(node.g, cost, (&state, next), stats, budget)?;
-                let next_node = *store.record(next_slot);
                 if g >= next_node.g {
                     continue;
                 }
