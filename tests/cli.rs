@@ -153,3 +153,36 @@ fn a_spatial_file_is_planned_with_the_same_options_and_codes() {
     }
     std::fs::remove_file(&file).unwrap();
 }
+
+#[test]
+fn ara_and_weighted_astar_report_their_bounds() {
+    let ara = plan(&["scenarios/three-link.toml", "--algorithm", "ara"]);
+    let text = String::from_utf8_lossy(&ara.stdout);
+    assert_eq!(code(&ara), 0, "{text}");
+    assert!(
+        text.contains("bound: cost <= 1 × the lattice optimum"),
+        "{text}"
+    );
+    assert!(
+        text.contains("(weight 3): cost"),
+        "the anytime sequence, from weight 3: {text}"
+    );
+    let weighted = plan(&["scenarios/three-link.toml", "--algorithm", "astar:2"]);
+    let text = String::from_utf8_lossy(&weighted.stdout);
+    assert!(
+        text.contains("bound: cost <= 2 × the lattice optimum"),
+        "{text}"
+    );
+    let json = plan(&[
+        "scenarios/three-link.toml",
+        "--algorithm",
+        "ara:2",
+        "--json",
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&json.stdout).expect("JSON");
+    let solutions = report["solutions"].as_array().expect("solutions");
+    assert_eq!(solutions[0]["weight"], 2.0);
+    assert_eq!(solutions.last().unwrap()["bound"], 1.0);
+    let refused = plan(&["scenarios/three-link.toml", "--algorithm", "ara:0.5"]);
+    assert_eq!(code(&refused), 2, "a bad planner name on the command line");
+}

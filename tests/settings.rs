@@ -219,3 +219,42 @@ fn the_plan_help_lists_every_setting_with_its_default() {
         assert!(help.contains(&names), "{names} missing from\n{help}");
     }
 }
+
+/// ARA\* and weighted A\* by name: `ara:E` keeps its first weight through TOML, `astar:W` sets the
+/// weight, and a first weight below 1 or a weight on ARA\* is refused with the key.
+#[test]
+fn ara_and_weighted_astar_names_in_settings() {
+    let ara: PlannerSettings = toml::from_str("algorithm = \"ara:2.5\"").unwrap();
+    assert_eq!(ara.algorithm, Algorithm::Ara(250));
+    assert_eq!(ara.algorithm.initial_weight(), Some(2.5));
+    assert_eq!(ara.algorithm.name(), "ara:2.5");
+    let back: PlannerSettings = toml::from_str(&toml::to_string(&ara).unwrap()).unwrap();
+    assert_eq!(back, ara);
+    assert!(
+        !PlannerSettings {
+            limits: Limits {
+                time_limit: Some(Duration::from_millis(5)),
+                ..Limits::default()
+            },
+            ..ara
+        }
+        .is_optimal()
+    );
+    assert!(ara.is_optimal(), "ARA* without a limit runs to the optimum");
+    let bare: PlannerSettings = toml::from_str("algorithm = \"ara\"").unwrap();
+    assert_eq!(bare.algorithm, Algorithm::Ara(300));
+    let weighted: PlannerSettings = toml::from_str("algorithm = \"astar:1.5\"").unwrap();
+    assert_eq!(
+        (weighted.algorithm, weighted.weight),
+        (Algorithm::AStar, 1.5)
+    );
+    assert!(!weighted.is_optimal());
+    for (text, key) in [
+        ("algorithm = \"ara:0.5\"", "algorithm"),
+        ("algorithm = \"astar:0.5\"", "algorithm"),
+        ("algorithm = \"ara\"\nweight = 2", "weight"),
+    ] {
+        let error = toml::from_str::<PlannerSettings>(text).unwrap_err();
+        assert!(error.to_string().contains(key), "{text}: {error}");
+    }
+}

@@ -721,3 +721,64 @@ fn the_movingai_family_runs_every_scenario_and_checks_its_length() {
     let missing = ProblemSpec::family("movingai:no/such.map").unwrap_err();
     assert!(missing.contains("no/such.map"), "{missing}");
 }
+
+/// Weighted A\* and ARA\* by name: each record carries the planner's bound and its anytime
+/// curve, both survive CSV and JSON lines, bounded planners stay within their bound of
+/// Dijkstra's cost, and only the proven-optimal runs are cross-checked.
+#[test]
+fn bounded_planners_record_their_bounds_and_curves() {
+    use covplan::planner::Planner;
+    let list = Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5").unwrap();
+    let names: Vec<String> = list.iter().map(Planner::name).collect();
+    assert_eq!(names, ["dijkstra", "astar:2.5", "ara:3", "ara:1.5"]);
+    let problems = [ProblemSpec::Grid { side: 60 }, ProblemSpec::PartConn];
+    let all: Vec<Record> = jobs(&problems, &list, 2, 1)
+        .iter()
+        .map(|job| job.run(None))
+        .collect();
+    assert!(disagreements(&all).is_empty(), "{:?}", disagreements(&all));
+    for problem in ["grid:60", "partconn"] {
+        for seed in 0..2 {
+            let of = |planner: &str| {
+                all.iter()
+                    .find(|r| r.problem == problem && r.seed == seed && r.planner == planner)
+                    .unwrap_or_else(|| panic!("no {planner} run of {problem} seed {seed}"))
+            };
+            let optimum = of("dijkstra").cost.unwrap();
+            assert_eq!(of("dijkstra").bound, Some(1.0));
+            let weighted = of("astar:2.5");
+            assert_eq!(weighted.bound, Some(2.5));
+            assert!(!weighted.optimal, "not proven optimal, whatever its cost");
+            assert!(weighted.cost.unwrap() <= 2.5 * optimum + 1e-9);
+            for name in ["ara:3", "ara:1.5"] {
+                let ara = of(name);
+                assert!((ara.cost.unwrap() - optimum).abs() <= 1e-9 * (1.0 + optimum));
+                assert_eq!((ara.bound, ara.optimal), (Some(1.0), true));
+                let curve = &ara.anytime;
+                assert!(!curve.is_empty());
+                let last = curve.last().unwrap();
+                assert!((last.cost - ara.cost.unwrap()).abs() < 1e-12);
+                for pair in curve.windows(2) {
+                    assert!(pair[1].seconds >= pair[0].seconds && pair[1].cost <= pair[0].cost);
+                }
+                for point in curve {
+                    assert!(point.cost <= point.bound * optimum * (1.0 + 1e-12));
+                }
+                let first = ara.time_first_solution.unwrap();
+                assert!((first - curve[0].seconds).abs() < 1e-12 && first <= ara.time_total);
+            }
+        }
+    }
+    let scratch = Scratch::new("bounded");
+    let file = scratch.0.join("records.csv");
+    records::write_csv(&file, &all).unwrap();
+    assert_eq!(records::read_csv(&file).unwrap(), all);
+    let file = scratch.0.join("records.jsonl");
+    records::write_jsonl(&file, &all).unwrap();
+    assert_eq!(records::read_jsonl(&file).unwrap(), all);
+    // A bad weight is refused with the form.
+    for bad in ["astar:0.5", "astar:x", "ara:0.9", "ara:1.001", "ara:"] {
+        let refused = Planner::parse(bad).unwrap_err();
+        assert!(refused.contains(&format!("`{bad}`")), "{refused}");
+    }
+}
