@@ -45,7 +45,8 @@ struct Args {
     #[arg(long, alias = "problems", value_delimiter = ',', value_parser = ProblemSpec::family)]
     families: Vec<ProblemSpec>,
     /// Planners (comma-separated): dijkstra, astar, astar:W (weighted A*, W >= 1), lra:N,
-    /// lra:inf, ara (ARA*, first weight 3) or ara:E (first weight E).
+    /// lra:inf, ara (ARA*, first weight 3), ara:E (first weight E), focal (focal search,
+    /// w = 2) or focal:W.
     #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Planner::parse)]
     planners: Vec<Planner>,
     /// Plan each scenario file in these spaces (comma-separated: task, joint) instead of the

@@ -226,7 +226,7 @@ fn the_plan_help_lists_every_setting_with_its_default() {
 fn ara_and_weighted_astar_names_in_settings() {
     let ara: PlannerSettings = toml::from_str("algorithm = \"ara:2.5\"").unwrap();
     assert_eq!(ara.algorithm, Algorithm::Ara(250));
-    assert_eq!(ara.algorithm.initial_weight(), Some(2.5));
+    assert_eq!(ara.algorithm.name_weight(), Some(2.5));
     assert_eq!(ara.algorithm.name(), "ara:2.5");
     let back: PlannerSettings = toml::from_str(&toml::to_string(&ara).unwrap()).unwrap();
     assert_eq!(back, ara);
@@ -243,6 +243,15 @@ fn ara_and_weighted_astar_names_in_settings() {
     assert!(ara.is_optimal(), "ARA* without a limit runs to the optimum");
     let bare: PlannerSettings = toml::from_str("algorithm = \"ara\"").unwrap();
     assert_eq!(bare.algorithm, Algorithm::Ara(300));
+    let focal: PlannerSettings = toml::from_str("algorithm = \"focal:1.25\"").unwrap();
+    assert_eq!(focal.algorithm, Algorithm::Focal(125));
+    assert_eq!(
+        toml::from_str::<PlannerSettings>(&toml::to_string(&focal).unwrap()).unwrap(),
+        focal
+    );
+    assert!(!focal.is_optimal());
+    let exact: PlannerSettings = toml::from_str("algorithm = \"focal:1\"").unwrap();
+    assert!(exact.is_optimal(), "focal search at weight 1 is optimal");
     let weighted: PlannerSettings = toml::from_str("algorithm = \"astar:1.5\"").unwrap();
     assert_eq!(
         (weighted.algorithm, weighted.weight),
@@ -251,6 +260,7 @@ fn ara_and_weighted_astar_names_in_settings() {
     assert!(!weighted.is_optimal());
     for (text, key) in [
         ("algorithm = \"ara:0.5\"", "algorithm"),
+        ("algorithm = \"focal:1.234\"", "algorithm"),
         ("algorithm = \"astar:0.5\"", "algorithm"),
         ("algorithm = \"ara\"\nweight = 2", "weight"),
     ] {

@@ -728,9 +728,12 @@ fn the_movingai_family_runs_every_scenario_and_checks_its_length() {
 #[test]
 fn bounded_planners_record_their_bounds_and_curves() {
     use covplan::planner::Planner;
-    let list = Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5").unwrap();
+    let list = Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5,focal:1.5").unwrap();
     let names: Vec<String> = list.iter().map(Planner::name).collect();
-    assert_eq!(names, ["dijkstra", "astar:2.5", "ara:3", "ara:1.5"]);
+    assert_eq!(
+        names,
+        ["dijkstra", "astar:2.5", "ara:3", "ara:1.5", "focal:1.5"]
+    );
     let problems = [ProblemSpec::Grid { side: 60 }, ProblemSpec::PartConn];
     let all: Vec<Record> = jobs(&problems, &list, 2, 1)
         .iter()
@@ -750,6 +753,9 @@ fn bounded_planners_record_their_bounds_and_curves() {
             assert_eq!(weighted.bound, Some(2.5));
             assert!(!weighted.optimal, "not proven optimal, whatever its cost");
             assert!(weighted.cost.unwrap() <= 2.5 * optimum + 1e-9);
+            let focal = of("focal:1.5");
+            assert_eq!((focal.bound, focal.optimal), (Some(1.5), false));
+            assert!(focal.cost.unwrap() <= 1.5 * optimum + 1e-9);
             for name in ["ara:3", "ara:1.5"] {
                 let ara = of(name);
                 assert!((ara.cost.unwrap() - optimum).abs() <= 1e-9 * (1.0 + optimum));
@@ -777,7 +783,15 @@ fn bounded_planners_record_their_bounds_and_curves() {
     records::write_jsonl(&file, &all).unwrap();
     assert_eq!(records::read_jsonl(&file).unwrap(), all);
     // A bad weight is refused with the form.
-    for bad in ["astar:0.5", "astar:x", "ara:0.9", "ara:1.001", "ara:"] {
+    for bad in [
+        "astar:0.5",
+        "astar:x",
+        "ara:0.9",
+        "ara:1.001",
+        "ara:",
+        "focal:0",
+        "focal:",
+    ] {
         let refused = Planner::parse(bad).unwrap_err();
         assert!(refused.contains(&format!("`{bad}`")), "{refused}");
     }

@@ -41,8 +41,8 @@ use crate::metric::{
     TaskArm, TaskLattice, weighted_length,
 };
 use crate::search::{
-    AStar, Ara, BoundedSolution, Dijkstra, Goal, GoalState, Heuristic, LraStar, Metric, Path,
-    SearchError, Stats, Zero,
+    AStar, Ara, BoundedSolution, Dijkstra, Focal, Goal, GoalState, Heuristic, LraStar, Metric,
+    Path, SearchError, Stats, Zero,
 };
 
 /// Why [`plan_with`] or [`ArmPlanner`] found no plan.
@@ -441,7 +441,7 @@ where
 pub(crate) type Searched<S> = Result<(Path<S>, Vec<BoundedSolution>), SearchError<S>>;
 
 /// The search `settings` name on `lattice` from `start` to `goal`: Dijkstra (which ignores
-/// `heuristic`), weighted A\*, LRA\* or ARA\*, under the settings' limits. Task and joint space
+/// `heuristic`), weighted A\*, LRA\*, ARA\* or focal search, under the settings' limits. Task and joint space
 /// alike. Returns the path with every solution found on the way and its bound: ARA\*'s
 /// sequence, or the one path of the others. The one dispatch on [`Algorithm`]: sweeps use it
 /// too.
@@ -466,7 +466,7 @@ where
     } else if settings.algorithm == Algorithm::Dijkstra {
         1.0
     } else if heuristic.admissibility().is_admissible() {
-        settings.weight
+        settings.algorithm.name_weight().unwrap_or(settings.weight)
     } else {
         f64::INFINITY
     };
@@ -482,8 +482,12 @@ where
             .weight(settings.weight)
             .limits(settings.limits)
             .search(start, goal),
+        Algorithm::Focal(_) => Focal::new(lattice, metric, heuristic)
+            .weight(settings.algorithm.name_weight().unwrap_or(1.0))
+            .limits(settings.limits)
+            .search(start, goal),
         Algorithm::Ara(_) => {
-            let first = settings.algorithm.initial_weight().unwrap_or(1.0);
+            let first = settings.algorithm.name_weight().unwrap_or(1.0);
             let found = Ara::new(lattice, metric, heuristic)
                 .initial_weight(first)
                 .weight_step(ARA_WEIGHT_STEP)

@@ -68,6 +68,9 @@ pub enum Algorithm {
     /// weight `ε₀` in hundredths (300 for 3, the default), lowered by
     /// [`ARA_WEIGHT_STEP`] an iteration to 1 or until the time limit.
     Ara(u32),
+    /// [`Focal`](crate::search::Focal) search (A\*ε) with the chosen heuristic as both its
+    /// bound and its secondary estimate: its weight `w` in hundredths (200 for 2, the default).
+    Focal(u32),
 }
 
 /// How much ARA\*'s weight falls from one iteration to the next in a plan or a sweep.
@@ -76,12 +79,26 @@ pub const ARA_WEIGHT_STEP: f64 = 0.5;
 /// The first weight of a bare `ara`, in hundredths.
 const ARA_DEFAULT_WEIGHT: u32 = 300;
 
-/// The largest first weight ARA\* takes, in hundredths.
-const ARA_MOST_WEIGHT: u32 = 100_000;
+/// The weight of a bare `focal`, in hundredths.
+const FOCAL_DEFAULT_WEIGHT: u32 = 200;
+
+/// The largest weight in a name (`ara:E`, `focal:W`), in hundredths.
+const MOST_WEIGHT: u32 = 100_000;
+
+/// `text` as a weight from 1 to 1000 in hundredths, if it has at most two decimals.
+fn hundredths(text: &str) -> Option<u32> {
+    text.parse::<f64>()
+        .ok()
+        .map(|w| w * 100.0)
+        .filter(|h| (h - h.round()).abs() < 1e-6)
+        .map(f64::round)
+        .filter(|h| (100.0..=f64::from(MOST_WEIGHT)).contains(h))
+        .map(|h| h as u32)
+}
 
 impl Algorithm {
-    /// Parses `dijkstra`, `astar`, `lra` (α = 1), `lra:N`, `lra:inf`, `ara` (ε₀ = 3) or `ara:E`
-    /// (ε₀ = E ≥ 1, to two decimals).
+    /// Parses `dijkstra`, `astar`, `lra` (α = 1), `lra:N`, `lra:inf`, `ara` (ε₀ = 3), `ara:E`
+    /// (ε₀ = E ≥ 1, to two decimals), `focal` (w = 2) or `focal:W` (W ≥ 1, to two decimals).
     ///
     /// # Errors
     ///
@@ -90,7 +107,7 @@ impl Algorithm {
         let unknown = || {
             format!(
                 "`{text}` is not one of dijkstra | astar | lra | lra:N (N >= 1) | lra:inf | ara | \
-                 ara:E (E >= 1, to two decimals)"
+                 ara:E | focal | focal:W (E, W >= 1, to two decimals)"
             )
         };
         match text {
@@ -98,28 +115,24 @@ impl Algorithm {
             "astar" => Ok(Self::AStar),
             "lra" => Ok(Self::Lra(1)),
             "ara" => Ok(Self::Ara(ARA_DEFAULT_WEIGHT)),
+            "focal" => Ok(Self::Focal(FOCAL_DEFAULT_WEIGHT)),
             _ => {
                 if let Some(alpha) = text.strip_prefix("lra:") {
                     return parse_lookahead(alpha).map(Self::Lra).map_err(|_| unknown());
                 }
-                let weight = text.strip_prefix("ara:").ok_or_else(unknown)?;
-                let hundredths = weight
-                    .parse::<f64>()
-                    .ok()
-                    .map(|w| w * 100.0)
-                    .filter(|h| (h - h.round()).abs() < 1e-6)
-                    .map(f64::round)
-                    .filter(|h| (100.0..=f64::from(ARA_MOST_WEIGHT)).contains(h))
-                    .ok_or_else(unknown)?;
-                Ok(Self::Ara(hundredths as u32))
+                if let Some(weight) = text.strip_prefix("ara:") {
+                    return hundredths(weight).map(Self::Ara).ok_or_else(unknown);
+                }
+                let weight = text.strip_prefix("focal:").ok_or_else(unknown)?;
+                hundredths(weight).map(Self::Focal).ok_or_else(unknown)
             }
         }
     }
 
-    /// ARA\*'s first weight `ε₀`.
-    pub fn initial_weight(self) -> Option<f64> {
+    /// ARA\*'s first weight `ε₀`, or focal search's weight `w`.
+    pub fn name_weight(self) -> Option<f64> {
         match self {
-            Self::Ara(hundredths) => Some(f64::from(hundredths) / 100.0),
+            Self::Ara(hundredths) | Self::Focal(hundredths) => Some(f64::from(hundredths) / 100.0),
             _ => None,
         }
     }
@@ -141,16 +154,18 @@ impl Algorithm {
             Self::Lra(INFINITE_LOOKAHEAD) => "lra:inf".into(),
             Self::Lra(alpha) => format!("lra:{alpha}"),
             Self::Ara(hundredths) => format!("ara:{}", f64::from(hundredths) / 100.0),
+            Self::Focal(hundredths) => format!("focal:{}", f64::from(hundredths) / 100.0),
         }
     }
 
-    /// The name without the lookahead or first weight: `dijkstra`, `astar`, `lra` or `ara`.
+    /// The name without the lookahead or weight: `dijkstra`, `astar`, `lra`, `ara` or `focal`.
     pub const fn family(self) -> &'static str {
         match self {
             Self::Dijkstra => "dijkstra",
             Self::AStar => "astar",
             Self::Lra(_) => "lra",
             Self::Ara(_) => "ara",
+            Self::Focal(_) => "focal",
         }
     }
 
@@ -530,6 +545,7 @@ impl PlannerSettings {
             && self.weight <= 1.0
             // ARA* stopped by a limit returns its best path so far.
             && !(matches!(self.algorithm, Algorithm::Ara(_)) && self.limits != Limits::default())
+            && !matches!(self.algorithm, Algorithm::Focal(w) if w > 100)
             && (self.algorithm == Algorithm::Dijkstra || self.heuristic.is_admissible())
     }
 
@@ -798,7 +814,7 @@ impl From<PlannerSettings> for SettingsFile {
     fn from(settings: PlannerSettings) -> Self {
         SettingsFile {
             algorithm: Some(match settings.algorithm {
-                Algorithm::Ara(_) => settings.algorithm.name(),
+                Algorithm::Ara(_) | Algorithm::Focal(_) => settings.algorithm.name(),
                 _ => settings.algorithm.family().into(),
             }),
             lookahead: settings.algorithm.lookahead().map(|alpha| match alpha {
@@ -869,7 +885,8 @@ impl fmt::Display for PlannerSettings {
     serde(deny_unknown_fields)
 )]
 pub struct SettingsFile {
-    /// `dijkstra | astar | lra | ara` (or `astar:W`, `lra:N`, `lra:inf`, `ara:E`).
+    /// `dijkstra | astar | lra | ara | focal` (or `astar:W`, `lra:N`, `lra:inf`, `ara:E`,
+    /// `focal:W`).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub algorithm: Option<String>,
     /// LRA\*'s lookahead: an integer ≥ 1, or `"inf"`.

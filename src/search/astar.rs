@@ -2,7 +2,7 @@
 
 use super::queue::{Frontier, key_of};
 use super::run::{
-    BestFirst, Budget, Settings, dispatch, estimate, evaluate, extended, record_metric,
+    BestFirst, Budget, Settings, chain_cost, dispatch, estimate, evaluate, extended, record_metric,
     settings_builder, settle,
 };
 use super::store::{NO_PARENT, Slot, Store};
@@ -190,39 +190,6 @@ where
         let f = key_of(g + self.weight * h);
         [(f >> 32) as u32, f as u32, !((key_of(g) >> 32) as u32)]
     }
-
-    /// The cost of `states` as a chain of cheapest edges.
-    ///
-    /// After a re-opening, a state's `g` can be older than its parent's: it was reached through
-    /// the parent before the parent was re-opened and found cheaper, and has not been expanded
-    /// again since. The path is then cheaper than the goal's `g`, and this is its true cost.
-    fn chain_cost(
-        &mut self,
-        states: &[L::State],
-        stats: &mut Stats,
-        budget: &Budget,
-    ) -> Result<f64, SearchError<L::State>>
-    where
-        M: Metric<L::State, L::Edge>,
-    {
-        let mut successors = Vec::new();
-        let mut total = 0.0;
-        for pair in states.windows(2) {
-            successors.clear();
-            self.lattice.successors(&pair[0], &mut successors);
-            let mut cheapest = f64::INFINITY;
-            for (next, edge) in successors.drain(..) {
-                if next == pair[1]
-                    && let Some(cost) =
-                        evaluate(&mut self.metric, (&pair[0], &next, edge), stats, budget)?
-                {
-                    cheapest = cheapest.min(cost);
-                }
-            }
-            total += cheapest;
-        }
-        Ok(total)
-    }
 }
 
 impl<L, M, H, G> BestFirst<L> for Run<'_, L, M, H, G>
@@ -301,7 +268,7 @@ where
                 let cost = if stats.reopened == 0 {
                     node.g
                 } else {
-                    self.chain_cost(&states, &mut stats, &budget)?
+                    chain_cost(lattice, self.metric, &states, &mut stats, &budget)?
                 };
                 budget.stop(&mut stats);
                 return Ok(Path {

@@ -11,6 +11,7 @@
 //! | [`Dijkstra`] | `dijkstra.rs` | lattice, metric |
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
 //! | [`Ara`] (ARA\*, anytime: ε falls to 1, each path with a proven bound) | `ara.rs` | lattice, metric, heuristic |
+//! | [`Focal`] (focal search, A\*ε: within `w` of the optimum, chosen by a second estimate) | `focal.rs` | lattice, metric, heuristic (and any secondary estimate) |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
 //! | [`LazySp`] (LazySP with the Forward, Reverse, Alternate or Expand [`Selector`]) | `lazysp.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`], [`astar_fn_consistent`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
@@ -32,6 +33,7 @@ mod cache;
 mod closures;
 mod dijkstra;
 mod error;
+mod focal;
 mod lazysp;
 mod lra;
 mod queue;
@@ -49,6 +51,7 @@ pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, astar_fn_consistent, dijkstra_fn};
 pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
+pub use focal::Focal;
 pub use lazysp::{LazySp, Selector};
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
 pub use queue::QueueKind;

@@ -413,3 +413,31 @@ pub(crate) fn settle<L: Lattice, R: Copy, St: Store<L, R>, M: Metric<L::State, L
     metric.settle(state, parent.as_ref());
     Ok(())
 }
+
+/// The cost of `states` as a chain of cheapest edges, each evaluated again: after a re-opening a
+/// state's `g` can be older than its parent's (reached through the parent before the parent was
+/// found cheaper, and not expanded since), so the path is cheaper than the goal's `g`.
+pub(crate) fn chain_cost<L: Lattice, M: Metric<L::State, L::Edge>>(
+    lattice: &L,
+    metric: &mut M,
+    states: &[L::State],
+    stats: &mut Stats,
+    budget: &Budget,
+) -> Result<f64, SearchError<L::State>> {
+    let mut successors = Vec::new();
+    let mut total = 0.0;
+    for pair in states.windows(2) {
+        successors.clear();
+        lattice.successors(&pair[0], &mut successors);
+        let mut cheapest = f64::INFINITY;
+        for (next, edge) in successors.drain(..) {
+            if next == pair[1]
+                && let Some(cost) = evaluate(metric, (&pair[0], &next, edge), stats, budget)?
+            {
+                cheapest = cheapest.min(cost);
+            }
+        }
+        total += cheapest;
+    }
+    Ok(total)
+}

@@ -1,12 +1,16 @@
-//! ARA\* against an independent brute force (Floyd–Warshall) on random directed multigraphs,
-//! with every queue and four heuristics: zero, consistent `λ·d*`, admissible but inconsistent
-//! `u_v·d*`, and inadmissible `k·d*` (`k` up to 3). Every solution must keep its bound, costs
-//! must fall and bounds must not rise, each path must be a real path costing the sum of its
-//! edges, and a complete search must end at the optimum. Then limits and bad input.
+//! The bounded A\* variants against an independent brute force (Floyd–Warshall) on random
+//! directed multigraphs, with every queue and four heuristics: zero, consistent `λ·d*`,
+//! admissible but inconsistent `u_v·d*`, and inadmissible `k·d*` (`k` up to 3).
+//!
+//! - ARA\*: every improvement keeps its bound, costs fall and bounds do not rise, each path is a
+//!   real path costing the sum of its edges, and a complete search ends at the optimum. Then its
+//!   limits and bad input.
+//! - Focal search: within its weight of the optimum for every admissible heuristic, whatever the
+//!   secondary estimate.
 
 use covplan::lattice::{Grid, GridDistance, Neighbourhood};
 use covplan::search::{
-    Admissibility, AnytimePath, Ara, Dijkstra, FnHeuristic, FnLattice, GoalState, QueueKind,
+    Admissibility, AnytimePath, Ara, Dijkstra, FnHeuristic, FnLattice, Focal, GoalState, QueueKind,
     SearchError,
 };
 use proptest::prelude::*;
@@ -202,6 +206,111 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn focal_search_stays_within_its_weight(case in case(), seed in 0u64..1000) {
+        let dist = floyd_warshall(case.n, &case.edges);
+        let to_goal: Vec<f64> = (0..case.n).map(|v| dist[v][case.goal]).collect();
+        let best = dist[case.start][case.goal];
+        let mut adjacency = vec![Vec::new(); case.n];
+        for &(u, v, w) in &case.edges {
+            adjacency[u].push((v, w));
+        }
+        let lattice = FnLattice::new(|&v: &usize| adjacency[v].iter().copied());
+        let scaled = |factor: f64, v: usize| {
+            if to_goal[v].is_finite() { factor * to_goal[v] } else { f64::INFINITY }
+        };
+        // Any secondary estimate, even one unrelated to the costs.
+        let noise = |v: &usize| ((*v as u64 + 1) * (seed + 7) % 13) as f64;
+        let weight = case.initial;
+        for (name, admissible) in [("consistent", true), ("admissible", true), ("inadmissible", false)] {
+            let h = |v: &usize| match name {
+                "consistent" => scaled(case.lambda, *v),
+                "admissible" => scaled(case.factors[*v], *v),
+                _ => scaled(3.0 * case.factors[*v], *v),
+            };
+            for secondary in [false, true] {
+                let label = format!("{name} secondary {secondary} w {weight}");
+                let search = Focal::new(&lattice, covplan::search::CarriedCost, FnHeuristic::new(h))
+                    .weight(weight);
+                let result = if secondary {
+                    search.secondary(FnHeuristic::new(noise)).search(&case.start, GoalState(case.goal))
+                } else {
+                    let mut search = search;
+                    search.search(&case.start, GoalState(case.goal))
+                };
+                match result {
+                    Ok(path) => {
+                        prop_assert!(best.is_finite(), "{label}: a path where none is");
+                        prop_assert_eq!(path.states.first(), Some(&case.start));
+                        prop_assert_eq!(path.states.last(), Some(&case.goal));
+                        prop_assert!(path.cost >= best - TOL, "{label}: below the optimum");
+                        if admissible {
+                            prop_assert!(
+                                path.cost <= weight * best + TOL * (1.0 + best),
+                                "{label}: {} above {weight} × {best}", path.cost
+                            );
+                        }
+                    }
+                    Err(SearchError::NoPath { .. }) => {
+                        prop_assert!(best.is_infinite(), "{label}: missed the optimum {best}");
+                    }
+                    Err(error) => prop_assert!(false, "{label}: {error:?}"),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn focal_search_at_weight_one_is_optimal_and_refuses_bad_weights() {
+    let (grid, start, goal) = walled_grid();
+    let optimum = Dijkstra::new(&grid, grid.metric())
+        .search(&start, GoalState(goal))
+        .unwrap()
+        .cost;
+    let exact = Focal::new(&grid, grid.metric(), GridDistance::new(&grid, goal))
+        .weight(1.0)
+        .search(&start, GoalState(goal))
+        .unwrap();
+    assert!((exact.cost - optimum).abs() < 1e-9);
+    let loose = Focal::new(&grid, grid.metric(), GridDistance::new(&grid, goal))
+        .weight(2.0)
+        .search(&start, GoalState(goal))
+        .unwrap();
+    assert!(loose.cost <= 2.0 * optimum + 1e-9);
+    // Where the heuristic is far below the costs, the focal list lets the search run ahead.
+    let costly = Grid::new([200, 200], Neighbourhood::Full)
+        .unwrap()
+        .with_hashed_multipliers(5, 1.0..2.0)
+        .unwrap();
+    let (from, to) = (
+        costly.cell([0, 0]).unwrap(),
+        costly.cell([199, 199]).unwrap(),
+    );
+    let search = |weight| {
+        Focal::new(&costly, costly.metric(), GridDistance::new(&costly, to))
+            .weight(weight)
+            .search(&from, GoalState(to))
+            .unwrap()
+    };
+    let (exact, loose) = (search(1.0), search(1.5));
+    assert!(loose.cost <= 1.5 * exact.cost + 1e-9);
+    assert!(loose.stats.expansions * 10 < exact.stats.expansions);
+    for weight in [0.5, f64::NAN, f64::INFINITY] {
+        let error = Focal::new(&grid, grid.metric(), GridDistance::new(&grid, goal))
+            .weight(weight)
+            .search(&start, GoalState(goal))
+            .unwrap_err();
+        assert!(
+            matches!(error, SearchError::InvalidWeight { .. }),
+            "{error:?}"
+        );
     }
 }
 
