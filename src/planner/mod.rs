@@ -499,7 +499,7 @@ where
     let solution = BoundedSolution {
         cost: found.cost,
         bound: proven,
-        weight: settings.weight,
+        weight: settings.algorithm.name_weight().unwrap_or(settings.weight),
         elapsed: found.stats.elapsed,
         expansions: found.stats.expansions,
     };

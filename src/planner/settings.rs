@@ -567,7 +567,7 @@ impl PlannerSettings {
                 ("lra", Algorithm::Lra(alpha)) => Algorithm::Lra(alpha),
                 _ => planner.algorithm,
             };
-            if planner.weight > 1.0 {
+            if name.starts_with("astar:") {
                 next.weight = planner.weight;
             }
         }

@@ -102,8 +102,8 @@ pub struct AnytimePath<S> {
     pub path: Path<S>,
     /// Every solution, in the order found: costs fall, bounds do not rise.
     pub solutions: Vec<BoundedSolution>,
-    /// Whether the search proved its last path optimal (bound 1), rather than stopping at a
-    /// limit.
+    /// Whether the search proved its last path optimal (bound 1). False when a limit stopped
+    /// it, and when nothing can be proven (an inadmissible heuristic, a route-dependent metric).
     pub complete: bool,
 }
 
@@ -423,21 +423,6 @@ where
             ratio
         }
     }
-
-    /// The path to `goal` and its cost.
-    fn path<St: Store<L, Node>>(
-        &self,
-        store: &mut St,
-        goal: Slot,
-        stats: Stats,
-    ) -> Result<Path<L::State>, SearchError<L::State>> {
-        let states = store.trace(self.lattice, goal, |store, slot| store.record(slot).parent)?;
-        Ok(Path {
-            states,
-            cost: chain_cost(store, goal),
-            stats,
-        })
-    }
 }
 
 impl<L, M, H, G> BestFirst<L> for Run<'_, L, M, H, G>
@@ -493,7 +478,10 @@ where
             queue.push(start, self.key(0.0, h));
             stats.heap_pushes += 1;
         }
-        let mut best_cost = f64::INFINITY;
+        // The cheapest path reported so far: a later iteration can re-parent the goal onto a
+        // dearer path with a smaller `g` (an ancestor made cheaper sits on INCONS, its
+        // descendants not yet updated), and the best one must not be lost.
+        let mut best: Option<(Vec<L::State>, f64)> = None;
         let mut iteration = 1;
         loop {
             let improved = self.improve(
@@ -524,24 +512,34 @@ where
             let reached = store.record(goal).g;
             let bound = self.bound(&mut store, reached, [&open, &incons], stopped.is_none());
             let last_bound = self.solutions.last().map_or(f64::INFINITY, |i| i.bound);
+            let best_cost = best.as_ref().map_or(f64::INFINITY, |(_, cost)| *cost);
+            if cost < best_cost {
+                let states =
+                    store.trace(self.lattice, goal, |store, slot| store.record(slot).parent)?;
+                best = Some((states, cost));
+            }
             if cost < best_cost || bound < last_bound {
-                best_cost = cost;
                 budget.stop(&mut stats);
+                // The bound holds for the best path too: it costs no more than the goal's `g`.
                 self.solutions.push(BoundedSolution {
-                    cost,
+                    cost: cost.min(best_cost),
                     bound: bound.min(last_bound),
                     weight: self.weight,
                     elapsed: stats.elapsed,
                     expansions: stats.expansions,
                 });
             }
-            if let Some(stats) = stopped {
-                return self.path(&mut store, goal, stats);
-            }
-            if bound <= 1.0 || (self.weight <= 1.0 && incons.is_empty()) {
-                *self.complete = bound <= 1.0;
+            let finished = bound <= 1.0 || (self.weight <= 1.0 && incons.is_empty());
+            if stopped.is_some() || finished {
+                *self.complete = stopped.is_none() && bound <= 1.0;
+                let mut stats = stopped.unwrap_or(stats);
                 budget.stop(&mut stats);
-                return self.path(&mut store, goal, stats);
+                let (states, cost) = best.unwrap_or_default();
+                return Ok(Path {
+                    states,
+                    cost,
+                    stats,
+                });
             }
             // The next iteration: a lower ε, INCONS moved to the queue, every queued state
             // re-keyed, nothing expanded yet.

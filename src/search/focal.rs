@@ -26,6 +26,9 @@ use super::{
 /// chosen, its `g` is at most `w · f_min`, and `f_min` never exceeds the optimum. The secondary
 /// heuristic needs no property at all.
 ///
+/// The open and focal lists are ordered sets of the search's own, so the
+/// [`queue`](Focal::queue) setting does not apply: leave it at its default.
+///
 /// # Complexity
 ///
 /// `O((V + E) log V)` for the `V` states and `E` edges reached, more with re-openings; the
