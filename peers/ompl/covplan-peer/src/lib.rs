@@ -729,6 +729,10 @@ pub unsafe extern "C" fn covplan_peer_write_record(
         optimal: false,
         time_total: run.time_total,
         time_first_solution: finite(run.time_first_solution),
+        // A sampling planner proves no bound on its cost, and its anytime curve is in OMPL's own
+        // log, not here.
+        bound: None,
+        anytime: Vec::new(),
         time_evaluating: evaluating,
         time_searching: run.time_total - evaluating,
         expansions: run.vertices,
