@@ -1,8 +1,9 @@
 //! `petgraph` graphs as lattices.
 
-use petgraph::visit::{EdgeRef, IntoEdges, IntoNodeIdentifiers, NodeIndexable};
+use petgraph::Direction;
+use petgraph::visit::{EdgeRef, IntoEdges, IntoEdgesDirected, IntoNodeIdentifiers, NodeIndexable};
 
-use crate::search::{Lattice, Metric, State};
+use crate::search::{Lattice, Metric, Predecessors, State};
 
 /// A `petgraph` graph as a [`Lattice`]: `Graph`, `StableGraph`, `Csr`, ... (through a shared
 /// reference), directed or undirected. (petgraph's `GraphMap` is not enabled here; its
@@ -92,6 +93,31 @@ where
     #[inline]
     fn state_at(&self, index: usize) -> Option<G::NodeId> {
         (self.present.get(index) == Some(&true)).then(|| self.graph.from_index(index))
+    }
+}
+
+/// The edges into a node: for a directed graph its incoming edges, for an undirected one all its
+/// edges.
+impl<G> Predecessors for GraphLattice<G>
+where
+    G: IntoEdgesDirected + NodeIndexable,
+    G::NodeId: State,
+{
+    #[inline]
+    fn predecessors(&self, node: &G::NodeId, out: &mut Vec<(G::NodeId, G::EdgeRef)>) {
+        let node = *node;
+        out.extend(
+            self.graph
+                .edges_directed(node, Direction::Incoming)
+                .map(|edge| {
+                    let before = if edge.target() == node {
+                        edge.source()
+                    } else {
+                        edge.target()
+                    };
+                    (before, edge)
+                }),
+        );
     }
 }
 

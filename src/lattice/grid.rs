@@ -2,7 +2,7 @@
 
 use std::ops::Range;
 
-use crate::search::{Admissibility, Heuristic, Lattice, Metric};
+use crate::search::{Admissibility, Heuristic, Lattice, Metric, Predecessors};
 
 /// A cell of a [`Grid`]: its index, in which the first axis varies fastest.
 ///
@@ -573,6 +573,32 @@ impl<const D: usize> Lattice for Grid<D> {
     #[inline]
     fn state_at(&self, index: usize) -> Option<Cell> {
         (index < self.len).then_some(Cell(index as u32))
+    }
+}
+
+impl<const D: usize> Predecessors for Grid<D> {
+    /// Every step is reversible, so the predecessors are the neighbours, each with the step that
+    /// leads from it here (the opposite of the step that leads there).
+    #[inline]
+    fn predecessors(&self, cell: &Cell, out: &mut Vec<(Cell, u32)>) {
+        let index = i64::from(cell.0);
+        if self.is_interior(*cell) {
+            out.extend(
+                self.steps
+                    .iter()
+                    .enumerate()
+                    .map(|(k, step)| (Cell((index - step.offset) as u32), k as u32)),
+            );
+            return;
+        }
+        let coords = self.coords(*cell);
+        out.extend(self.steps.iter().enumerate().filter_map(|(k, step)| {
+            let inside = (0..D).all(|axis| {
+                let c = i64::from(coords[axis]) - i64::from(step.delta[axis]);
+                c >= 0 && c < i64::from(self.dims[axis])
+            });
+            inside.then_some((Cell((index - step.offset) as u32), k as u32))
+        }));
     }
 }
 

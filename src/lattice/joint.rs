@@ -3,7 +3,7 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::kinematics::{JointLimits, Joints, wrap_angle};
-use crate::search::Lattice;
+use crate::search::{Lattice, Predecessors};
 
 /// A cell of a [`JointLattice`]: its dense index, joint 1's step fastest.
 ///
@@ -321,13 +321,24 @@ impl<const N: usize> JointLattice<N> {
     /// Calls `visit` with each successor of `cell` and the step to it, in the order of
     /// [`offsets`](Self::offsets): what [`Lattice::successors`] lists, for lattices built on
     /// this one.
-    pub fn for_each_successor(&self, cell: JointCell, mut visit: impl FnMut(JointCell, JointStep)) {
+    pub fn for_each_successor(&self, cell: JointCell, visit: impl FnMut(JointCell, JointStep)) {
+        self.for_each_neighbour(cell, 1, visit);
+    }
+
+    /// Calls `visit` with each cell that `cell`'s step leads to (`direction` 1), or each cell
+    /// whose step leads to `cell` (`direction` −1), with that step.
+    fn for_each_neighbour(
+        &self,
+        cell: JointCell,
+        direction: i8,
+        mut visit: impl FnMut(JointCell, JointStep),
+    ) {
         let coords = self.coords(cell);
         'moves: for (number, offset) in self.offsets.iter().enumerate() {
             let mut index = 0;
             for joint in 0..N {
                 let size = self.size[joint];
-                let coord = match (offset[joint], coords[joint]) {
+                let coord = match (offset[joint] * direction, coords[joint]) {
                     (0, c) => c,
                     (1, c) if c + 1 < size => c + 1,
                     (-1, c) if c > 0 => c - 1,
@@ -376,5 +387,11 @@ impl<const N: usize> Lattice for JointLattice<N> {
 
     fn state_at(&self, index: usize) -> Option<JointCell> {
         (index < self.len()).then_some(JointCell(index as u32))
+    }
+}
+
+impl<const N: usize> Predecessors for JointLattice<N> {
+    fn predecessors(&self, state: &JointCell, out: &mut Vec<(JointCell, JointStep)>) {
+        self.for_each_neighbour(*state, -1, |cell, step| out.push((cell, step)));
     }
 }

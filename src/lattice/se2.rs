@@ -3,7 +3,7 @@
 use std::f64::consts::TAU;
 
 use crate::kinematics::{Pose, wrap_angle};
-use crate::search::Lattice;
+use crate::search::{Lattice, Predecessors};
 
 /// A cell of an [`Se2Lattice`]: its dense index, position index `i` fastest, heading slowest.
 ///
@@ -250,7 +250,13 @@ impl Se2Lattice {
 
     /// Calls `visit` with each neighbour of `cell` and the index of its move in
     /// [`moves`](Self::moves): the successors of [`Lattice::successors`], without a buffer.
-    pub fn for_each_successor(&self, cell: Se2Cell, mut visit: impl FnMut(Se2Cell, u8)) {
+    pub fn for_each_successor(&self, cell: Se2Cell, visit: impl FnMut(Se2Cell, u8)) {
+        self.for_each_neighbour(cell, 1, visit);
+    }
+
+    /// Calls `visit` with each state `from` whose move `edge` leads to `cell` (`direction` −1),
+    /// or each state that `cell`'s move `edge` leads to (`direction` 1).
+    fn for_each_neighbour(&self, cell: Se2Cell, direction: i8, mut visit: impl FnMut(Se2Cell, u8)) {
         let [nx, ny] = self.size;
         let [i, j, k] = self.coords(cell);
         let k_of = |dk: i8| match dk {
@@ -259,7 +265,7 @@ impl Se2Lattice {
             _ => k,
         };
         for (index, step) in self.moves.iter().enumerate() {
-            let [di, dj, dk] = step.delta;
+            let [di, dj, dk] = step.delta.map(|d| d * direction);
             let (Some(ni), Some(nj)) = (
                 i.checked_add_signed(i32::from(di)).filter(|&v| v < nx),
                 j.checked_add_signed(i32::from(dj)).filter(|&v| v < ny),
@@ -419,6 +425,12 @@ impl Lattice for Se2Lattice {
 
     fn state_at(&self, index: usize) -> Option<Se2Cell> {
         (index < self.len()).then_some(Se2Cell(index as u32))
+    }
+}
+
+impl Predecessors for Se2Lattice {
+    fn predecessors(&self, cell: &Se2Cell, out: &mut Vec<(Se2Cell, u8)>) {
+        self.for_each_neighbour(*cell, -1, |before, edge| out.push((before, edge)));
     }
 }
 

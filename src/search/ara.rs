@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use super::queue::{Frontier, key_of};
+use super::queue::{FKey as Key, Frontier, f_key, key_of};
 use super::run::{
     BestFirst, Budget, Settings, dispatch, estimate, evaluate, extended, record_metric,
     settings_builder, settle,
@@ -279,9 +279,6 @@ struct Run<'r, L: Lattice, M, H, G> {
     complete: &'r mut bool,
 }
 
-/// The queue key: `f` (in two halves), then the larger `g` first, as in A\*.
-type Key = [u32; 3];
-
 impl<L, M, H, G> Run<'_, L, M, H, G>
 where
     L: Lattice,
@@ -291,8 +288,7 @@ where
 {
     #[inline]
     fn key(&self, g: f64, h: f64) -> Key {
-        let f = key_of(g + self.weight * h);
-        [(f >> 32) as u32, f as u32, !((key_of(g) >> 32) as u32)]
+        f_key(g + self.weight * h, g)
     }
 
     /// One iteration: expands until the best goal's `f` is no larger than the queue's smallest.

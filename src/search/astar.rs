@@ -1,6 +1,6 @@
 //! A\* and weighted A\*.
 
-use super::queue::{Frontier, key_of};
+use super::queue::{FKey as Key, Frontier, f_key};
 use super::run::{
     BestFirst, Budget, Settings, chain_cost, dispatch, estimate, evaluate, extended, record_metric,
     settings_builder, settle,
@@ -175,9 +175,6 @@ struct Run<'r, L: Lattice, M, H, G> {
     limits: Limits,
 }
 
-/// The queue key: `f` (in two halves), then the larger `g` first, compared on its leading 32 bits.
-type Key = [u32; 3];
-
 impl<L, M, H, G> Run<'_, L, M, H, G>
 where
     L: Lattice,
@@ -187,8 +184,7 @@ where
     /// popped entry is current iff they match.
     #[inline]
     fn key(&self, g: f64, h: f64) -> Key {
-        let f = key_of(g + self.weight * h);
-        [(f >> 32) as u32, f as u32, !((key_of(g) >> 32) as u32)]
+        f_key(g + self.weight * h, g)
     }
 }
 

@@ -228,6 +228,38 @@ pub enum SearchError<S> {
         /// The weight given.
         weight: f64,
     },
+    /// A search that needs [consistent](super::Admissibility::Consistent) heuristics
+    /// (bidirectional A\*, incremental replanning) was given one that is not declared so.
+    #[error(
+        "{search} needs a consistent heuristic, and the {which} one is declared {declared:?}: \
+         declare a consistent one, or use the zero heuristic (Dijkstra's order)"
+    )]
+    HeuristicNotConsistent {
+        /// The search.
+        search: &'static str,
+        /// Which of its heuristics: "forward" (to the goal) or "backward" (to the start).
+        which: &'static str,
+        /// What the heuristic declared.
+        declared: super::Admissibility,
+    },
+    /// The goal state is not in the lattice (a search that starts from the goal too).
+    #[error("goal {goal:?} is not in the lattice")]
+    GoalNotInLattice {
+        /// The goal given.
+        goal: S,
+    },
+    /// An incremental search was resumed on a lattice whose dense index differs from the one it
+    /// was built on.
+    #[error(
+        "the lattice has {found:?} indexed states, but this incremental search was built on one \
+         with {expected:?}: start a new search on the new lattice"
+    )]
+    LatticeChanged {
+        /// The index count the search was built on.
+        expected: Option<usize>,
+        /// The index count of the lattice given now.
+        found: Option<usize>,
+    },
     /// ARA\*'s weight step is not a finite number > 0.
     #[error("weight step {step} is invalid: ARA* lowers its weight by a finite step > 0")]
     InvalidWeightStep {
@@ -311,6 +343,17 @@ impl<S> SearchError<S> {
             Self::InvalidLookahead => E::InvalidLookahead,
             Self::InvalidWeight { weight } => E::InvalidWeight { weight },
             Self::InvalidWeightStep { step } => E::InvalidWeightStep { step },
+            Self::HeuristicNotConsistent {
+                search,
+                which,
+                declared,
+            } => E::HeuristicNotConsistent {
+                search,
+                which,
+                declared,
+            },
+            Self::GoalNotInLattice { goal } => E::GoalNotInLattice { goal: f(goal) },
+            Self::LatticeChanged { expected, found } => E::LatticeChanged { expected, found },
         }
     }
 

@@ -12,6 +12,7 @@
 //! | [`AStar`] (weighted with ε ≥ 1) | `astar.rs` | lattice, metric, heuristic |
 //! | [`Ara`] (ARA\*, anytime: ε falls to 1, each path with a proven bound) | `ara.rs` | lattice, metric, heuristic |
 //! | [`Focal`] (focal search, A\*ε: within `w` of the optimum, chosen by a second estimate) | `focal.rs` | lattice, metric, heuristic (and any secondary estimate) |
+//! | [`Bidirectional`] (Dijkstra from both ends, or NBA\*: A\* from both ends) | `bidirectional.rs` | lattice with [`Predecessors`], metric, two consistent heuristics |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
 //! | [`LazySp`] (LazySP with the Forward, Reverse, Alternate or Expand [`Selector`]) | `lazysp.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`], [`astar_fn_consistent`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
@@ -29,6 +30,7 @@
 
 mod ara;
 mod astar;
+mod bidirectional;
 mod cache;
 mod closures;
 mod dijkstra;
@@ -36,6 +38,7 @@ mod error;
 mod focal;
 mod lazysp;
 mod lra;
+mod predecessors;
 mod queue;
 mod run;
 mod space;
@@ -47,6 +50,7 @@ use std::time::Duration;
 
 pub use ara::{AnytimePath, Ara, BoundedSolution};
 pub use astar::AStar;
+pub use bidirectional::Bidirectional;
 pub use cache::EdgeCache;
 pub use closures::{CarriedCost, FnLattice, astar_fn, astar_fn_consistent, dijkstra_fn};
 pub use dijkstra::Dijkstra;
@@ -54,6 +58,7 @@ pub use error::{LimitKind, SearchError};
 pub use focal::Focal;
 pub use lazysp::{LazySp, Selector};
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
+pub use predecessors::{PredecessorMismatch, Predecessors, check_predecessors};
 pub use queue::QueueKind;
 pub use space::SearchSpace;
 

@@ -66,6 +66,19 @@ pub(crate) fn key_of(value: f64) -> u64 {
     value.to_bits()
 }
 
+/// The key of the best-first searches ordered by `f`: `f` (in two halves), then the larger `g`
+/// first, compared on its leading 32 bits (about six significant digits), so that an entry with
+/// its slot takes 16 bytes.
+pub(crate) type FKey = [u32; 3];
+
+/// The [`FKey`] of a state with priority `f` and cost so far `g`; the same bits for the same
+/// values, so that a popped entry is current iff its key is the key of the state's record.
+#[inline]
+pub(crate) fn f_key(f: f64, g: f64) -> FKey {
+    let f = key_of(f);
+    [(f >> 32) as u32, f as u32, !((key_of(g) >> 32) as u32)]
+}
+
 /// A key with a 64-bit integer primary part, which the radix heap buckets by; keys order by the
 /// primary part first. The primary part is the bit pattern ([`key_of`]) of a cost.
 pub(crate) trait RadixKey: Ord + Copy {
@@ -223,6 +236,20 @@ pub(crate) struct LazyHeap<K>(BinaryHeap<Entry<K>>);
 impl<K: Ord> LazyHeap<K> {
     pub(crate) fn new() -> Self {
         Self(BinaryHeap::new())
+    }
+}
+
+impl<K: Copy> LazyHeap<K> {
+    /// The entry [`pop`](Frontier::pop) would return next, left in place.
+    #[inline]
+    pub(crate) fn peek(&self) -> Option<(Slot, K)> {
+        self.0.peek().map(|entry| (entry.slot, entry.key))
+    }
+
+    /// The number of entries, stale ones included.
+    #[inline]
+    pub(crate) fn len(&self) -> usize {
+        self.0.len()
     }
 }
 
