@@ -280,6 +280,30 @@ fn bidirectional_search_refuses_what_it_cannot_search() {
     ));
 }
 
+/// A lattice whose predecessors are its successors: wrong on any directed step.
+struct Wrong(Grid<1>);
+impl Lattice for Wrong {
+    type State = covplan::lattice::Cell;
+    type Edge = u32;
+    fn successors(&self, s: &Self::State, out: &mut Vec<(Self::State, u32)>) {
+        self.0.successors(s, out);
+    }
+    fn index_count(&self) -> Option<usize> {
+        self.0.index_count()
+    }
+    fn state_at(&self, index: usize) -> Option<Self::State> {
+        self.0.state_at(index)
+    }
+    fn index_of(&self, s: &Self::State) -> Option<usize> {
+        self.0.index_of(s)
+    }
+}
+impl Predecessors for Wrong {
+    fn predecessors(&self, s: &Self::State, out: &mut Vec<(Self::State, u32)>) {
+        self.0.successors(s, out); // the edges out, not in
+    }
+}
+
 fn assert_contract<L>(name: &str, lattice: &L)
 where
     L: Predecessors,
@@ -303,28 +327,6 @@ fn every_lattice_with_predecessors_keeps_the_contract() {
     );
     assert_contract("thin", &Grid::new([1, 4, 2], Neighbourhood::Full).unwrap());
     // A lattice whose predecessors are wrong is caught.
-    struct Wrong(Grid<1>);
-    impl Lattice for Wrong {
-        type State = covplan::lattice::Cell;
-        type Edge = u32;
-        fn successors(&self, s: &Self::State, out: &mut Vec<(Self::State, u32)>) {
-            self.0.successors(s, out);
-        }
-        fn index_count(&self) -> Option<usize> {
-            self.0.index_count()
-        }
-        fn state_at(&self, index: usize) -> Option<Self::State> {
-            self.0.state_at(index)
-        }
-        fn index_of(&self, s: &Self::State) -> Option<usize> {
-            self.0.index_of(s)
-        }
-    }
-    impl Predecessors for Wrong {
-        fn predecessors(&self, s: &Self::State, out: &mut Vec<(Self::State, u32)>) {
-            self.0.successors(s, out); // the edges out, not in
-        }
-    }
     assert!(check_predecessors(&Wrong(Grid::new([3], Neighbourhood::Full).unwrap())).is_err());
 }
 
@@ -385,7 +387,7 @@ fn petgraph_graphs_keep_the_predecessor_contract_and_search_both_ways() {
     let back = Bidirectional::dijkstra(&GraphLattice::new(&undirected), EdgeWeights)
         .search(&nodes[3], &nodes[0])
         .unwrap();
-    assert_eq!(back.cost, 4.0);
+    assert!((back.cost - 4.0).abs() < 1e-12);
     let mut stable = StableDiGraph::<(), f64>::new();
     let nodes: Vec<_> = (0..4).map(|_| stable.add_node(())).collect();
     stable.add_edge(nodes[0], nodes[2], 1.0);

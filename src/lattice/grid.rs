@@ -100,6 +100,14 @@ pub enum GridError {
         /// The number of flags.
         given: usize,
     },
+    /// A cell index beyond the grid.
+    #[error("cell {cell} is outside the grid of {cells} cells")]
+    CellOutside {
+        /// The cell's index.
+        cell: usize,
+        /// The number of cells.
+        cells: usize,
+    },
     /// A range of multipliers is empty or not finite and non-negative.
     #[error("multiplier range {start}..{end} is invalid: it needs 0 <= start < end < infinity")]
     InvalidRange {
@@ -361,6 +369,63 @@ impl<const D: usize> Grid<D> {
             })
             .collect();
         self.with_multipliers(multipliers)
+    }
+
+    /// Changes the multiplier of one cell: `f64::INFINITY` blocks it, a finite value opens it.
+    ///
+    /// The grid's smallest multiplier, the heuristics' scale, is lowered if need be but never
+    /// raised, so that a heuristic built before the change stays admissible. An incremental
+    /// search ([`Lpa`](crate::search::Lpa)) needs to be told which edges changed:
+    /// [`edges_through`](Self::edges_through) lists them.
+    ///
+    /// # Errors
+    ///
+    /// [`GridError::CellOutside`], or [`GridError::InvalidMultiplier`] for NaN or a negative
+    /// value; the grid is unchanged.
+    pub fn set_multiplier(&mut self, cell: Cell, multiplier: f64) -> Result<(), GridError> {
+        let index = cell.0 as usize;
+        if index >= self.len {
+            return Err(GridError::CellOutside {
+                cell: index,
+                cells: self.len,
+            });
+        }
+        if multiplier.is_nan() || multiplier < 0.0 {
+            return Err(GridError::InvalidMultiplier {
+                cell: index,
+                value: multiplier,
+            });
+        }
+        if multiplier < self.min_multiplier {
+            self.min_multiplier = multiplier;
+        }
+        self.multipliers[index] = multiplier;
+        Ok(())
+    }
+
+    /// The edges whose cost depends on `cell`'s multiplier, as `(from, to)`: the edges into it,
+    /// and under [`CornerRule::NoCornerCutting`] also every edge into its neighbours (a superset
+    /// of the diagonal steps past its corners). What to report to an incremental search after
+    /// [`set_multiplier`](Self::set_multiplier).
+    /// Empty for a cell outside the grid.
+    pub fn edges_through(&self, cell: Cell) -> Vec<(Cell, Cell)> {
+        if cell.0 as usize >= self.len {
+            return Vec::new();
+        }
+        let mut into = Vec::new();
+        let mut edges = Vec::new();
+        let mut add_into = |target: Cell, edges: &mut Vec<(Cell, Cell)>| {
+            into.clear();
+            self.predecessors(&target, &mut into);
+            edges.extend(into.iter().map(|&(from, _)| (from, target)));
+        };
+        add_into(cell, &mut edges);
+        if self.corner_rule == CornerRule::NoCornerCutting {
+            for (next, _) in self.neighbours(cell) {
+                add_into(next, &mut edges);
+            }
+        }
+        edges
     }
 
     /// The number of cells along each axis.

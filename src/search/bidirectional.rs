@@ -285,30 +285,24 @@ where
         }
     }
 
-    fn run<St: Store<L, Node>>(
-        mut self,
-        mut store: St,
+    /// Puts each end on its side's queue; returns their slots.
+    fn seed<St: Store<L, Node>>(
+        &mut self,
+        store: &mut St,
         fronts: &mut Fronts,
-    ) -> Result<Path<L::State>, SearchError<L::State>> {
-        let lattice = self.lattice;
-        let budget = Budget::start(self.limits, self.metric.min_cost())?;
-        let mut stats = Stats::default();
-        let (mut neighbours, mut open) = (Vec::new(), Vec::new());
+        stats: &mut Stats,
+        budget: &Budget,
+    ) -> Result<[Slot; 2], SearchError<L::State>> {
         let ends = [self.start, self.goal];
-        let mut slots = [0; 2];
-        for side in 0..2 {
-            let slot = store.slot(lattice, ends[side]).ok_or_else(|| {
-                if side == FORWARD {
-                    SearchError::StartNotInLattice {
-                        start: self.start.clone(),
-                    }
-                } else {
-                    SearchError::GoalNotInLattice {
-                        goal: self.goal.clone(),
-                    }
-                }
-            })?;
-            let h = self.estimate(side, ends[side], &mut stats, &budget)?;
+        let mut slots = [NO_PARENT; 2];
+        for (side, end) in ends.into_iter().enumerate() {
+            // Both ends are in the lattice (checked before); only a full hash store refuses.
+            let slot = store
+                .slot(self.lattice, end)
+                .ok_or(SearchError::LatticeTooLarge {
+                    count: NO_PARENT as usize,
+                })?;
+            let h = self.estimate(side, end, stats, budget)?;
             let record = store.record(slot);
             record.g[side] = 0.0;
             record.h[side] = h;
@@ -318,6 +312,19 @@ where
             }
             slots[side] = slot;
         }
+        Ok(slots)
+    }
+
+    fn run<St: Store<L, Node>>(
+        mut self,
+        mut store: St,
+        fronts: &mut Fronts,
+    ) -> Result<Path<L::State>, SearchError<L::State>> {
+        let lattice = self.lattice;
+        let budget = Budget::start(self.limits, self.metric.min_cost())?;
+        let mut stats = Stats::default();
+        let (mut neighbours, mut open) = (Vec::new(), Vec::new());
+        let slots = self.seed(&mut store, fronts, &mut stats, &budget)?;
         // The cheapest path met so far (`L`), and the state where the two sides met on it.
         let (mut best, mut meet) = if slots[0] == slots[1] {
             (0.0, slots[0])
@@ -326,21 +333,7 @@ where
         };
 
         loop {
-            // Each side's smallest f (`F`), after dropping the stale entries on top.
-            let mut smallest = [f64::INFINITY; 2];
-            for side in 0..2 {
-                while let Some((slot, key)) = fronts.0[side].peek() {
-                    let node = *store.record(slot);
-                    let current = !store.expanded().contains(slot)
-                        && key == f_key(node.g[side] + node.h[side], node.g[side]);
-                    if current {
-                        smallest[side] = node.g[side] + node.h[side];
-                        break;
-                    }
-                    fronts.0[side].pop(|_| false, &mut 0);
-                    stats.stale_pops += 1;
-                }
-            }
+            let smallest = smallest_f(&mut store, fronts, &mut stats);
             if smallest[0] >= best
                 || smallest[1] >= best
                 || (self.zero_heuristics && smallest[0] + smallest[1] >= best)
@@ -418,16 +411,50 @@ where
         if meet == NO_PARENT {
             return Err(SearchError::NoPath { stats });
         }
-        let mut states = store.trace(lattice, meet, |store, slot| store.record(slot).parent[0])?;
-        let mut slot = store.record(meet).parent[1];
-        while slot != NO_PARENT {
-            states.push(store.state(lattice, slot)?);
-            slot = store.record(slot).parent[1];
-        }
+        let states = join(&mut store, lattice, meet)?;
         Ok(Path {
             states,
             cost: best,
             stats,
         })
     }
+}
+
+/// Each side's smallest `f` (infinite for an empty side), after dropping the stale entries on
+/// top of its queue.
+fn smallest_f<L: Lattice, St: Store<L, Node>>(
+    store: &mut St,
+    fronts: &mut Fronts,
+    stats: &mut Stats,
+) -> [f64; 2] {
+    let mut smallest = [f64::INFINITY; 2];
+    for (side, (front, smallest)) in fronts.0.iter_mut().zip(&mut smallest).enumerate() {
+        while let Some((slot, key)) = front.peek() {
+            let node = *store.record(slot);
+            let f = node.g[side] + node.h[side];
+            if !store.expanded().contains(slot) && key == f_key(f, node.g[side]) {
+                *smallest = f;
+                break;
+            }
+            front.pop(|_| false, &mut 0);
+            stats.stale_pops += 1;
+        }
+    }
+    smallest
+}
+
+/// The path through `meet`: from the start along the forward parents, on to the goal along the
+/// backward ones.
+fn join<L: Lattice, St: Store<L, Node>>(
+    store: &mut St,
+    lattice: &L,
+    meet: Slot,
+) -> Result<Vec<L::State>, SearchError<L::State>> {
+    let mut states = store.trace(lattice, meet, |store, slot| store.record(slot).parent[0])?;
+    let mut slot = store.record(meet).parent[1];
+    while slot != NO_PARENT {
+        states.push(store.state(lattice, slot)?);
+        slot = store.record(slot).parent[1];
+    }
+    Ok(states)
 }

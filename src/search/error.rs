@@ -242,6 +242,22 @@ pub enum SearchError<S> {
         /// What the heuristic declared.
         declared: super::Admissibility,
     },
+    /// A search that needs every edge to cost more than zero met one that costs zero: LPA\*,
+    /// whose repair a cycle of zero-cost edges could keep at a cost that has risen.
+    #[error(
+        "{search} needs edge costs above zero, and the edge {from:?} -> {to:?} costs 0: give it \
+         a small positive cost, or search afresh with A*"
+    )]
+    ZeroCost {
+        /// The search.
+        search: &'static str,
+        /// The edge's first state.
+        from: S,
+        /// The edge's second state.
+        to: S,
+        /// The work done.
+        stats: Stats,
+    },
     /// The goal state is not in the lattice (a search that starts from the goal too).
     #[error("goal {goal:?} is not in the lattice")]
     GoalNotInLattice {
@@ -352,6 +368,17 @@ impl<S> SearchError<S> {
                 which,
                 declared,
             },
+            Self::ZeroCost {
+                search,
+                from,
+                to,
+                stats,
+            } => E::ZeroCost {
+                search,
+                from: f(from),
+                to: f(to),
+                stats,
+            },
             Self::GoalNotInLattice { goal } => E::GoalNotInLattice { goal: f(goal) },
             Self::LatticeChanged { expected, found } => E::LatticeChanged { expected, found },
         }
@@ -368,7 +395,8 @@ impl<S> SearchError<S> {
             | Self::CostOverflow { stats, .. }
             | Self::CostBelowMinimum { stats, .. }
             | Self::InvalidEstimate { stats, .. }
-            | Self::InvalidHeuristic { stats, .. } => Some(stats),
+            | Self::InvalidHeuristic { stats, .. }
+            | Self::ZeroCost { stats, .. } => Some(stats),
             _ => None,
         }
     }
@@ -383,7 +411,8 @@ impl<S> SearchError<S> {
             | Self::CostOverflow { stats, .. }
             | Self::CostBelowMinimum { stats, .. }
             | Self::InvalidEstimate { stats, .. }
-            | Self::InvalidHeuristic { stats, .. } => Some(stats),
+            | Self::InvalidHeuristic { stats, .. }
+            | Self::ZeroCost { stats, .. } => Some(stats),
             _ => None,
         }
     }

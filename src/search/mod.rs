@@ -13,6 +13,7 @@
 //! | [`Ara`] (ARA\*, anytime: ε falls to 1, each path with a proven bound) | `ara.rs` | lattice, metric, heuristic |
 //! | [`Focal`] (focal search, A\*ε: within `w` of the optimum, chosen by a second estimate) | `focal.rs` | lattice, metric, heuristic (and any secondary estimate) |
 //! | [`Bidirectional`] (Dijkstra from both ends, or NBA\*: A\* from both ends) | `bidirectional.rs` | lattice with [`Predecessors`], metric, two consistent heuristics |
+//! | [`Lpa`] (Lifelong Planning A\*: the path repaired after edge costs change) | `lpa.rs` | lattice with [`Predecessors`], metric, consistent heuristic |
 //! | [`LraStar`] (lookahead α: LWA\* at 1, LazySP at ∞) | `lra.rs` | lattice, metric with estimates, heuristic |
 //! | [`LazySp`] (LazySP with the Forward, Reverse, Alternate or Expand [`Selector`]) | `lazysp.rs` | lattice, metric with estimates, heuristic |
 //! | [`dijkstra_fn`], [`astar_fn`], [`astar_fn_consistent`] | `closures.rs` | plain closures, as in the `pathfinding` crate |
@@ -37,6 +38,7 @@ mod dijkstra;
 mod error;
 mod focal;
 mod lazysp;
+mod lpa;
 mod lra;
 mod predecessors;
 mod queue;
@@ -57,6 +59,7 @@ pub use dijkstra::Dijkstra;
 pub use error::{LimitKind, SearchError};
 pub use focal::Focal;
 pub use lazysp::{LazySp, Selector};
+pub use lpa::Lpa;
 pub use lra::{INFINITE_LOOKAHEAD, LraStar};
 pub use predecessors::{PredecessorMismatch, Predecessors, check_predecessors};
 pub use queue::QueueKind;
