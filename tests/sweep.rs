@@ -549,8 +549,9 @@ fn the_summary_lists_unknown_planners_last() {
     assert_eq!(order, ["astar", "lra:4", "bit*", "rrt"]);
 }
 
-/// The plots are SVG files, two box plots per problem, and the lookahead curve only where LRA\*
-/// ran at two lookaheads or more; nothing else is written.
+/// The plots are SVG files, three box plots per problem, and the lookahead curve only where
+/// LRA\* ran at two lookaheads or more (the anytime curve only where an anytime planner ran);
+/// nothing else is written.
 #[test]
 fn the_summary_draws_the_plots() {
     let dir = Scratch::new("plots");
@@ -559,8 +560,18 @@ fn the_summary_draws_the_plots() {
         .iter()
         .map(|f| f.file_name().unwrap().to_string_lossy());
     let names: BTreeSet<String> = names.map(String::from).collect();
-    let expected = ["grid-8-evaluations", "grid-8-lookahead", "grid-8-time"];
-    let expected = [&expected[..], &["partconn-evaluations", "partconn-time"]].concat();
+    let expected = [
+        "grid-8-evaluations",
+        "grid-8-expansions",
+        "grid-8-lookahead",
+        "grid-8-time",
+    ];
+    let partconn = [
+        "partconn-evaluations",
+        "partconn-expansions",
+        "partconn-time",
+    ];
+    let expected = [&expected[..], &partconn].concat();
     let expected: BTreeSet<String> = expected.iter().map(|e| format!("{e}.svg")).collect();
     assert_eq!(names, expected);
     assert_eq!(std::fs::read_dir(&dir.0).unwrap().count(), expected.len());
@@ -728,11 +739,20 @@ fn the_movingai_family_runs_every_scenario_and_checks_its_length() {
 #[test]
 fn bounded_planners_record_their_bounds_and_curves() {
     use covplan::planner::Planner;
-    let list = Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5,focal:1.5").unwrap();
+    let list =
+        Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5,focal:1.5,bidijkstra,nba").unwrap();
     let names: Vec<String> = list.iter().map(Planner::name).collect();
     assert_eq!(
         names,
-        ["dijkstra", "astar:2.5", "ara:3", "ara:1.5", "focal:1.5"]
+        [
+            "dijkstra",
+            "astar:2.5",
+            "ara:3",
+            "ara:1.5",
+            "focal:1.5",
+            "bidijkstra",
+            "nba"
+        ]
     );
     let problems = [ProblemSpec::Grid { side: 60 }, ProblemSpec::PartConn];
     let all: Vec<Record> = jobs(&problems, &list, 2, 1)
@@ -753,6 +773,19 @@ fn bounded_planners_record_their_bounds_and_curves() {
             assert_eq!(weighted.bound, Some(2.5));
             assert!(!weighted.optimal, "not proven optimal, whatever its cost");
             assert!(weighted.cost.unwrap() <= 2.5 * optimum + 1e-9);
+            for name in ["bidijkstra", "nba"] {
+                let both_ways = of(name);
+                if problem == "partconn" {
+                    // Its roadmap lists no predecessors: refused by name, with what to do.
+                    assert_eq!(both_ways.status, "error");
+                    let message = both_ways.error.as_deref().unwrap_or_default();
+                    assert!(message.contains("predecessors"), "{message}");
+                } else {
+                    let cost = both_ways.cost.unwrap();
+                    assert!((cost - optimum).abs() <= 1e-9 * optimum, "{name}");
+                    assert_eq!((both_ways.bound, both_ways.optimal), (Some(1.0), true));
+                }
+            }
             let focal = of("focal:1.5");
             assert_eq!((focal.bound, focal.optimal), (Some(1.5), false));
             assert!(focal.cost.unwrap() <= 1.5 * optimum + 1e-9);
@@ -776,6 +809,11 @@ fn bounded_planners_record_their_bounds_and_curves() {
         }
     }
     let scratch = Scratch::new("bounded");
+    let written = plots(&all, &scratch.0).unwrap();
+    assert!(
+        written.iter().any(|f| f.ends_with("grid-60-anytime.svg")),
+        "{written:?}"
+    );
     let file = scratch.0.join("records.csv");
     records::write_csv(&file, &all).unwrap();
     assert_eq!(records::read_csv(&file).unwrap(), all);

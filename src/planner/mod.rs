@@ -41,8 +41,8 @@ use crate::metric::{
     TaskArm, TaskLattice, weighted_length,
 };
 use crate::search::{
-    AStar, Ara, BoundedSolution, Dijkstra, Focal, Goal, GoalState, Heuristic, LraStar, Metric,
-    Path, SearchError, Stats, Zero,
+    AStar, Ara, Bidirectional, BoundedSolution, Dijkstra, Focal, Goal, GoalState, Heuristic,
+    LraStar, Metric, Path, SearchError, Stats, Zero,
 };
 
 /// Why [`plan_with`] or [`ArmPlanner`] found no plan.
@@ -486,6 +486,15 @@ where
             .weight(settings.algorithm.name_weight().unwrap_or(1.0))
             .limits(settings.limits)
             .search(start, goal),
+        Algorithm::BidirectionalDijkstra | Algorithm::Nba => {
+            return Err(SearchError::NeedsPredecessors {
+                search: if settings.algorithm == Algorithm::Nba {
+                    "NBA*"
+                } else {
+                    "bidirectional Dijkstra"
+                },
+            });
+        }
         Algorithm::Ara(_) => {
             let first = settings.algorithm.name_weight().unwrap_or(1.0);
             let found = Ara::new(lattice, metric, heuristic)
@@ -500,6 +509,45 @@ where
         cost: found.cost,
         bound: proven,
         weight: settings.algorithm.name_weight().unwrap_or(settings.weight),
+        elapsed: found.stats.elapsed,
+        expansions: found.stats.expansions,
+    };
+    Ok((found, vec![solution]))
+}
+
+/// [`run_search`] on a lattice that lists predecessors, from `start` to the state `goal`, with
+/// `to_start` as the backward heuristic: the bidirectional searches run here, the others as in
+/// [`run_search`].
+pub(crate) fn run_search_both_ways<L, M, H, B>(
+    lattice: &L,
+    metric: M,
+    (to_goal, to_start): (H, B),
+    settings: &PlannerSettings,
+    start: &L::State,
+    goal: &L::State,
+) -> Searched<L::State>
+where
+    L: crate::search::Predecessors,
+    M: Metric<L::State, L::Edge>,
+    H: Heuristic<L::State>,
+    B: Heuristic<L::State>,
+{
+    let found = match settings.algorithm {
+        Algorithm::BidirectionalDijkstra => Bidirectional::dijkstra(lattice, metric)
+            .limits(settings.limits)
+            .search(start, goal),
+        Algorithm::Nba => Bidirectional::new(lattice, metric, to_goal, to_start)
+            .limits(settings.limits)
+            .search(start, goal),
+        _ => {
+            let goal = GoalState(goal.clone());
+            return run_search(lattice, metric, to_goal, settings, start, goal);
+        }
+    }?;
+    let solution = BoundedSolution {
+        cost: found.cost,
+        bound: 1.0,
+        weight: 1.0,
         elapsed: found.stats.elapsed,
         expansions: found.stats.expansions,
     };

@@ -71,6 +71,15 @@ pub enum Algorithm {
     /// [`Focal`](crate::search::Focal) search (A\*ε) with the chosen heuristic as both its
     /// bound and its secondary estimate: its weight `w` in hundredths (200 for 2, the default).
     Focal(u32),
+    /// [Bidirectional Dijkstra](crate::search::Bidirectional::dijkstra). Searches back from the
+    /// goal, so it runs only where the lattice lists predecessors: in sweeps, the grid and
+    /// MovingAI problems.
+    BidirectionalDijkstra,
+    /// [NBA\*](crate::search::Bidirectional), A\* from both ends, with the grid distance to the
+    /// goal forward and to the start backward; where [`BidirectionalDijkstra`] runs.
+    ///
+    /// [`BidirectionalDijkstra`]: Algorithm::BidirectionalDijkstra
+    Nba,
 }
 
 /// How much ARA\*'s weight falls from one iteration to the next in a plan or a sweep.
@@ -107,7 +116,7 @@ impl Algorithm {
         let unknown = || {
             format!(
                 "`{text}` is not one of dijkstra | astar | lra | lra:N (N >= 1) | lra:inf | ara | \
-                 ara:E | focal | focal:W (E, W >= 1, to two decimals)"
+                 ara:E | focal | focal:W (E, W >= 1, to two decimals) | bidijkstra | nba"
             )
         };
         match text {
@@ -116,6 +125,8 @@ impl Algorithm {
             "lra" => Ok(Self::Lra(1)),
             "ara" => Ok(Self::Ara(ARA_DEFAULT_WEIGHT)),
             "focal" => Ok(Self::Focal(FOCAL_DEFAULT_WEIGHT)),
+            "bidijkstra" => Ok(Self::BidirectionalDijkstra),
+            "nba" => Ok(Self::Nba),
             _ => {
                 if let Some(alpha) = text.strip_prefix("lra:") {
                     return parse_lookahead(alpha).map(Self::Lra).map_err(|_| unknown());
@@ -155,10 +166,12 @@ impl Algorithm {
             Self::Lra(alpha) => format!("lra:{alpha}"),
             Self::Ara(hundredths) => format!("ara:{}", f64::from(hundredths) / 100.0),
             Self::Focal(hundredths) => format!("focal:{}", f64::from(hundredths) / 100.0),
+            Self::BidirectionalDijkstra | Self::Nba => self.family().into(),
         }
     }
 
-    /// The name without the lookahead or weight: `dijkstra`, `astar`, `lra`, `ara` or `focal`.
+    /// The name without the lookahead or weight: `dijkstra`, `astar`, `lra`, `ara`, `focal`,
+    /// `bidijkstra` or `nba`.
     pub const fn family(self) -> &'static str {
         match self {
             Self::Dijkstra => "dijkstra",
@@ -166,6 +179,8 @@ impl Algorithm {
             Self::Lra(_) => "lra",
             Self::Ara(_) => "ara",
             Self::Focal(_) => "focal",
+            Self::BidirectionalDijkstra => "bidijkstra",
+            Self::Nba => "nba",
         }
     }
 
@@ -546,7 +561,10 @@ impl PlannerSettings {
             // ARA* stopped by a limit returns its best path so far.
             && !(matches!(self.algorithm, Algorithm::Ara(_)) && self.limits != Limits::default())
             && !matches!(self.algorithm, Algorithm::Focal(w) if w > 100)
-            && (self.algorithm == Algorithm::Dijkstra || self.heuristic.is_admissible())
+            && (matches!(
+                self.algorithm,
+                Algorithm::Dijkstra | Algorithm::BidirectionalDijkstra
+            ) || self.heuristic.is_admissible())
     }
 
     /// Overrides every setting `file` gives, then checks that the result goes together.

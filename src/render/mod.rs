@@ -548,6 +548,108 @@ pub fn scatter_figure(
     root.present().map_err(|e| fail(e.into()))
 }
 
+/// The curves of one planner in a [`step_chart`]: its legend text and one curve per run, each a
+/// list of `(x, y)` points in increasing `x`.
+#[derive(Clone, Debug)]
+pub struct Curves {
+    /// Legend text.
+    pub label: String,
+    /// The curves: each drawn as a staircase that keeps its value until the next point.
+    pub runs: Vec<Vec<(f64, f64)>>,
+}
+
+/// Draws staircase curves (an anytime planner's cost against time: each value holds until the
+/// next) on a logarithmic x axis, one colour per planner. Points with a non-finite or
+/// non-positive `x` or a non-finite `y` are left out.
+///
+/// # Errors
+///
+/// [`RenderError`] when the file cannot be written.
+pub fn step_chart(
+    file: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    planners: &[Curves],
+) -> Result<(), RenderError> {
+    let fail = failure(file);
+    let usable = |&(x, y): &(f64, f64)| x.is_finite() && x > 0.0 && y.is_finite();
+    let points = || {
+        planners
+            .iter()
+            .flat_map(|p| p.runs.iter().flatten().copied())
+            .filter(usable)
+    };
+    let (x_low, x_high) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), (x, _)| {
+        (l.min(x), h.max(x))
+    });
+    let (y_low, y_high) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), (_, y)| {
+        (l.min(y), h.max(y))
+    });
+    let (x_low, x_high) = if x_low.is_finite() {
+        (x_low / 1.5, x_high * 1.5)
+    } else {
+        (1e-6, 1.0)
+    };
+    let (y_low, y_high) = if y_low.is_finite() {
+        let pad = ((y_high - y_low) * 0.05).max(1e-3 * y_high.abs().max(1.0));
+        (y_low - pad, y_high + pad)
+    } else {
+        (0.0, 1.0)
+    };
+    let palette = [
+        RGBColor(200, 30, 30),
+        RGBColor(30, 80, 200),
+        RGBColor(230, 150, 0),
+        RGBColor(40, 150, 60),
+        RGBColor(120, 60, 170),
+        RGBColor(90, 90, 90),
+        RGBColor(0, 160, 170),
+        RGBColor(200, 90, 150),
+    ];
+    let root = SVGBackend::new(file, (760, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.into()))?;
+    let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x_low..x_high).log_scale(), y_low..y_high)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()?;
+        for (i, planner) in planners.iter().enumerate() {
+            let colour = palette[i % palette.len()];
+            for (run, curve) in planner.runs.iter().enumerate() {
+                let kept: Vec<(f64, f64)> = curve.iter().copied().filter(usable).collect();
+                let mut stairs = Vec::with_capacity(2 * kept.len());
+                for (k, &(x, y)) in kept.iter().enumerate() {
+                    stairs.push((x, y));
+                    let next = kept.get(k + 1).map_or(x, |p| p.0);
+                    stairs.push((next, y));
+                }
+                let series = chart.draw_series(LineSeries::new(stairs, colour.stroke_width(2)))?;
+                if run == 0 {
+                    series.label(planner.label.as_str()).legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
+                }
+                chart.draw_series(kept.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        Ok(())
+    };
+    draw().map_err(fail)?;
+    root.present().map_err(|e| fail(e.into()))
+}
+
 /// Draws a box plot per group (label and values): the box from the first to the third quartile
 /// with the median, whiskers to the smallest and largest values, on a logarithmic y axis when
 /// every value is positive and they span more than a factor of 20. Non-finite values are left

@@ -258,6 +258,17 @@ pub enum SearchError<S> {
         /// The work done.
         stats: Stats,
     },
+    /// A search that runs back from the goal was asked for where the lattice does not list
+    /// predecessors, or no heuristic to the start is known.
+    #[error(
+        "{search} searches back from the goal, which needs a lattice that lists predecessors \
+         (`Predecessors`) and, for NBA*, a heuristic to the start: run it on grids or MovingAI \
+         maps, or call `search::Bidirectional` on such a lattice"
+    )]
+    NeedsPredecessors {
+        /// The search.
+        search: &'static str,
+    },
     /// The goal state is not in the lattice (a search that starts from the goal too).
     #[error("goal {goal:?} is not in the lattice")]
     GoalNotInLattice {
@@ -379,6 +390,7 @@ impl<S> SearchError<S> {
                 to: f(to),
                 stats,
             },
+            Self::NeedsPredecessors { search } => E::NeedsPredecessors { search },
             Self::GoalNotInLattice { goal } => E::GoalNotInLattice { goal: f(goal) },
             Self::LatticeChanged { expected, found } => E::LatticeChanged { expected, found },
         }

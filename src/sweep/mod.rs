@@ -39,8 +39,10 @@ use serde::{Deserialize, Serialize};
 
 pub use memory::PeakAllocator;
 
-use crate::lattice::{Grid, GridDistance, Neighbourhood, movingai};
-use crate::planner::{Algorithm, Planner, PlannerSettings, Searched, Space, run_search};
+use crate::lattice::{Cell, Grid, GridDistance, Neighbourhood, movingai};
+use crate::planner::{
+    Algorithm, Planner, PlannerSettings, Searched, Space, run_search, run_search_both_ways,
+};
 use crate::scenario::Problem;
 use crate::search::{
     BoundedSolution, GoalState, Heuristic, Lattice, Limits, Metric, SearchError, Stats, Zero,
@@ -555,9 +557,8 @@ impl Job {
                         let (start, goal) = (grid.cell([0, 0]), grid.cell([side - 1, side - 1]));
                         match (start, goal) {
                             (Some(start), Some(goal)) => {
-                                let h = GridDistance::new(&grid, goal);
                                 let timed = Timed::new(grid.metric());
-                                let found = self.search(&grid, &timed, h, &start, goal, limits);
+                                let found = self.search_grid(&grid, &timed, start, goal, limits);
                                 Outcome::of(found, timed.time.get())
                             }
                             _ => failed("the grid has no corner cells".into()),
@@ -607,14 +608,7 @@ impl Job {
             return failed(format!("scenario {} lies outside the map", self.seed));
         };
         let timed = Timed::new(grid.metric());
-        let found = self.search(
-            grid,
-            &timed,
-            GridDistance::new(grid, goal),
-            &start,
-            goal,
-            limits,
-        );
+        let found = self.search_grid(grid, &timed, start, goal, limits);
         let mut outcome = Outcome::of(found, timed.time.get());
         // A bounded planner's length may exceed the optimum by its bound, no more.
         let bound = outcome.solutions.last().map_or(1.0, |last| last.bound);
@@ -698,6 +692,29 @@ impl Job {
             start,
             GoalState(goal),
         )
+    }
+
+    /// Runs the job's planner on a grid from `start` to `goal`, guided by the grid distance (to
+    /// the goal, and to the start for NBA\*): every planner, the bidirectional ones included.
+    fn search_grid<M: Metric<Cell, u32>>(
+        &self,
+        grid: &Grid<2>,
+        metric: M,
+        start: Cell,
+        goal: Cell,
+        limits: Limits,
+    ) -> Searched<Cell> {
+        let settings = PlannerSettings {
+            algorithm: self.planner,
+            weight: self.weight,
+            limits,
+            ..PlannerSettings::default()
+        };
+        let heuristics = (
+            GridDistance::new(grid, goal),
+            GridDistance::new(grid, start),
+        );
+        run_search_both_ways(grid, metric, heuristics, &settings, &start, &goal)
     }
 
     /// The planner as records name it: an anytime plan of a scenario is `anytime:NAME`, and

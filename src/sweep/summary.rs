@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::Record;
 use crate::planner::{Algorithm, Planner};
-use crate::render::{RenderError, Series, box_plot, line_chart};
+use crate::render::{Curves, RenderError, Series, box_plot, line_chart, step_chart};
 use crate::search::INFINITE_LOOKAHEAD;
 
 /// Median and interquartile range of a sample.
@@ -243,9 +243,11 @@ pub fn file_stem(problem: &str) -> String {
     problem.replace([':', '/', '\\', ' '], "-")
 }
 
-/// Draws, per problem, box plots of time and of edge evaluations per planner
-/// (`<problem>-time.svg`, `<problem>-evaluations.svg`), and, where LRA\* ran at several
-/// lookaheads, the medians of both against α (`<problem>-lookahead.svg`), into `folder`.
+/// Draws, per problem, box plots of time, edge evaluations and expansions per planner
+/// (`<problem>-time.svg`, `<problem>-evaluations.svg`, `<problem>-expansions.svg`; for arm
+/// problems also `<problem>-bound.svg`), the cost of every run against time where an anytime
+/// planner ran (`<problem>-anytime.svg`), and, where LRA\* ran at several lookaheads, the
+/// medians of time and evaluations against α (`<problem>-lookahead.svg`), into `folder`.
 ///
 /// # Errors
 ///
@@ -271,6 +273,9 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
             ("evaluations", "edge evaluations per run", |r: &Record| {
                 Some(r.edge_evaluations as f64)
             }),
+            ("expansions", "expansions per run", |r: &Record| {
+                Some(r.expansions as f64)
+            }),
             // Arm problems: how far each solved run's motion is from the best there is.
             ("bound", "executed Σ-length / bound", |r: &Record| {
                 Some(r.executed_sigma_length? / r.least_sigma_length?).filter(|_| r.solved)
@@ -290,6 +295,9 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
             }
             let file = folder.join(format!("{stem}-{what}.svg"));
             box_plot(&file, &format!("{problem}: {label}"), label, &groups)?;
+            written.push(file);
+        }
+        if let Some(file) = anytime_plot(problem, &stem, &by_planner, folder)? {
             written.push(file);
         }
         let lazy: Vec<(u32, Vec<&Record>)> = by_planner
@@ -340,6 +348,58 @@ pub fn plots(records: &[Record], folder: &Path) -> Result<Vec<std::path::PathBuf
         }
     }
     Ok(written)
+}
+
+/// Draws `<problem>-anytime.svg` when some planner reported more than one solution in a run:
+/// every run's cost against time, over the cheapest cost any planner found for the same seed
+/// and run (1 is the best known), for every planner (a one-shot planner is a single point).
+fn anytime_plot(
+    problem: &str,
+    stem: &str,
+    by_planner: &BTreeMap<PlannerKey, Vec<&Record>>,
+    folder: &Path,
+) -> Result<Option<std::path::PathBuf>, RenderError> {
+    let anytime = by_planner
+        .values()
+        .flatten()
+        .any(|record| record.anytime.len() > 1);
+    if !anytime {
+        return Ok(None);
+    }
+    let mut cheapest: BTreeMap<(u64, u32), f64> = BTreeMap::new();
+    for record in by_planner.values().flatten() {
+        for point in &record.anytime {
+            let best = cheapest
+                .entry((record.seed, record.run))
+                .or_insert(f64::INFINITY);
+            *best = best.min(point.cost);
+        }
+    }
+    let planners: Vec<Curves> = by_planner
+        .iter()
+        .map(|(key, runs)| Curves {
+            label: key.name.clone(),
+            runs: runs
+                .iter()
+                .map(|record| {
+                    let best = cheapest[&(record.seed, record.run)];
+                    record
+                        .anytime
+                        .iter()
+                        .map(|point| (point.seconds, point.cost / best))
+                        .collect()
+                })
+                .collect(),
+        })
+        .collect();
+    let file = folder.join(format!("{stem}-anytime.svg"));
+    step_chart(
+        &file,
+        &format!("{problem}: cost against time"),
+        ("time (s)", "cost / cheapest found for the instance"),
+        &planners,
+    )?;
+    Ok(Some(file))
 }
 
 #[cfg(test)]
