@@ -41,8 +41,8 @@ use crate::metric::{
     TaskArm, TaskLattice, weighted_length,
 };
 use crate::search::{
-    AStar, Ara, Bidirectional, BoundedSolution, Dijkstra, Focal, Goal, GoalState, Heuristic,
-    LraStar, Metric, Path, SearchError, Stats, Zero,
+    AStar, Ara, BoundedSolution, Dijkstra, Focal, Goal, GoalState, Heuristic, LraStar, Metric,
+    Path, SearchError, Stats, Zero,
 };
 
 /// Why [`plan_with`] or [`ArmPlanner`] found no plan.
@@ -518,6 +518,7 @@ where
 /// [`run_search`] on a lattice that lists predecessors, from `start` to the state `goal`, with
 /// `to_start` as the backward heuristic: the bidirectional searches run here, the others as in
 /// [`run_search`].
+#[cfg(feature = "sweep")]
 pub(crate) fn run_search_both_ways<L, M, H, B>(
     lattice: &L,
     metric: M,
@@ -533,10 +534,10 @@ where
     B: Heuristic<L::State>,
 {
     let found = match settings.algorithm {
-        Algorithm::BidirectionalDijkstra => Bidirectional::dijkstra(lattice, metric)
+        Algorithm::BidirectionalDijkstra => crate::search::Bidirectional::dijkstra(lattice, metric)
             .limits(settings.limits)
             .search(start, goal),
-        Algorithm::Nba => Bidirectional::new(lattice, metric, to_goal, to_start)
+        Algorithm::Nba => crate::search::Bidirectional::new(lattice, metric, to_goal, to_start)
             .limits(settings.limits)
             .search(start, goal),
         _ => {
