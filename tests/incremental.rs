@@ -266,3 +266,49 @@ fn lpa_star_refuses_bad_input_and_resumes_after_a_limit() {
         Err(SearchError::UnindexedSuccessor { .. })
     ));
 }
+
+fn graph_of(n: usize, edges: &[(usize, usize)]) -> Adjacency {
+    let mut graph = Adjacency {
+        out: vec![Vec::new(); n],
+        into: vec![Vec::new(); n],
+    };
+    for (number, &(u, v)) in edges.iter().enumerate() {
+        graph.out[u].push((v, number as u32));
+        graph.into[v].push((u, number as u32));
+    }
+    graph
+}
+
+#[test]
+fn an_error_in_the_middle_of_an_expansion_loses_nothing() {
+    let edges = [(0, 1), (0, 2), (0, 3), (3, 4)];
+    let graph = graph_of(5, &edges);
+    let mut weights = vec![1.0, f64::NAN, 1.0, 1.0];
+    let mut lpa = Lpa::new(&graph, 0, 4).unwrap();
+    let zero = || FnHeuristic::declared(|_: &usize| 0.0, Admissibility::Consistent);
+    assert!(matches!(
+        lpa.search(&graph, Weights(&weights), zero()),
+        Err(SearchError::InvalidCost { from: 0, to: 2, .. })
+    ));
+    weights[1] = 1.0;
+    lpa.edges_changed([edges[1]]);
+    let path = lpa.search(&graph, Weights(&weights), zero()).unwrap();
+    assert_eq!(path.states, [0, 3, 4]);
+    assert!((path.cost - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_cost_too_small_to_lengthen_a_path_is_refused() {
+    // S=0, A=1, B=2, G=3: a cycle A ⇄ B of costs that vanish next to 1.
+    let edges = [(0, 1), (1, 2), (2, 1), (2, 3), (0, 3)];
+    let graph = graph_of(4, &edges);
+    let weights = [1.0, 1e-17, 1e-17, 1.0, 5.0];
+    let mut lpa = Lpa::new(&graph, 0, 3).unwrap();
+    let zero = FnHeuristic::declared(|_: &usize| 0.0, Admissibility::Consistent);
+    let refused = lpa.search(&graph, Weights(&weights), zero).unwrap_err();
+    assert!(
+        matches!(refused, SearchError::ZeroCost { cost, .. } if (cost - 1e-17).abs() < 1e-30),
+        "{refused}"
+    );
+    assert!(refused.to_string().contains("lengthen"), "{refused}");
+}

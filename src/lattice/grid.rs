@@ -374,9 +374,11 @@ impl<const D: usize> Grid<D> {
     /// Changes the multiplier of one cell: `f64::INFINITY` blocks it, a finite value opens it.
     ///
     /// The grid's smallest multiplier, the heuristics' scale, is lowered if need be but never
-    /// raised, so that a heuristic built before the change stays admissible. An incremental
-    /// search ([`Lpa`](crate::search::Lpa)) needs to be told which edges changed:
-    /// [`edges_through`](Self::edges_through) lists them.
+    /// raised, so that a [`GridDistance`] stays admissible. An incremental search
+    /// ([`Lpa`](crate::search::Lpa)) needs to be told which edges changed:
+    /// [`edges_through`](Self::edges_through) lists them. It also keeps the heuristic values it
+    /// computed, which a lowered minimum can make overestimate: after lowering the smallest
+    /// multiplier, start a new `Lpa`.
     ///
     /// # Errors
     ///

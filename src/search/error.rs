@@ -242,11 +242,13 @@ pub enum SearchError<S> {
         /// What the heuristic declared.
         declared: super::Admissibility,
     },
-    /// A search that needs every edge to cost more than zero met one that costs zero: LPA\*,
-    /// whose repair a cycle of zero-cost edges could keep at a cost that has risen.
+    /// A search that needs every edge to lengthen a path met one that does not: a zero cost, or
+    /// one too small to change the path's cost in floating point. LPA\*, whose repair a cycle of
+    /// such edges could keep at a cost that has risen.
     #[error(
-        "{search} needs edge costs above zero, and the edge {from:?} -> {to:?} costs 0: give it \
-         a small positive cost, or search afresh with A*"
+        "{search} needs edge costs that lengthen every path, and the edge {from:?} -> {to:?} \
+         costs {cost}, which leaves the path's cost unchanged: give it a larger cost, or search \
+         afresh with A*"
     )]
     ZeroCost {
         /// The search.
@@ -255,6 +257,8 @@ pub enum SearchError<S> {
         from: S,
         /// The edge's second state.
         to: S,
+        /// Its cost.
+        cost: f64,
         /// The work done.
         stats: Stats,
     },
@@ -383,11 +387,13 @@ impl<S> SearchError<S> {
                 search,
                 from,
                 to,
+                cost,
                 stats,
             } => E::ZeroCost {
                 search,
                 from: f(from),
                 to: f(to),
+                cost,
                 stats,
             },
             Self::NeedsPredecessors { search } => E::NeedsPredecessors { search },

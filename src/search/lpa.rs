@@ -18,8 +18,10 @@ use super::{Heuristic, Lattice, Metric, Path, Predecessors, SearchError, State, 
 /// changed, the next search recomputes `rhs` at their ends and expands only the states whose
 /// cost the change affects, with their keys below the goal's.
 ///
-/// Edge costs must be above zero ([`SearchError::ZeroCost`] otherwise): with a cycle of
-/// zero-cost edges, the states on it can keep each other at a cost that has risen.
+/// Edge costs must be above zero, and large enough to change a path's cost in floating point
+/// ([`SearchError::ZeroCost`] otherwise): with a cycle of zero-cost edges, the states on it could
+/// keep each other at a cost that has risen. An error (a bad cost or heuristic value) loses
+/// nothing: the next search finishes the expansion it stopped.
 ///
 /// Between searches the caller changes the costs: the lattice and metric are passed to each
 /// search, not kept. Every changed edge must be reported, and the heuristic must stay
@@ -70,6 +72,8 @@ pub struct Lpa<S> {
     changed: Vec<(S, S)>,
     /// Whether the start has been queued (by the first search).
     started: bool,
+    /// A state whose expansion an error stopped, to be finished by the next search.
+    interrupted: Option<Slot>,
     settings: Settings,
 }
 
@@ -176,12 +180,13 @@ impl<S: State> Lpa<S> {
             }
             _ => Records::Hashed(HashStore::new(UNSEEN)),
         };
+        // Both ends are in the lattice (checked above); only a full hash store refuses.
         let mut slot = |state: &S| {
-            Store::<L, Node>::slot(&mut records, lattice, state).ok_or_else(|| {
-                SearchError::StartNotInLattice {
-                    start: state.clone(),
-                }
-            })
+            Store::<L, Node>::slot(&mut records, lattice, state).ok_or(
+                SearchError::LatticeTooLarge {
+                    count: NO_PARENT as usize,
+                },
+            )
         };
         let slots = [slot(&start)?, slot(&goal)?];
         Store::<L, Node>::record(&mut records, slots[0]).rhs = 0.0;
@@ -194,6 +199,7 @@ impl<S: State> Lpa<S> {
             queue: LazyHeap::new(),
             changed: Vec::new(),
             started: false,
+            interrupted: None,
             settings: Settings::default(),
         })
     }
@@ -227,6 +233,7 @@ impl<S: State> Lpa<S> {
     ///
     /// [`SearchError::NoPath`], the limit errors, [`SearchError::InvalidCost`] and
     /// [`SearchError::InvalidHeuristic`] for NaN or negative values,
+    /// [`SearchError::ZeroCost`] for an edge that does not lengthen a path,
     /// [`SearchError::HeuristicNotConsistent`], [`SearchError::RouteDependentMetric`],
     /// [`SearchError::LatticeChanged`] for a lattice with another index, and
     /// [`SearchError::UnindexedSuccessor`] for a reported edge whose end the lattice does not
@@ -293,25 +300,22 @@ impl<S: State> Lpa<S> {
             self.queue_if_inconsistent(run, start)?;
             self.started = true;
         }
-        // The last reported change leaves the list only once it has been taken into account, so
-        // that an error (a bad cost) loses none.
-        while let Some((from, to)) = self.changed.last() {
-            let slot =
-                Store::<L, Node>::slot(&mut self.records, run.lattice, to).ok_or_else(|| {
-                    SearchError::UnindexedSuccessor {
-                        from: from.clone(),
-                        to: to.clone(),
-                    }
-                })?;
-            if slot != start {
-                self.recompute(run, slot)?;
-                self.queue_if_inconsistent(run, slot)?;
-            }
-            self.changed.pop();
+        // Each state's `rhs` is recomputed once however many of its edges were reported; the
+        // expanded bits (which LPA* does not otherwise use) mark the states done.
+        let mut marked = Vec::new();
+        let taken = self.take_changes(run, &mut marked);
+        for &slot in &marked {
+            Store::<L, Node>::expanded(&mut self.records).set(slot, false);
         }
+        taken?;
         if self.record(run, goal).h.is_nan() {
             let h = estimate(&mut run.heuristic, &self.goal, &mut run.stats, &run.budget)?;
             self.record(run, goal).h = h;
+        }
+        // An expansion that an error stopped half-way is finished first: both halves can run
+        // again.
+        if let Some(slot) = self.interrupted.take() {
+            self.update_successors(run, slot)?;
         }
         while let Some((slot, key)) = self.current_top(run) {
             let goal_node = *self.record(run, goal);
@@ -321,53 +325,108 @@ impl<S: State> Lpa<S> {
             run.budget.check(&mut run.stats)?;
             self.queue.pop(|_| false, &mut 0);
             run.stats.expansions += 1;
-            let state = Store::<L, Node>::state(&self.records, run.lattice, slot)?;
-            run.neighbours.clear();
-            run.lattice.successors(&state, &mut run.neighbours);
-            run.stats.generated += run.neighbours.len() as u64;
-            self.slots_of(run, &state)?;
-            let node = *self.record(run, slot);
-            if node.g > node.rhs {
-                // Over-consistent: its cost fell; offer it to its successors.
-                self.record(run, slot).g = node.rhs;
-                for position in 0..run.neighbours.len() {
-                    let next = run.slots[position];
-                    if next == start {
-                        continue;
-                    }
-                    let (to, edge) = &run.neighbours[position];
-                    let Some(cost) = positive_cost(
-                        &mut run.metric,
-                        (&state, to, *edge),
-                        &mut run.stats,
-                        &run.budget,
-                    )?
-                    else {
-                        continue;
-                    };
-                    let through =
-                        extended(node.rhs, cost, (&state, to), &mut run.stats, &run.budget)?;
-                    let record = self.record(run, next);
-                    if through < record.rhs {
-                        record.rhs = through;
-                        record.parent = slot;
-                        self.queue_if_inconsistent(run, next)?;
-                    }
-                }
+            let record = self.record(run, slot);
+            // Over-consistent: its cost fell to `rhs`. Under-consistent: it rose, and is unknown
+            // until `rhs` is recomputed.
+            record.g = if record.g > record.rhs {
+                record.rhs
             } else {
-                // Under-consistent: its cost rose; the successors that relied on it look again.
-                self.record(run, slot).g = f64::INFINITY;
-                self.queue_if_inconsistent(run, slot)?;
-                let successors = std::mem::take(&mut run.slots);
-                for &next in &successors {
-                    if next != start && self.record(run, next).parent == slot {
-                        self.recompute(run, next)?;
-                        self.queue_if_inconsistent(run, next)?;
-                    }
-                }
-                run.slots = successors;
-            }
+                f64::INFINITY
+            };
+            self.update_successors(run, slot)?;
         }
+        Ok(())
+    }
+
+    /// Recomputes `rhs` at the end of every reported edge, marking each state in `marked`. The
+    /// last reported change leaves the list only once it has been taken into account, so that
+    /// an error (a bad cost) loses none.
+    fn take_changes<L, M, H>(
+        &mut self,
+        run: &mut Run<'_, L, M, H>,
+        marked: &mut Vec<Slot>,
+    ) -> Result<(), SearchError<S>>
+    where
+        L: Predecessors<State = S>,
+        M: Metric<S, L::Edge>,
+        H: Heuristic<S>,
+    {
+        let start = self.slots[0];
+        while let Some((from, to)) = self.changed.last() {
+            let slot =
+                Store::<L, Node>::slot(&mut self.records, run.lattice, to).ok_or_else(|| {
+                    SearchError::UnindexedSuccessor {
+                        from: from.clone(),
+                        to: to.clone(),
+                    }
+                })?;
+            let done = Store::<L, Node>::expanded(&mut self.records).contains(slot);
+            if slot != start && !done {
+                self.recompute(run, slot)?;
+                self.queue_if_inconsistent(run, slot)?;
+                Store::<L, Node>::expanded(&mut self.records).set(slot, true);
+                marked.push(slot);
+            }
+            self.changed.pop();
+        }
+        Ok(())
+    }
+
+    /// After `slot`'s `g` changed: offers a fallen `g` to its successors, or has the successors
+    /// whose best predecessor it was look again after a rise. Running it twice changes nothing
+    /// more than running it once, so an expansion an error interrupts is run again in full.
+    fn update_successors<L, M, H>(
+        &mut self,
+        run: &mut Run<'_, L, M, H>,
+        slot: Slot,
+    ) -> Result<(), SearchError<S>>
+    where
+        L: Predecessors<State = S>,
+        M: Metric<S, L::Edge>,
+        H: Heuristic<S>,
+    {
+        self.interrupted = Some(slot);
+        let start = self.slots[0];
+        let state = Store::<L, Node>::state(&self.records, run.lattice, slot)?;
+        run.neighbours.clear();
+        run.lattice.successors(&state, &mut run.neighbours);
+        run.stats.generated += run.neighbours.len() as u64;
+        self.slots_of(run, &state)?;
+        let g = self.record(run, slot).g;
+        if g < f64::INFINITY {
+            for position in 0..run.neighbours.len() {
+                let next = run.slots[position];
+                if next == start {
+                    continue;
+                }
+                let (to, edge) = &run.neighbours[position];
+                let ends = (&state, to, *edge);
+                let Some(cost) = evaluate(&mut run.metric, ends, &mut run.stats, &run.budget)?
+                else {
+                    continue;
+                };
+                let through = lengthened(g, cost, ends, &mut run.stats, &run.budget)?;
+                let record = self.record(run, next);
+                if through < record.rhs {
+                    record.rhs = through;
+                    record.parent = slot;
+                    self.queue_if_inconsistent(run, next)?;
+                }
+            }
+        } else {
+            self.queue_if_inconsistent(run, slot)?;
+            let successors = std::mem::take(&mut run.slots);
+            let result = successors.iter().try_for_each(|&next| {
+                if next != start && self.record(run, next).parent == slot {
+                    self.recompute(run, next)?;
+                    self.queue_if_inconsistent(run, next)?;
+                }
+                Ok(())
+            });
+            run.slots = successors;
+            result?;
+        }
+        self.interrupted = None;
         Ok(())
     }
 
@@ -422,16 +481,11 @@ impl<S: State> Lpa<S> {
             if g == f64::INFINITY || before_slot == slot {
                 continue;
             }
-            let Some(cost) = positive_cost(
-                &mut run.metric,
-                (before, &state, *edge),
-                &mut run.stats,
-                &run.budget,
-            )?
-            else {
+            let ends = (before, &state, *edge);
+            let Some(cost) = evaluate(&mut run.metric, ends, &mut run.stats, &run.budget)? else {
                 continue;
             };
-            let through = extended(g, cost, (before, &state), &mut run.stats, &run.budget)?;
+            let through = lengthened(g, cost, ends, &mut run.stats, &run.budget)?;
             if through < rhs {
                 (rhs, parent) = (through, before_slot);
             }
@@ -541,24 +595,28 @@ impl<S: State> Lpa<S> {
     }
 }
 
-/// The cost of `from → to` as [`evaluate`] gives it, with a zero cost refused.
-fn positive_cost<S: Clone, E, M: Metric<S, E>>(
-    metric: &mut M,
-    (from, to, edge): (&S, &S, E),
+/// `g + cost`, the cost of a path extended by the edge `from → to`, as [`extended`] gives it,
+/// with [`SearchError::ZeroCost`] when the sum is no more than `g`: a zero cost, or one too small
+/// to change `g` in floating point.
+fn lengthened<S: Clone, E>(
+    g: f64,
+    cost: f64,
+    (from, to, _): (&S, &S, E),
     stats: &mut Stats,
     budget: &Budget,
-) -> Result<Option<f64>, SearchError<S>> {
-    let cost = evaluate(metric, (from, to, edge), stats, budget)?;
-    if cost == Some(0.0) {
-        budget.stop(stats);
-        return Err(SearchError::ZeroCost {
-            search: "LPA*",
-            from: from.clone(),
-            to: to.clone(),
-            stats: *stats,
-        });
+) -> Result<f64, SearchError<S>> {
+    let through = extended(g, cost, (from, to), stats, budget)?;
+    if through > g {
+        return Ok(through);
     }
-    Ok(cost)
+    budget.stop(stats);
+    Err(SearchError::ZeroCost {
+        search: "LPA*",
+        from: from.clone(),
+        to: to.clone(),
+        cost,
+        stats: *stats,
+    })
 }
 
 /// What one [`Lpa::search`] works with.
