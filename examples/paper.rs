@@ -60,6 +60,9 @@ struct Row {
     scenario: &'static str,
     planner: &'static str,
     own_cost: f64,
+    /// The factor within which the search proved `own_cost` of the least under that cost
+    /// (+∞: nothing proven).
+    bound: f64,
     /// The measures of a task-space plan; a joint-space plan's configurations are off the task
     /// lattice, and only its Σ-lengths and its sampled task-space length are measured.
     measures: Option<covplan::planner::PathMeasures>,
@@ -177,11 +180,12 @@ fn report<const N: usize>(
         ));
     }
     let mut traces = Vec::new();
-    for (planner, plan, measures) in &comparison.results {
+    for ((planner, plan, measures), &bound) in comparison.results.iter().zip(&comparison.bounds) {
         rows.push(Row {
             scenario: scenario.name,
             planner: planner.label(),
             own_cost: plan.cost,
+            bound,
             measures: Some(*measures),
             euclidean_length: measures.euclidean_length,
             executed_sigma_length: measures.executed_sigma_length,
@@ -198,6 +202,7 @@ fn report<const N: usize>(
                 Planner::Replica => (230, 150, 0),
                 Planner::Euclidean => (30, 80, 200),
                 Planner::EuclideanSeeded => (40, 150, 60),
+                _ => (240, 110, 160),
             },
             poses: plan.poses.clone(),
             arms: spaced(&plan.joints, 8)
@@ -225,6 +230,9 @@ fn report<const N: usize>(
         scenario: scenario.name,
         planner: "joint space, LRA* (K = 64)",
         own_cost: joint.cost,
+        // The search's path is optimal on its lattice; the shortened motion, whose cost this
+        // is, has no proven bound against the continuous optimum.
+        bound: f64::INFINITY,
         measures: None,
         euclidean_length,
         executed_sigma_length: joint.executed_sigma_length(&scenario.sigma),
@@ -311,19 +319,20 @@ fn draw_uncertainty(scenario: &Scenario<3>, file: &Path) -> Result<(), Box<dyn s
 
 fn print_table(rows: &[Row]) {
     println!(
-        "| scenario | planner | own cost | covariant cost | Euclidean length | executed Σ-length | ÷ least | heading changes | turning (°) | direction changes | expansions | edge evaluations | IK calls | time (ms) |"
+        "| scenario | planner | own cost | bound | covariant cost | Euclidean length | executed Σ-length | ÷ least | heading changes | turning (°) | direction changes | expansions | edge evaluations | IK calls | time (ms) |"
     );
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for row in rows {
         let m = row.measures.as_ref();
         let lattice = |f: &dyn Fn(&covplan::planner::PathMeasures) -> String| {
             m.map_or_else(|| "–".to_string(), f)
         };
         println!(
-            "| {} | {} | {:.4} | {} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {:.1} |",
+            "| {} | {} | {:.4} | {} | {} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {:.1} |",
             row.scenario,
             row.planner,
             row.own_cost,
+            bound_text(row.bound),
             lattice(&|m| m
                 .covariant_cost
                 .map_or("not traversable".to_string(), |c| format!("{c:.4}"))),
@@ -341,6 +350,15 @@ fn print_table(rows: &[Row]) {
     }
 }
 
+/// A proven bound as the table gives it: `1` for an optimal search, `–` for none.
+fn bound_text(bound: f64) -> String {
+    if bound.is_finite() {
+        format!("{bound}")
+    } else {
+        "–".to_string()
+    }
+}
+
 fn json(rows: &[Row], notes: &[String], seconds: f64) -> String {
     let rows: Vec<_> = rows
         .iter()
@@ -350,6 +368,7 @@ fn json(rows: &[Row], notes: &[String], seconds: f64) -> String {
                 "scenario": row.scenario,
                 "planner": row.planner,
                 "own_cost": row.own_cost,
+                "bound": row.bound.is_finite().then_some(row.bound),
                 "covariant_cost": m.and_then(|m| m.covariant_cost),
                 "euclidean_length": row.euclidean_length,
                 "executed_sigma_length": row.executed_sigma_length,

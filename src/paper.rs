@@ -18,11 +18,12 @@ use crate::lattice::{Se2Error, Se2Lattice};
 use crate::metric::{ArmMetric, ArmNodes, CostRule, EdgeCost, IkPolicy, MetricError};
 use crate::planner::{
     Algorithm, ArmPlan, HeuristicKind, JointPlan, MetricKind, PathMeasures, PlanError,
-    PlannerSettings, PolicyKind, Space, plan_joint_space, plan_with,
+    PlannerSettings, PolicyKind, Space, plan_counted, plan_joint_space,
 };
 
-/// One of the planners the paper compares (and its replica).
+/// One of the planners the paper compares (and its replica), or one of ours beside them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Planner {
     /// Covariant A\* as it should be run: canonical IK, the covariant cost `M` under the trapezoid
     /// rule, the certified (consistent) heuristic. Optimal on the lattice.
@@ -36,17 +37,24 @@ pub enum Planner {
     /// Euclidean A\* with the paper's IK: each node's configuration seeded from its parent's,
     /// so the arm follows the route continuously instead of one posture per cell.
     EuclideanSeeded,
+    /// Covariant A\* weighted: the same search with `f = g + εh` at
+    /// [`WEIGHT`](Self::WEIGHT), whose path costs at most ε times the optimum.
+    CovariantWeighted,
 }
 
 impl Planner {
-    /// All four task-space planners: the paper's three in the order of its figures, then the
-    /// seeded Euclidean baseline.
-    pub const ALL: [Self; 4] = [
+    /// All five task-space planners: the paper's three in the order of its figures, then the
+    /// seeded Euclidean baseline and weighted Covariant A\*.
+    pub const ALL: [Self; 5] = [
         Self::Covariant,
         Self::Replica,
         Self::Euclidean,
         Self::EuclideanSeeded,
+        Self::CovariantWeighted,
     ];
+
+    /// The weight ε of [`CovariantWeighted`](Self::CovariantWeighted).
+    pub const WEIGHT: f64 = 2.0;
 
     /// The name printed in tables and legends.
     pub const fn label(self) -> &'static str {
@@ -55,13 +63,15 @@ impl Planner {
             Self::Replica => "paper replica",
             Self::Euclidean => "Euclidean A*",
             Self::EuclideanSeeded => "Euclidean A* (seeded IK)",
+            Self::CovariantWeighted => "Covariant A* (ε = 2)",
         }
     }
 
-    /// Its settings: A\* with the metric, rule, IK policy and heuristic the planner names.
+    /// Its settings: A\* with the metric, rule, IK policy, heuristic and weight the planner
+    /// names.
     pub fn settings(self) -> PlannerSettings {
         let (metric, rule, ik, heuristic) = match self {
-            Self::Covariant => (
+            Self::Covariant | Self::CovariantWeighted => (
                 MetricKind::Covariant,
                 CostRule::Trapezoid,
                 PolicyKind::Canonical,
@@ -92,6 +102,11 @@ impl Planner {
             heading_scale: 1.0,
             ik,
             heuristic,
+            weight: if self == Self::CovariantWeighted {
+                Self::WEIGHT
+            } else {
+                1.0
+            },
             ..PlannerSettings::default()
         }
     }
@@ -275,6 +290,11 @@ pub struct Comparison<const N: usize> {
     /// Per planner, in the order of [`Planner::ALL`]: its plan and the plan's measures, the
     /// covariant cost taken on a canonical table under the trapezoid rule for all of them.
     pub results: Vec<(Planner, ArmPlan<N>, PathMeasures)>,
+    /// Per planner, in the same order: the factor within which its search proved its own cost
+    /// of the least under that cost. 1 for the optimal searches, ε for the weighted one, +∞
+    /// where nothing is proven (an inadmissible heuristic, or seeded IK, whose costs depend on
+    /// the route).
+    pub bounds: Vec<f64>,
     /// For 3 links: the joint-space geodesic from the start to the goal configuration.
     pub geodesic: Option<f64>,
     /// The joint-space planner's plan to the same goal ([`joint_space_settings`]), and the
@@ -322,18 +342,20 @@ pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, 
         reference: start_joints,
     })?;
     let mut reference = ArmMetric::new(&measuring, EdgeCost::default())?;
-    let mut results = Vec::new();
+    let (mut results, mut bounds) = (Vec::new(), Vec::new());
     for planner in Planner::ALL {
         let settings = planner.settings();
         let nodes = table(settings.ik.policy(start_joints))?;
-        let found = plan_with(&nodes, &settings, &scenario.start, &goal).map_err(|error| {
-            PaperError::Plan {
-                planner: planner.label(),
-                error,
-            }
-        })?;
+        let (found, solutions) =
+            plan_counted(&nodes, &settings, &scenario.start, &goal).map_err(|(error, _)| {
+                PaperError::Plan {
+                    planner: planner.label(),
+                    error,
+                }
+            })?;
         let measures = PathMeasures::of(&found, &mut reference);
         results.push((planner, found, measures));
+        bounds.push(solutions.last().map_or(f64::INFINITY, |s| s.bound));
     }
     let joint_space = plan_joint_space(
         &scenario.arm,
@@ -364,6 +386,7 @@ pub fn compare<const N: usize>(scenario: &Scenario<N>) -> Result<Comparison<N>, 
         start_joints,
         goal,
         results,
+        bounds,
         geodesic,
         joint_space,
         least_sigma_length,

@@ -4,85 +4,15 @@
 
 use covplan::lattice::{CornerRule, Grid, GridDistance, Neighbourhood};
 use covplan::search::{
-    AStar, Admissibility, Bidirectional, Dijkstra, FnHeuristic, GoalState, Lattice, Metric,
+    AStar, Admissibility, Bidirectional, Dijkstra, FnHeuristic, GoalState, Lattice,
     PredecessorMismatch, Predecessors, SearchError, SearchSpace, check_predecessors,
 };
 use proptest::prelude::*;
 
+mod common;
+use common::graphs::{Adjacency, Weights, floyd_warshall};
+
 const TOL: f64 = 1e-9;
-
-/// A directed multigraph kept as out- and in-lists; an edge is its number.
-struct Adjacency {
-    out: Vec<Vec<(usize, u32)>>,
-    into: Vec<Vec<(usize, u32)>>,
-    weights: Vec<f64>,
-}
-
-impl Adjacency {
-    fn new(n: usize, edges: &[(usize, usize, f64)]) -> Self {
-        let mut graph = Self {
-            out: vec![Vec::new(); n],
-            into: vec![Vec::new(); n],
-            weights: Vec::new(),
-        };
-        for (number, &(u, v, w)) in edges.iter().enumerate() {
-            graph.out[u].push((v, number as u32));
-            graph.into[v].push((u, number as u32));
-            graph.weights.push(w);
-        }
-        graph
-    }
-}
-
-impl Lattice for Adjacency {
-    type State = usize;
-    type Edge = u32;
-    fn successors(&self, state: &usize, out: &mut Vec<(usize, u32)>) {
-        out.extend_from_slice(&self.out[*state]);
-    }
-    fn index_count(&self) -> Option<usize> {
-        Some(self.out.len())
-    }
-    fn index_of(&self, state: &usize) -> Option<usize> {
-        (*state < self.out.len()).then_some(*state)
-    }
-    fn state_at(&self, index: usize) -> Option<usize> {
-        (index < self.out.len()).then_some(index)
-    }
-}
-
-impl Predecessors for Adjacency {
-    fn predecessors(&self, state: &usize, out: &mut Vec<(usize, u32)>) {
-        out.extend_from_slice(&self.into[*state]);
-    }
-}
-
-/// Prices an edge by its number.
-struct Weights<'a>(&'a [f64]);
-
-impl Metric<usize, u32> for Weights<'_> {
-    fn cost(&mut self, _: &usize, _: &usize, edge: u32) -> Option<f64> {
-        Some(self.0[edge as usize])
-    }
-}
-
-fn floyd_warshall(n: usize, edges: &[(usize, usize, f64)]) -> Vec<Vec<f64>> {
-    let mut d = vec![vec![f64::INFINITY; n]; n];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[i] = 0.0;
-    }
-    for &(u, v, w) in edges {
-        d[u][v] = d[u][v].min(w);
-    }
-    for k in 0..n {
-        for i in 0..n {
-            for j in 0..n {
-                d[i][j] = d[i][j].min(d[i][k] + d[k][j]);
-            }
-        }
-    }
-    d
-}
 
 fn weight() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -124,7 +54,8 @@ proptest! {
     fn bidirectional_searches_cost_the_optimum((n, edges, start, goal, lambda, mu) in graph()) {
         let dist = floyd_warshall(n, &edges);
         let best = dist[start][goal];
-        let lattice = Adjacency::new(n, &edges);
+        let lattice = Adjacency::new(n, edges.iter().map(|&(u, v, _)| (u, v)));
+        let weights: Vec<f64> = edges.iter().map(|e| e.2).collect();
         prop_assert_eq!(check_predecessors(&lattice), Ok(()));
         let to_goal = FnHeuristic::declared(
             |&v: &usize| scaled(lambda, dist[v][goal]),
@@ -136,11 +67,11 @@ proptest! {
         );
         let mut space = SearchSpace::new();
         let results = [
-            ("dijkstra", Bidirectional::dijkstra(&lattice, Weights(&lattice.weights)).search(&start, &goal)),
-            ("nba*", Bidirectional::new(&lattice, Weights(&lattice.weights), to_goal, to_start).search(&start, &goal)),
-            ("dijkstra in a space", Bidirectional::dijkstra(&lattice, Weights(&lattice.weights)).search_in(&mut space, &start, &goal)),
+            ("dijkstra", Bidirectional::dijkstra(&lattice, Weights(&weights)).search(&start, &goal)),
+            ("nba*", Bidirectional::new(&lattice, Weights(&weights), to_goal, to_start).search(&start, &goal)),
+            ("dijkstra in a space", Bidirectional::dijkstra(&lattice, Weights(&weights)).search_in(&mut space, &start, &goal)),
         ];
-        let reference = Dijkstra::new(&lattice, Weights(&lattice.weights)).search(&start, GoalState(goal));
+        let reference = Dijkstra::new(&lattice, Weights(&weights)).search(&start, GoalState(goal));
         for (name, result) in results {
             match result {
                 Ok(path) => {
@@ -348,6 +279,91 @@ fn arm_lattices_keep_the_predecessor_contract() {
         "joints, limited",
         &JointLattice::new(6, Joints::from([0.0, 0.0]), Some(&limits)).unwrap(),
     );
+}
+
+#[cfg(feature = "arm")]
+#[test]
+fn both_searches_plan_a_planar_arm_at_astars_cost_and_refuse_what_they_cannot() {
+    use covplan::kinematics::IkSettings;
+    use covplan::metric::{ArmNodes, IkPolicy};
+    use covplan::paper::{Planner, Scenario};
+    use covplan::planner::{Algorithm, HeuristicKind, PlanError, PolicyKind, plan_with};
+    let scenario = Scenario::three_link().unwrap();
+    let start_joints = scenario.start_joints().unwrap();
+    let (lattice, goal) = scenario.lattice().unwrap();
+    let table = |policy| {
+        ArmNodes::new(
+            scenario.arm,
+            scenario.sigma,
+            lattice.clone(),
+            policy,
+            IkSettings::default(),
+        )
+        .unwrap()
+    };
+    let canonical = table(IkPolicy::Canonical {
+        reference: start_joints,
+    });
+    let covariant = Planner::Covariant.settings();
+    let astar = plan_with(&canonical, &covariant, &scenario.start, &goal).unwrap();
+    for (algorithm, heuristic) in [
+        (
+            Algorithm::BidirectionalDijkstra,
+            HeuristicKind::CertifiedBound,
+        ),
+        (Algorithm::Nba, HeuristicKind::CertifiedBound),
+        (Algorithm::Nba, HeuristicKind::Zero),
+    ] {
+        let settings = covplan::planner::PlannerSettings {
+            algorithm,
+            heuristic,
+            ..covariant
+        };
+        let plan = plan_with(&canonical, &settings, &scenario.start, &goal).unwrap();
+        assert!(
+            (plan.cost - astar.cost).abs() <= TOL * astar.cost,
+            "{algorithm:?} with {heuristic:?}: {} against A*'s {}",
+            plan.cost,
+            astar.cost
+        );
+        assert_eq!(plan.cells.first(), astar.cells.first());
+        assert_eq!(plan.cells.last(), astar.cells.last());
+    }
+    let refusal = |settings: &covplan::planner::PlannerSettings| {
+        let nodes = table(settings.ik.policy(start_joints));
+        match plan_with(&nodes, settings, &scenario.start, &goal) {
+            Err(PlanError::Search(error)) => error,
+            other => panic!(
+                "{:?}: expected a refusal, got {other:?}",
+                settings.algorithm
+            ),
+        }
+    };
+    let nba = covplan::planner::PlannerSettings {
+        algorithm: Algorithm::Nba,
+        ..covariant
+    };
+    // The paper's heuristic is inadmissible; seeded IK makes costs depend on the route; more
+    // than one configuration class makes the goal a set of states.
+    let inadmissible = covplan::planner::PlannerSettings {
+        heuristic: HeuristicKind::StraightLine,
+        ..nba
+    };
+    assert!(matches!(
+        refusal(&inadmissible),
+        SearchError::HeuristicNotConsistent { .. }
+    ));
+    let seeded = covplan::planner::PlannerSettings {
+        ik: PolicyKind::Seeded,
+        ..nba
+    };
+    assert!(matches!(
+        refusal(&seeded),
+        SearchError::RouteDependentMetric
+    ));
+    let classes = covplan::planner::PlannerSettings { classes: 2, ..nba };
+    let message = refusal(&classes).to_string();
+    assert!(message.contains("one goal state"), "{message}");
 }
 
 #[cfg(feature = "petgraph")]

@@ -3,50 +3,13 @@
 //! path are blocked one after another.
 
 use covplan::lattice::{Cell, CornerRule, Grid, GridDistance, Neighbourhood};
-use covplan::search::{
-    AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, Lattice, Lpa, Metric, Predecessors,
-    SearchError,
-};
+use covplan::search::{AStar, Admissibility, Dijkstra, FnHeuristic, GoalState, Lpa, SearchError};
 use proptest::prelude::*;
 
+mod common;
+use common::graphs::{Adjacency, Weights};
+
 const TOL: f64 = 1e-9;
-
-/// A directed multigraph with fixed edges; an edge is its number, priced from a weight table.
-struct Adjacency {
-    out: Vec<Vec<(usize, u32)>>,
-    into: Vec<Vec<(usize, u32)>>,
-}
-
-impl Lattice for Adjacency {
-    type State = usize;
-    type Edge = u32;
-    fn successors(&self, state: &usize, out: &mut Vec<(usize, u32)>) {
-        out.extend_from_slice(&self.out[*state]);
-    }
-    fn index_count(&self) -> Option<usize> {
-        Some(self.out.len())
-    }
-    fn index_of(&self, state: &usize) -> Option<usize> {
-        (*state < self.out.len()).then_some(*state)
-    }
-    fn state_at(&self, index: usize) -> Option<usize> {
-        (index < self.out.len()).then_some(index)
-    }
-}
-
-impl Predecessors for Adjacency {
-    fn predecessors(&self, state: &usize, out: &mut Vec<(usize, u32)>) {
-        out.extend_from_slice(&self.into[*state]);
-    }
-}
-
-struct Weights<'a>(&'a [f64]);
-
-impl Metric<usize, u32> for Weights<'_> {
-    fn cost(&mut self, _: &usize, _: &usize, edge: u32) -> Option<f64> {
-        Some(self.0[edge as usize])
-    }
-}
 
 fn weight() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -100,11 +63,7 @@ proptest! {
     fn lpa_star_equals_a_fresh_dijkstra_after_every_round_of_changes(
         (n, edges, mut weights, start, goal, rounds, lambda) in case()
     ) {
-        let mut graph = Adjacency { out: vec![Vec::new(); n], into: vec![Vec::new(); n] };
-        for (number, &(u, v)) in edges.iter().enumerate() {
-            graph.out[u].push((v, number as u32));
-            graph.into[v].push((u, number as u32));
-        }
+        let graph = Adjacency::new(n, edges.iter().copied());
         // A heuristic consistent in every round: λ times the distance under the cheapest weight
         // each edge takes in any round.
         let mut lowest = weights.clone();
@@ -267,22 +226,10 @@ fn lpa_star_refuses_bad_input_and_resumes_after_a_limit() {
     ));
 }
 
-fn graph_of(n: usize, edges: &[(usize, usize)]) -> Adjacency {
-    let mut graph = Adjacency {
-        out: vec![Vec::new(); n],
-        into: vec![Vec::new(); n],
-    };
-    for (number, &(u, v)) in edges.iter().enumerate() {
-        graph.out[u].push((v, number as u32));
-        graph.into[v].push((u, number as u32));
-    }
-    graph
-}
-
 #[test]
 fn an_error_in_the_middle_of_an_expansion_loses_nothing() {
     let edges = [(0, 1), (0, 2), (0, 3), (3, 4)];
-    let graph = graph_of(5, &edges);
+    let graph = Adjacency::new(5, edges);
     let mut weights = vec![1.0, f64::NAN, 1.0, 1.0];
     let mut lpa = Lpa::new(&graph, 0, 4).unwrap();
     let zero = || FnHeuristic::declared(|_: &usize| 0.0, Admissibility::Consistent);
@@ -301,7 +248,7 @@ fn an_error_in_the_middle_of_an_expansion_loses_nothing() {
 fn a_cost_too_small_to_lengthen_a_path_is_refused() {
     // S=0, A=1, B=2, G=3: a cycle A ⇄ B of costs that vanish next to 1.
     let edges = [(0, 1), (1, 2), (2, 1), (2, 3), (0, 3)];
-    let graph = graph_of(4, &edges);
+    let graph = Adjacency::new(4, edges);
     let weights = [1.0, 1e-17, 1e-17, 1.0, 5.0];
     let mut lpa = Lpa::new(&graph, 0, 3).unwrap();
     let zero = FnHeuristic::declared(|_: &usize| 0.0, Admissibility::Consistent);

@@ -88,6 +88,37 @@ fn covariant_astar_is_cheapest_under_its_own_measure_on_the_papers_arms() {
 }
 
 #[test]
+#[expect(clippy::float_cmp, reason = "bounds are set, not computed")]
+fn weighted_covariant_astar_stays_within_its_reported_bound() {
+    for scenario in [Scenario::arm1(false), Scenario::arm2(true)] {
+        let scenario = scenario.unwrap();
+        let comparison = compare(&scenario).unwrap();
+        let find = |wanted: Planner| {
+            let i = Planner::ALL.iter().position(|&p| p == wanted).unwrap();
+            (&comparison.results[i], comparison.bounds[i])
+        };
+        let ((_, optimal, _), optimal_bound) = find(Planner::Covariant);
+        let ((_, weighted, measures), weighted_bound) = find(Planner::CovariantWeighted);
+        assert_eq!(optimal_bound, 1.0, "{}", scenario.name);
+        assert_eq!(weighted_bound, Planner::WEIGHT, "{}", scenario.name);
+        // Same canonical table and rule: its cost on the common scale is its own.
+        let measured = measures.covariant_cost.unwrap();
+        assert!((measured - weighted.cost).abs() <= 1e-9 * measured);
+        assert!(
+            optimal.cost <= weighted.cost + 1e-9
+                && weighted.cost <= Planner::WEIGHT * optimal.cost + 1e-9,
+            "{}: {} against the optimum {}",
+            scenario.name,
+            weighted.cost,
+            optimal.cost
+        );
+        // The replica's heuristic is inadmissible and its costs route-dependent: nothing proven.
+        let (_, replica_bound) = find(Planner::Replica);
+        assert_eq!(replica_bound, f64::INFINITY);
+    }
+}
+
+#[test]
 fn three_link_lattice_cost_lies_between_the_geodesic_and_ten_percent_above() {
     let scenario = Scenario::three_link().unwrap();
     let comparison = check(&scenario);

@@ -16,6 +16,9 @@ use covplan::search::{
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
+mod common;
+use common::graphs::floyd_warshall;
+
 const TOL: f64 = 1e-9;
 
 #[derive(Clone, Debug)]
@@ -65,24 +68,6 @@ fn case() -> impl Strategy<Value = Case> {
                 step,
             },
         )
-}
-
-fn floyd_warshall(n: usize, edges: &[(usize, usize, f64)]) -> Vec<Vec<f64>> {
-    let mut d = vec![vec![f64::INFINITY; n]; n];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[i] = 0.0;
-    }
-    for &(u, v, w) in edges {
-        d[u][v] = d[u][v].min(w);
-    }
-    for k in 0..n {
-        for i in 0..n {
-            for j in 0..n {
-                d[i][j] = d[i][j].min(d[i][k] + d[k][j]);
-            }
-        }
-    }
-    d
 }
 
 /// A heuristic with its name and what it promises.

@@ -2,7 +2,8 @@
 # covplan's joint-space planners and OMPL's on the same scenario files, side by side: builds the
 # harness (build.sh), runs covplan's sweep in joint space (A* and LRA*(1) at the files' lattice,
 # then anytime LRA*(1) at each budget) and ompl_peer on every scenario file of a folder, one run
-# at a time, and merges the records into one summary (OUT/merged/summary.md).
+# at a time, merges the records into one summary (OUT/merged/summary.md) and prints the table of
+# docs/results/ompl.md (table.py).
 #
 # usage: peers/ompl/compare.sh [--runs N] [--covplan-runs N] [--budgets LIST] [--planners LIST]
 #                              [--out DIR] [--debug] [SCENARIO_DIR]
@@ -21,7 +22,7 @@ while [ $# -gt 0 ]; do
         --planners) planners="$2"; shift 2 ;;
         --out) out="$2"; shift 2 ;;
         --debug) debug=--debug; shift ;;
-        -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+        -h|--help) sed -n 2,11p "$0"; exit 0 ;;
         -*) echo "compare.sh: unknown option $1" >&2; exit 2 ;;
         *) scenarios="$1"; shift ;;
     esac
@@ -63,4 +64,6 @@ fi
 
 echo "== merged"
 "$sweep" --merge "${shards[@]}" "$out/ompl" --out "$out/merged"
+echo "== the table of docs/results/ompl.md"
+python3 "$here/table.py" "$out/merged/records.jsonl"
 exit "$status"

@@ -278,6 +278,28 @@ pub(crate) fn plan_counted<const N: usize>(
     let (start, goal) = nodes.query(start, goal).map_err(|e| unsearched(e.into()))?;
     let metric = ArmMetric::new(nodes, settings.cost()).map_err(|e| unsearched(e.into()))?;
     let (path, arm_stats) = match (settings.algorithm, settings.heuristic) {
+        (Algorithm::BidirectionalDijkstra, _) | (Algorithm::Nba, HeuristicKind::Zero) => {
+            search_both_ways(nodes, metric, (Zero, Zero), settings, start, goal)
+        }
+        (Algorithm::Nba, HeuristicKind::CertifiedBound) => {
+            let heuristics = (
+                CertifiedBound::new(&metric, goal),
+                CertifiedBound::new(&metric, start),
+            );
+            search_both_ways(nodes, metric, heuristics, settings, start, goal)
+        }
+        (Algorithm::Nba, HeuristicKind::JointDistance) => {
+            let to_goal = JointDistance::new(&metric, goal).map_err(|e| unsearched(e.into()))?;
+            let to_start = JointDistance::new(&metric, start).map_err(|e| unsearched(e.into()))?;
+            search_both_ways(nodes, metric, (to_goal, to_start), settings, start, goal)
+        }
+        (Algorithm::Nba, HeuristicKind::StraightLine) => {
+            let heuristics = (
+                StraightLine::new(&metric, goal),
+                StraightLine::new(&metric, start),
+            );
+            search_both_ways(nodes, metric, heuristics, settings, start, goal)
+        }
         (Algorithm::Dijkstra, _) | (_, HeuristicKind::Zero) => {
             search(nodes, metric, Zero, settings, start, goal)
         }
@@ -437,6 +459,25 @@ where
     (found, nodes.stats().since(&before))
 }
 
+/// [`search`] by [`run_search_both_ways`] on the planar task lattice, which lists predecessors:
+/// the bidirectional searches, with `heuristics` to the goal and to the start.
+fn search_both_ways<const N: usize, H, B>(
+    nodes: &ArmNodes<N>,
+    metric: ArmMetric<'_, N>,
+    heuristics: (H, B),
+    settings: &PlannerSettings,
+    start: Se2Cell,
+    goal: Se2Cell,
+) -> (Searched<Se2Cell>, ArmStats)
+where
+    H: Heuristic<Se2Cell>,
+    B: Heuristic<Se2Cell>,
+{
+    let before = nodes.stats();
+    let found = run_search_both_ways(nodes.lattice(), metric, heuristics, settings, &start, &goal);
+    (found, nodes.stats().since(&before))
+}
+
 /// A search's path with every solution found on the way, or why there is none.
 pub(crate) type Searched<S> = Result<(Path<S>, Vec<BoundedSolution>), SearchError<S>>;
 
@@ -518,7 +559,6 @@ where
 /// [`run_search`] on a lattice that lists predecessors, from `start` to the state `goal`, with
 /// `to_start` as the backward heuristic: the bidirectional searches run here, the others as in
 /// [`run_search`].
-#[cfg(feature = "sweep")]
 pub(crate) fn run_search_both_ways<L, M, H, B>(
     lattice: &L,
     metric: M,

@@ -77,9 +77,7 @@ pub fn paths_figure(
                     colour.stroke_width(2),
                 ))?
                 .label(trace.label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .legend(legend_line(colour, 2));
             ends(chart, &trace.poses, colour)?;
         }
         chart
@@ -319,14 +317,14 @@ pub fn uncertainty_figure(
                 RED.stroke_width(3),
             ))?
             .label("1σ ellipse of JΣJᵀ (where joint noise puts the end effector)")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(3)));
+            .legend(legend_line(RED, 3));
         chart
             .draw_series(LineSeries::new(
                 ellipse(end, &figure.metric_ball),
                 BLUE.stroke_width(3),
             ))?
             .label("unit ball of M (task motions of equal covariant cost)")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(3)));
+            .legend(legend_line(BLUE, 3));
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::LowerRight)
@@ -352,6 +350,23 @@ fn failure(
 
 fn rgb((r, g, b): (u8, u8, u8)) -> RGBColor {
     RGBColor(r, g, b)
+}
+
+/// The colours of a chart's series, in turn.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(200, 30, 30),
+    RGBColor(30, 80, 200),
+    RGBColor(230, 150, 0),
+    RGBColor(40, 150, 60),
+    RGBColor(120, 60, 170),
+    RGBColor(90, 90, 90),
+    RGBColor(0, 160, 170),
+    RGBColor(200, 90, 150),
+];
+
+/// A legend entry's sample: a short line in the series' colour and width.
+fn legend_line(colour: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(width))
 }
 
 /// One line of a [`line_chart`]: its legend text and one value per category.
@@ -390,16 +405,6 @@ pub fn line_chart(
     } else {
         (0.0, 1.0)
     };
-    let palette = [
-        RGBColor(200, 30, 30),
-        RGBColor(30, 80, 200),
-        RGBColor(230, 150, 0),
-        RGBColor(40, 150, 60),
-        RGBColor(120, 60, 170),
-        RGBColor(90, 90, 90),
-        RGBColor(0, 160, 170),
-        RGBColor(200, 90, 150),
-    ];
     let root = SVGBackend::new(file, (760, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.into()))?;
     let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
@@ -429,7 +434,7 @@ pub fn line_chart(
                     .x_label_formatter(&labels)
                     .draw()?;
                 for (i, line) in series.iter().enumerate() {
-                    let colour = palette[i % palette.len()];
+                    let colour = PALETTE[i % PALETTE.len()];
                     let points: Vec<(f64, f64)> = line
                         .values
                         .iter()
@@ -440,9 +445,7 @@ pub fn line_chart(
                     chart
                         .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
                         .label(line.label.as_str())
-                        .legend(move |(x, y)| {
-                            PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
-                        });
+                        .legend(legend_line(colour, 2));
                     chart.draw_series(
                         points
                             .into_iter()
@@ -533,9 +536,7 @@ pub fn scatter_figure(
                     colour.stroke_width(3),
                 ))?
                 .label(cloud.label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3))
-                });
+                .legend(legend_line(colour, 3));
         }
         chart
             .configure_series_labels()
@@ -596,16 +597,6 @@ pub fn step_chart(
     } else {
         (0.0, 1.0)
     };
-    let palette = [
-        RGBColor(200, 30, 30),
-        RGBColor(30, 80, 200),
-        RGBColor(230, 150, 0),
-        RGBColor(40, 150, 60),
-        RGBColor(120, 60, 170),
-        RGBColor(90, 90, 90),
-        RGBColor(0, 160, 170),
-        RGBColor(200, 90, 150),
-    ];
     let root = SVGBackend::new(file, (760, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(e.into()))?;
     let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
@@ -621,7 +612,7 @@ pub fn step_chart(
             .y_desc(y_label)
             .draw()?;
         for (i, planner) in planners.iter().enumerate() {
-            let colour = palette[i % palette.len()];
+            let colour = PALETTE[i % PALETTE.len()];
             for (run, curve) in planner.runs.iter().enumerate() {
                 let kept: Vec<(f64, f64)> = curve.iter().copied().filter(usable).collect();
                 let mut stairs = Vec::with_capacity(2 * kept.len());
@@ -632,9 +623,9 @@ pub fn step_chart(
                 }
                 let series = chart.draw_series(LineSeries::new(stairs, colour.stroke_width(2)))?;
                 if run == 0 {
-                    series.label(planner.label.as_str()).legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
+                    series
+                        .label(planner.label.as_str())
+                        .legend(legend_line(colour, 2));
                 }
                 chart.draw_series(kept.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?;
             }

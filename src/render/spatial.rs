@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{RenderError, failure, rgb, titled_canvas};
+use super::{RenderError, failure, legend_line, rgb, titled_canvas};
 use crate::collision::{Solid, SpatialWorkspace};
 use crate::kinematics::Joints;
 use crate::kinematics::spatial::SpatialArm;
@@ -148,7 +148,7 @@ fn draw_view(
                 colour.stroke_width(3),
             ))?
             .label(trace.label.as_str())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+            .legend(legend_line(colour, 3));
         if let (Some(first), Some(last)) = (trace.path.first(), trace.path.last()) {
             chart.draw_series(std::iter::once(Circle::new(
                 project(first),

@@ -263,11 +263,12 @@ pub enum SearchError<S> {
         stats: Stats,
     },
     /// A search that runs back from the goal was asked for where the lattice does not list
-    /// predecessors, or no heuristic to the start is known.
+    /// predecessors, the goal is a set of states, or no heuristic to the start is known.
     #[error(
-        "{search} searches back from the goal, which needs a lattice that lists predecessors \
-         (`Predecessors`) and, for NBA*, a heuristic to the start: run it on grids or MovingAI \
-         maps, or call `search::Bidirectional` on such a lattice"
+        "{search} searches back from the goal, which needs one goal state on a lattice that \
+         lists predecessors (`Predecessors`) and, for NBA*, a heuristic to the start: run it on \
+         grids, MovingAI maps or a planar arm's task lattice with one configuration class, or \
+         call `search::Bidirectional` on such a lattice"
     )]
     NeedsPredecessors {
         /// The search.

@@ -4,6 +4,7 @@
 
 #[cfg(all(feature = "scenario", feature = "plot"))]
 pub(crate) mod examples;
+pub(crate) mod graphs;
 #[cfg(feature = "arm")]
 pub(crate) mod kinematics;
 pub(crate) mod lazy;
