@@ -72,11 +72,13 @@ pub enum Algorithm {
     /// bound and its secondary estimate: its weight `w` in hundredths (200 for 2, the default).
     Focal(u32),
     /// [Bidirectional Dijkstra](crate::search::Bidirectional::dijkstra). Searches back from the
-    /// goal, so it runs only where the lattice lists predecessors: in sweeps, the grid and
-    /// MovingAI problems.
+    /// goal, so it runs only where there is one goal state on a lattice that lists
+    /// predecessors: the planar task lattice with one configuration class, and in sweeps the
+    /// grid and MovingAI problems too. Elsewhere a plan says why not.
     BidirectionalDijkstra,
-    /// [NBA\*](crate::search::Bidirectional), A\* from both ends, with the grid distance to the
-    /// goal forward and to the start backward; where [`BidirectionalDijkstra`] runs.
+    /// [NBA\*](crate::search::Bidirectional), A\* from both ends, with the heuristic to the goal
+    /// forward and the same heuristic to the start backward (the grid distance on grids); where
+    /// [`BidirectionalDijkstra`] runs, and with a consistent heuristic only.
     ///
     /// [`BidirectionalDijkstra`]: Algorithm::BidirectionalDijkstra
     Nba,
