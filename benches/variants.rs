@@ -13,6 +13,8 @@
 //! - `/astar-w3`: weighted A\* at ε = 3, which is ARA\*'s first iteration;
 //! - `/ara`: ARA\* from ε = 3 down to 1 in steps of 0.5, to its proof of optimality;
 //! - `/focal-2`: focal search at w = 2, choosing by `h`;
+//! - `/focal-2-steps`: the same, choosing by the number of steps to the goal (the Chebyshev
+//!   distance in cells), the secondary estimate Pearl and Kim propose;
 //! - `/bidirectional-dijkstra`, `/nba-star`: the two bidirectional searches;
 //! - `/lpa-repair` (2-D): LPA\* repairing its path after the cell at 90 % of it is blocked (the
 //!   search before the block is set-up, not timed).
@@ -25,7 +27,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use covplan::lattice::{Cell, Grid, GridDistance, Neighbourhood};
-use covplan::search::{AStar, Ara, Bidirectional, Dijkstra, Focal, GoalState, Lpa, Path};
+use covplan::search::{
+    AStar, Ara, Bidirectional, Dijkstra, FnHeuristic, Focal, GoalState, Lpa, Path,
+};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 
 /// A variant: its bench name, its bound on the cost (1 for the optimal ones), and a run.
@@ -34,6 +38,16 @@ type Variant<'a> = (&'static str, f64, Box<dyn Fn() -> Path<Cell> + 'a>);
 fn contenders<const D: usize>(grid: &Grid<D>, start: Cell, goal: Cell) -> Vec<Variant<'_>> {
     let to_goal = move || GridDistance::new(grid, goal);
     let to_start = move || GridDistance::new(grid, start);
+    let goal_coords = grid.coords(goal);
+    let steps_to_goal = move || {
+        FnHeuristic::new(move |cell: &Cell| {
+            let coords = grid.coords(*cell);
+            (0..D)
+                .map(|axis| coords[axis].abs_diff(goal_coords[axis]))
+                .max()
+                .map_or(0.0, f64::from)
+        })
+    };
     vec![
         (
             "dijkstra",
@@ -79,6 +93,17 @@ fn contenders<const D: usize>(grid: &Grid<D>, start: Cell, goal: Cell) -> Vec<Va
             Box::new(move || {
                 Focal::new(grid, grid.metric(), to_goal())
                     .weight(2.0)
+                    .search(&start, GoalState(goal))
+                    .expect("a path")
+            }),
+        ),
+        (
+            "focal-2-steps",
+            2.0,
+            Box::new(move || {
+                Focal::new(grid, grid.metric(), to_goal())
+                    .weight(2.0)
+                    .secondary(steps_to_goal())
                     .search(&start, GoalState(goal))
                     .expect("a path")
             }),

@@ -283,7 +283,7 @@ fn arm_lattices_keep_the_predecessor_contract() {
 
 #[cfg(feature = "arm")]
 #[test]
-fn both_searches_plan_a_planar_arm_at_astars_cost_and_refuse_what_they_cannot() {
+fn searches_with_predecessors_plan_a_planar_arm_at_astars_cost_and_refuse_what_they_cannot() {
     use covplan::kinematics::IkSettings;
     use covplan::metric::{ArmNodes, IkPolicy};
     use covplan::paper::{Planner, Scenario};
@@ -313,6 +313,7 @@ fn both_searches_plan_a_planar_arm_at_astars_cost_and_refuse_what_they_cannot() 
         ),
         (Algorithm::Nba, HeuristicKind::CertifiedBound),
         (Algorithm::Nba, HeuristicKind::Zero),
+        (Algorithm::Lpa, HeuristicKind::CertifiedBound),
     ] {
         let settings = covplan::planner::PlannerSettings {
             algorithm,

@@ -740,7 +740,7 @@ fn the_movingai_family_runs_every_scenario_and_checks_its_length() {
 fn bounded_planners_record_their_bounds_and_curves() {
     use covplan::planner::Planner;
     let list =
-        Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5,focal:1.5,bidijkstra,nba").unwrap();
+        Planner::parse_list("dijkstra,astar:2.5,ara,ara:1.5,focal:1.5,bidijkstra,nba,lpa").unwrap();
     let names: Vec<String> = list.iter().map(Planner::name).collect();
     assert_eq!(
         names,
@@ -751,7 +751,8 @@ fn bounded_planners_record_their_bounds_and_curves() {
             "ara:1.5",
             "focal:1.5",
             "bidijkstra",
-            "nba"
+            "nba",
+            "lpa"
         ]
     );
     let problems = [ProblemSpec::Grid { side: 60 }, ProblemSpec::PartConn];
@@ -773,7 +774,7 @@ fn bounded_planners_record_their_bounds_and_curves() {
             assert_eq!(weighted.bound, Some(2.5));
             assert!(!weighted.optimal, "not proven optimal, whatever its cost");
             assert!(weighted.cost.unwrap() <= 2.5 * optimum + 1e-9);
-            for name in ["bidijkstra", "nba"] {
+            for name in ["bidijkstra", "nba", "lpa"] {
                 let both_ways = of(name);
                 if problem == "partconn" {
                     // Its roadmap lists no predecessors: refused by name, with what to do.

@@ -278,22 +278,24 @@ pub(crate) fn plan_counted<const N: usize>(
     let (start, goal) = nodes.query(start, goal).map_err(|e| unsearched(e.into()))?;
     let metric = ArmMetric::new(nodes, settings.cost()).map_err(|e| unsearched(e.into()))?;
     let (path, arm_stats) = match (settings.algorithm, settings.heuristic) {
-        (Algorithm::BidirectionalDijkstra, _) | (Algorithm::Nba, HeuristicKind::Zero) => {
+        (Algorithm::BidirectionalDijkstra, _)
+        | (Algorithm::Nba | Algorithm::Lpa, HeuristicKind::Zero) => {
             search_both_ways(nodes, metric, (Zero, Zero), settings, start, goal)
         }
-        (Algorithm::Nba, HeuristicKind::CertifiedBound) => {
+        // LPA* takes the first heuristic only; the second costs little to build.
+        (Algorithm::Nba | Algorithm::Lpa, HeuristicKind::CertifiedBound) => {
             let heuristics = (
                 CertifiedBound::new(&metric, goal),
                 CertifiedBound::new(&metric, start),
             );
             search_both_ways(nodes, metric, heuristics, settings, start, goal)
         }
-        (Algorithm::Nba, HeuristicKind::JointDistance) => {
+        (Algorithm::Nba | Algorithm::Lpa, HeuristicKind::JointDistance) => {
             let to_goal = JointDistance::new(&metric, goal).map_err(|e| unsearched(e.into()))?;
             let to_start = JointDistance::new(&metric, start).map_err(|e| unsearched(e.into()))?;
             search_both_ways(nodes, metric, (to_goal, to_start), settings, start, goal)
         }
-        (Algorithm::Nba, HeuristicKind::StraightLine) => {
+        (Algorithm::Nba | Algorithm::Lpa, HeuristicKind::StraightLine) => {
             let heuristics = (
                 StraightLine::new(&metric, goal),
                 StraightLine::new(&metric, start),
@@ -527,12 +529,12 @@ where
             .weight(settings.algorithm.name_weight().unwrap_or(1.0))
             .limits(settings.limits)
             .search(start, goal),
-        Algorithm::BidirectionalDijkstra | Algorithm::Nba => {
+        Algorithm::BidirectionalDijkstra | Algorithm::Nba | Algorithm::Lpa => {
             return Err(SearchError::NeedsPredecessors {
-                search: if settings.algorithm == Algorithm::Nba {
-                    "NBA*"
-                } else {
-                    "bidirectional Dijkstra"
+                search: match settings.algorithm {
+                    Algorithm::Nba => "NBA*",
+                    Algorithm::Lpa => "LPA*",
+                    _ => "bidirectional Dijkstra",
                 },
             });
         }
@@ -557,8 +559,8 @@ where
 }
 
 /// [`run_search`] on a lattice that lists predecessors, from `start` to the state `goal`, with
-/// `to_start` as the backward heuristic: the bidirectional searches run here, the others as in
-/// [`run_search`].
+/// `to_start` as the backward heuristic: the bidirectional searches and LPA\* run here, the
+/// others as in [`run_search`].
 pub(crate) fn run_search_both_ways<L, M, H, B>(
     lattice: &L,
     metric: M,
@@ -580,6 +582,9 @@ where
         Algorithm::Nba => crate::search::Bidirectional::new(lattice, metric, to_goal, to_start)
             .limits(settings.limits)
             .search(start, goal),
+        Algorithm::Lpa => crate::search::Lpa::new(lattice, start.clone(), goal.clone())?
+            .limits(settings.limits)
+            .search(lattice, metric, to_goal),
         _ => {
             let goal = GoalState(goal.clone());
             return run_search(lattice, metric, to_goal, settings, start, goal);

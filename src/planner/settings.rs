@@ -82,6 +82,12 @@ pub enum Algorithm {
     ///
     /// [`BidirectionalDijkstra`]: Algorithm::BidirectionalDijkstra
     Nba,
+    /// [LPA\*](crate::search::Lpa)'s first search, with the chosen heuristic (consistent only):
+    /// where [`BidirectionalDijkstra`] runs, since it keeps the edges into each state. A plan or
+    /// a sweep job has no changes for it to repair; `search::Lpa` and the `replan` example do.
+    ///
+    /// [`BidirectionalDijkstra`]: Algorithm::BidirectionalDijkstra
+    Lpa,
 }
 
 /// How much ARA\*'s weight falls from one iteration to the next in a plan or a sweep.
@@ -109,7 +115,8 @@ fn hundredths(text: &str) -> Option<u32> {
 
 impl Algorithm {
     /// Parses `dijkstra`, `astar`, `lra` (α = 1), `lra:N`, `lra:inf`, `ara` (ε₀ = 3), `ara:E`
-    /// (ε₀ = E ≥ 1, to two decimals), `focal` (w = 2) or `focal:W` (W ≥ 1, to two decimals).
+    /// (ε₀ = E ≥ 1, to two decimals), `focal` (w = 2), `focal:W` (W ≥ 1, to two decimals),
+    /// `bidijkstra`, `nba` or `lpa`.
     ///
     /// # Errors
     ///
@@ -118,7 +125,7 @@ impl Algorithm {
         let unknown = || {
             format!(
                 "`{text}` is not one of dijkstra | astar | lra | lra:N (N >= 1) | lra:inf | ara | \
-                 ara:E | focal | focal:W (E, W >= 1, to two decimals) | bidijkstra | nba"
+                 ara:E | focal | focal:W (E, W >= 1, to two decimals) | bidijkstra | nba | lpa"
             )
         };
         match text {
@@ -129,6 +136,7 @@ impl Algorithm {
             "focal" => Ok(Self::Focal(FOCAL_DEFAULT_WEIGHT)),
             "bidijkstra" => Ok(Self::BidirectionalDijkstra),
             "nba" => Ok(Self::Nba),
+            "lpa" => Ok(Self::Lpa),
             _ => {
                 if let Some(alpha) = text.strip_prefix("lra:") {
                     return parse_lookahead(alpha).map(Self::Lra).map_err(|_| unknown());
@@ -168,12 +176,12 @@ impl Algorithm {
             Self::Lra(alpha) => format!("lra:{alpha}"),
             Self::Ara(hundredths) => format!("ara:{}", f64::from(hundredths) / 100.0),
             Self::Focal(hundredths) => format!("focal:{}", f64::from(hundredths) / 100.0),
-            Self::BidirectionalDijkstra | Self::Nba => self.family().into(),
+            Self::BidirectionalDijkstra | Self::Nba | Self::Lpa => self.family().into(),
         }
     }
 
     /// The name without the lookahead or weight: `dijkstra`, `astar`, `lra`, `ara`, `focal`,
-    /// `bidijkstra` or `nba`.
+    /// `bidijkstra`, `nba` or `lpa`.
     pub const fn family(self) -> &'static str {
         match self {
             Self::Dijkstra => "dijkstra",
@@ -183,6 +191,7 @@ impl Algorithm {
             Self::Focal(_) => "focal",
             Self::BidirectionalDijkstra => "bidijkstra",
             Self::Nba => "nba",
+            Self::Lpa => "lpa",
         }
     }
 

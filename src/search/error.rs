@@ -262,13 +262,14 @@ pub enum SearchError<S> {
         /// The work done.
         stats: Stats,
     },
-    /// A search that runs back from the goal was asked for where the lattice does not list
-    /// predecessors, the goal is a set of states, or no heuristic to the start is known.
+    /// A search that runs back from the goal (or, for LPA\*, keeps the edges into each state)
+    /// was asked for where the lattice does not list predecessors, the goal is a set of states,
+    /// or no heuristic to the start is known.
     #[error(
-        "{search} searches back from the goal, which needs one goal state on a lattice that \
-         lists predecessors (`Predecessors`) and, for NBA*, a heuristic to the start: run it on \
-         grids, MovingAI maps or a planar arm's task lattice with one configuration class, or \
-         call `search::Bidirectional` on such a lattice"
+        "{search} needs one goal state on a lattice that lists predecessors (`Predecessors`) \
+         and, for NBA*, a heuristic to the start: run it on grids, MovingAI maps or the SE(2) \
+         task lattice to one goal cell, or call `search::Bidirectional` or `search::Lpa` on \
+         such a lattice"
     )]
     NeedsPredecessors {
         /// The search.
