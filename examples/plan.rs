@@ -37,7 +37,8 @@ struct Args {
     /// The scenario file (TOML); see `scenarios/` and the `covplan::scenario` docs.
     scenario: PathBuf,
     /// The search: dijkstra | astar | astar:W (weighted A*) | lra | lra:N | lra:inf | ara (ARA*,
-    /// first weight 3) | ara:E | focal (focal search, w = 2) | focal:W [default: astar]
+    /// first weight 3) | ara:E | focal (focal search, w = 2) | focal:W | bidijkstra | nba | lpa
+    /// (the last three in task space) [default: astar]
     #[arg(long)]
     algorithm: Option<String>,
     /// LRA*'s lookahead: an integer >= 1, or inf (LazySP) [default: 1]

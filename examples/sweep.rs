@@ -46,7 +46,8 @@ struct Args {
     families: Vec<ProblemSpec>,
     /// Planners (comma-separated): dijkstra, astar, astar:W (weighted A*, W >= 1), lra:N,
     /// lra:inf, ara (ARA*, first weight 3), ara:E (first weight E), focal (focal search,
-    /// w = 2) or focal:W.
+    /// w = 2), focal:W, bidijkstra (bidirectional Dijkstra), nba (NBA*) or lpa (LPA*'s first
+    /// search); the last three on grids, MovingAI maps and the planar task lattice.
     #[arg(long, value_delimiter = ',', default_value = "dijkstra,astar,lra:1,lra:4,lra:inf", value_parser = Planner::parse)]
     planners: Vec<Planner>,
     /// Plan each scenario file in these spaces (comma-separated: task, joint) instead of the
