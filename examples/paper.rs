@@ -195,7 +195,7 @@ fn report<const N: usize>(
             ik_calls: plan.arm_stats.ik_calls,
             millis: plan.stats.elapsed.as_secs_f64() * 1e3,
         });
-        traces.push(Trace {
+        let trace = Trace {
             label: planner.label().to_string(),
             colour: match planner {
                 Planner::Covariant => (200, 30, 30),
@@ -208,7 +208,14 @@ fn report<const N: usize>(
             arms: spaced(&plan.joints, 8)
                 .map(|q| scenario.arm.joint_positions(q))
                 .collect(),
-        });
+        };
+        // Weighted Covariant A* often finds the optimal path itself: drawn first, it leaves
+        // that path visible on top.
+        if *planner == Planner::CovariantWeighted {
+            traces.insert(0, trace);
+        } else {
+            traces.push(trace);
+        }
     }
     let joint = &comparison.joint_space;
     // The end effector along the joint motion: its straight steps are curves in the plane.

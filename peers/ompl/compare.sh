@@ -65,5 +65,8 @@ fi
 echo "== merged"
 "$sweep" --merge "${shards[@]}" "$out/ompl" --out "$out/merged"
 echo "== the table of docs/results/ompl.md"
-python3 "$here/table.py" "$out/merged/records.jsonl"
+if ! python3 "$here/table.py" "$out/merged/records.jsonl"; then
+    echo "compare.sh: table.py could not make the table" >&2
+    [ "$status" -ne 0 ] || status=1
+fi
 exit "$status"

@@ -486,8 +486,8 @@ pub(crate) type Searched<S> = Result<(Path<S>, Vec<BoundedSolution>), SearchErro
 /// The search `settings` name on `lattice` from `start` to `goal`: Dijkstra (which ignores
 /// `heuristic`), weighted A\*, LRA\*, ARA\* or focal search, under the settings' limits. Task and joint space
 /// alike. Returns the path with every solution found on the way and its bound: ARA\*'s
-/// sequence, or the one path of the others. The one dispatch on [`Algorithm`]: sweeps use it
-/// too.
+/// sequence, or the one path of the others. With [`run_search_both_ways`], which adds the
+/// searches that need predecessors, the one dispatch on [`Algorithm`]: sweeps use it too.
 pub(crate) fn run_search<L, M, H>(
     lattice: &L,
     metric: M,

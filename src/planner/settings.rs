@@ -572,9 +572,13 @@ impl PlannerSettings {
             // ARA* stopped by a limit returns its best path so far.
             && !(matches!(self.algorithm, Algorithm::Ara(_)) && self.limits != Limits::default())
             && !matches!(self.algorithm, Algorithm::Focal(w) if w > 100)
+            // The searches from both ends and LPA* refuse heuristics that are not consistent.
             && (matches!(
                 self.algorithm,
-                Algorithm::Dijkstra | Algorithm::BidirectionalDijkstra
+                Algorithm::Dijkstra
+                    | Algorithm::BidirectionalDijkstra
+                    | Algorithm::Nba
+                    | Algorithm::Lpa
             ) || self.heuristic.is_admissible())
     }
 
@@ -914,8 +918,8 @@ impl fmt::Display for PlannerSettings {
     serde(deny_unknown_fields)
 )]
 pub struct SettingsFile {
-    /// `dijkstra | astar | lra | ara | focal` (or `astar:W`, `lra:N`, `lra:inf`, `ara:E`,
-    /// `focal:W`).
+    /// `dijkstra | astar | lra | ara | focal | bidijkstra | nba | lpa` (or `astar:W`, `lra:N`,
+    /// `lra:inf`, `ara:E`, `focal:W`).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub algorithm: Option<String>,
     /// LRA\*'s lookahead: an integer ≥ 1, or `"inf"`.

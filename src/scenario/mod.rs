@@ -52,7 +52,8 @@
 //! self_collision = true
 //!
 //! [planner]                        # optional; these are the defaults
-//! algorithm = "astar"              # dijkstra | astar | lra (or lra:N, lra:inf)
+//! algorithm = "astar"              # dijkstra | astar | lra | ara | focal | bidijkstra | nba | lpa
+//!                                  # (or astar:W, lra:N, lra:inf, ara:E, focal:W)
 //! lookahead = 1                    # lra only: an integer >= 1, or "inf"
 //! weight = 1.0                     # astar only: >= 1, weighted A*
 //! metric = "covariant"             # covariant (M) | mstar (M*) | euclidean
