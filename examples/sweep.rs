@@ -7,9 +7,12 @@
 //! cargo run --release --example sweep -- --problems movingai:maps/den312d.map --planners astar
 //! cargo run --release --example sweep -- --scenarios scenarios/ --shard 2/4 --out out/shard2
 //! cargo run --release --example sweep -- --merge out/shard1 out/shard2 out/shard3 out/shard4 --out out/sweep
+//! cargo run --release --example sweep -- --summarise out/sweep   # an interrupted sweep's products
 //! ```
 //!
-//! Writes into `--out`: `records.csv` and `records.jsonl` (one record per run), `ompl/<problem>.log`
+//! Writes into `--out`: `records.csv` and `records.jsonl` (one record per run, each appended the
+//! moment its run finishes, so a sweep killed at any instant keeps every finished run; sorted by
+//! job at the end), `ompl/<problem>.log`
 //! (OMPL benchmark logs, for `ompl_benchmark_statistics.py` and Planner Arena), `summary.md`
 //! (the tables printed), and `plots/` (box plots of time and edge evaluations per planner, and
 //! the medians against LRA*'s lookahead). A run that fails or times out is recorded with its
@@ -76,6 +79,10 @@ struct Args {
     /// Instead of running, merge the records of these shard folders into `--out`.
     #[arg(long, num_args = 1.., conflicts_with_all = ["scenarios", "families", "shard"])]
     merge: Vec<PathBuf>,
+    /// Instead of running, write the OMPL logs, summary and plots of the records in this folder
+    /// (a sweep that was interrupted, say), and sort its records by job.
+    #[arg(long, conflicts_with_all = ["scenarios", "families", "shard", "merge"])]
+    summarise: Option<PathBuf>,
     /// Number the jobs from this one, so that the records merge with another sweep's.
     #[arg(long, default_value_t = 0)]
     first_job: usize,
@@ -108,7 +115,18 @@ fn run(args: &Args) -> Result<bool, String> {
                 .ok_or_else(|| format!("--time-limit {s}: seconds, finite and > 0"))
         })
         .transpose()?;
-    let records = if args.merge.is_empty() {
+    let mut out = args.out.as_path();
+    let records = if let Some(folder) = &args.summarise {
+        out = folder;
+        let file = folder.join(records::JSONL);
+        if records::has_torn_line(&file)? {
+            eprintln!(
+                "warning: {} ends in a torn line (a run cut short); it is left out",
+                file.display()
+            );
+        }
+        records::read_jsonl(&file)?
+    } else if args.merge.is_empty() {
         let mut problems = match &args.scenarios {
             Some(folder) => in_spaces(ProblemSpec::scenarios(folder)?, &args.spaces, args.anytime),
             None => Vec::new(),
@@ -130,12 +148,12 @@ fn run(args: &Args) -> Result<bool, String> {
                 .build_global()
                 .map_err(|e| e.to_string())?;
         }
-        run_jobs(&sweep, time_limit)
+        run_jobs(&sweep, time_limit, &mut records::Appender::create(out)?)
     } else {
         let shards = args
             .merge
             .iter()
-            .map(|dir| records::read_jsonl(&dir.join("records.jsonl")))
+            .map(|dir| records::read_jsonl(&dir.join(records::JSONL)))
             .collect::<Result<Vec<_>, _>>()?;
         let merged = records::merge(shards)?;
         let present: std::collections::BTreeSet<usize> = merged.iter().map(|r| r.job).collect();
@@ -148,7 +166,7 @@ fn run(args: &Args) -> Result<bool, String> {
         }
         merged
     };
-    write_all(&args.out, &records, args.time_limit.unwrap_or(0.0), started)?;
+    write_all(out, &records, args.time_limit.unwrap_or(0.0), started)?;
     let disagreements = summary::disagreements(&records);
     for line in &disagreements {
         eprintln!("planners disagree: {line}");
@@ -185,8 +203,16 @@ fn in_spaces(problems: Vec<ProblemSpec>, spaces: &[Space], anytime: bool) -> Vec
         .collect()
 }
 
-/// Runs the jobs in parallel with a progress bar; records come back in job order.
-fn run_jobs(sweep: &[Job], time_limit: Option<Duration>) -> Vec<Record> {
+/// Runs the jobs in parallel with a progress bar, appending each record to `appender` as its
+/// job finishes; records come back in job order. A record that cannot be appended is reported
+/// once, and the sweep goes on: its records are written again, whole, at the end.
+fn run_jobs(
+    sweep: &[Job],
+    time_limit: Option<Duration>,
+    appender: &mut records::Appender,
+) -> Vec<Record> {
+    let appender = std::sync::Mutex::new(appender);
+    let unwritten = std::sync::Mutex::new(None);
     let progress = ProgressBar::new(sweep.len() as u64);
     progress.set_style(
         ProgressStyle::with_template(
@@ -198,12 +224,24 @@ fn run_jobs(sweep: &[Job], time_limit: Option<Duration>) -> Vec<Record> {
         .par_iter()
         .map(|job| {
             let record = job.run(time_limit);
+            let written = appender
+                .lock()
+                .map_err(|_| "a thread panicked while writing a record".to_string())
+                .and_then(|mut appender| appender.append(&record));
+            if let Err(error) = written
+                && let Ok(mut first) = unwritten.lock()
+            {
+                first.get_or_insert(error);
+            }
             progress.set_message(format!("{} {}", record.problem, record.planner));
             progress.inc(1);
             record
         })
         .collect();
     progress.finish_and_clear();
+    if let Some(error) = unwritten.into_inner().ok().flatten() {
+        eprintln!("warning: records were not all appended as they finished: {error}");
+    }
     records.sort_by_key(|r| r.job);
     records
 }
@@ -219,8 +257,8 @@ fn write_all(
         std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
     };
     create(out)?;
-    records::write_csv(&out.join("records.csv"), records)?;
-    records::write_jsonl(&out.join("records.jsonl"), records)?;
+    records::write_csv(&out.join(records::CSV), records)?;
+    records::write_jsonl(&out.join(records::JSONL), records)?;
     let ompl = out.join("ompl");
     create(&ompl)?;
     let tables = summary::table(records);

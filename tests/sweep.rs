@@ -2,8 +2,8 @@
 //! over every planner finds one optimal cost per problem and seed (and the cross-check catches a
 //! doctored one), shards split a sweep exactly and merge back, the OMPL log has the layout that
 //! `ompl_benchmark_statistics.py` reads, the summary orders planners as planners and draws its
-//! plots, specs parse as documented, and a run stopped by its time limit is a record, not a
-//! failure.
+//! plots, specs parse as documented, a run stopped by its time limit is a record, not a
+//! failure, and a sweep killed at any instant keeps every run it finished.
 
 #![cfg(feature = "sweep")]
 
@@ -15,6 +15,8 @@ use covplan::planner::Algorithm;
 use covplan::search::INFINITE_LOOKAHEAD;
 use covplan::sweep::summary::{Spread, disagreements, markdown, plots, table};
 use covplan::sweep::{Job, PeakAllocator, ProblemSpec, Record, jobs, parse_shard, records, shard};
+
+mod common;
 
 // Installed as the `sweep` example installs it, so that records carry a memory figure.
 #[global_allocator]
@@ -834,4 +836,155 @@ fn bounded_planners_record_their_bounds_and_curves() {
         let refused = Planner::parse(bad).unwrap_err();
         assert!(refused.contains(&format!("`{bad}`")), "{refused}");
     }
+}
+
+/// The files of `dir` as an [`records::Appender`] leaves them after `records`.
+fn appended(dir: &std::path::Path, records: &[Record]) -> [Vec<u8>; 2] {
+    let mut appender = records::Appender::create(dir).unwrap();
+    for record in records {
+        appender.append(record).unwrap();
+    }
+    [records::JSONL, records::CSV].map(|name| std::fs::read(dir.join(name)).unwrap())
+}
+
+/// A line cut short by a kill, anywhere in it (inside a quoted CSV field with a line break
+/// too), is left out on reading and cut off before the next append; a bad line that ends in a
+/// newline is an error, never skipped.
+#[test]
+fn a_torn_last_line_is_dropped_on_reading_and_cut_before_appending() {
+    let all = varied_records();
+    // The record whose error message holds a line break, quotes and a comma comes next.
+    let odd = all.iter().position(|r| r.error.is_some()).unwrap();
+    let (done, rest) = all.split_at(odd);
+    let (before, after) = (Scratch::new("torn-before"), Scratch::new("torn-after"));
+    let whole = appended(&before.0, done);
+    let longer = appended(&after.0, &all[..=odd]);
+    for fraction in [0.05, 0.3, 0.5, 0.7, 0.95] {
+        let dir = Scratch::new("torn");
+        for (name, (short, long)) in [records::JSONL, records::CSV]
+            .iter()
+            .zip(whole.iter().zip(&longer))
+        {
+            let cut = short.len() + ((long.len() - short.len()) as f64 * fraction) as usize;
+            std::fs::write(dir.0.join(name), &long[..cut]).unwrap();
+        }
+        let jsonl = dir.0.join(records::JSONL);
+        assert!(records::has_torn_line(&jsonl).unwrap(), "{fraction}");
+        check_same(
+            "torn JSON lines",
+            &records::read_jsonl(&jsonl).unwrap(),
+            done,
+        );
+        check_same(
+            "torn CSV",
+            &records::read_csv(&dir.0.join(records::CSV)).unwrap(),
+            done,
+        );
+        let mut appender = records::Appender::open(&dir.0).unwrap();
+        for record in rest {
+            appender.append(record).unwrap();
+        }
+        assert!(!records::has_torn_line(&jsonl).unwrap());
+        check_same(
+            "appended JSON lines",
+            &records::read_jsonl(&jsonl).unwrap(),
+            &all,
+        );
+        check_same(
+            "appended CSV",
+            &records::read_csv(&dir.0.join(records::CSV)).unwrap(),
+            &all,
+        );
+    }
+    let dir = Scratch::new("torn-middle");
+    let file = dir.0.join(records::JSONL);
+    let mut text = b"{\"job\": 1, \"broken\n".to_vec();
+    text.extend_from_slice(&whole[0]);
+    std::fs::write(&file, text).unwrap();
+    let refused = records::read_jsonl(&file).unwrap_err();
+    assert!(refused.contains("line 1"), "{refused}");
+}
+
+/// The sweep killed (SIGKILL) at 20 instants spread over its run: every record it left on disk,
+/// in both files, is one of the finished runs of an uninterrupted sweep, whole.
+#[test]
+fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished() {
+    use std::process::{Command, Stdio};
+    use std::time::Instant;
+    let sweep = common::examples::sweep_command();
+    let args = [
+        "--families",
+        "grid:50,partconn,unitsquare",
+        "--seeds",
+        "4",
+        "--planners",
+        "dijkstra,astar,lra:1,lra:inf",
+        "--threads",
+        "2",
+        "--out",
+    ];
+    let run = |dir: &Scratch| {
+        Command::new(sweep)
+            .args(args)
+            .arg(&dir.0)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("the sweep example runs")
+    };
+    let whole = Scratch::new("killed-whole");
+    let started = Instant::now();
+    assert!(run(&whole).wait().unwrap().success());
+    let duration = started.elapsed();
+    let key = |r: &Record| {
+        let cost = r.cost.map(f64::to_bits);
+        (
+            r.job,
+            r.planner.clone(),
+            r.problem.clone(),
+            r.seed,
+            r.run,
+            r.status.clone(),
+            cost,
+        )
+    };
+    let counters = |r: &Record| (r.expansions, r.edge_evaluations, r.path_edges);
+    let expected: BTreeMap<usize, Record> = records::read_jsonl(&whole.0.join(records::JSONL))
+        .unwrap()
+        .into_iter()
+        .map(|r| (r.job, r))
+        .collect();
+    let mut partial = 0;
+    for i in 0..20 {
+        let dir = Scratch::new(&format!("killed-{i}"));
+        let mut child = run(&dir);
+        std::thread::sleep(duration.mul_f64((f64::from(i) + 0.5) / 20.0));
+        let _ = child.kill();
+        child.wait().unwrap();
+        let jsonl = dir.0.join(records::JSONL);
+        if !jsonl.exists() {
+            continue; // killed before it created its folder
+        }
+        let kept = records::read_jsonl(&jsonl).unwrap();
+        let rows = records::read_csv(&dir.0.join(records::CSV)).unwrap();
+        // JSON lines are written first: a kill between the two writes leaves CSV one behind.
+        assert!(
+            rows.len() == kept.len() || rows.len() + 1 == kept.len(),
+            "kill {i}"
+        );
+        for record in kept.iter().chain(&rows) {
+            let finished = &expected[&record.job];
+            assert_eq!(key(record), key(finished), "kill {i}");
+            assert_eq!(counters(record), counters(finished), "kill {i}");
+        }
+        let jobs: BTreeSet<usize> = kept.iter().map(|r| r.job).collect();
+        assert_eq!(jobs.len(), kept.len(), "kill {i}: a job recorded twice");
+        if !kept.is_empty() && kept.len() < expected.len() {
+            partial += 1;
+        }
+    }
+    assert!(
+        partial >= 5,
+        "only {partial} of 20 kills came in the middle of the sweep"
+    );
 }

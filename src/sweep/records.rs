@@ -1,41 +1,51 @@
 //! Records on disk: CSV, JSON lines, and OMPL benchmark logs.
 //!
 //! CSV and JSON lines hold the same fields ([`Record`]); a missing value is an empty CSV field or
-//! a JSON `null`. The OMPL log (one per problem, one "experiment" each) follows the format that
+//! a JSON `null`. A sweep appends each record the moment its job finishes ([`Appender`]), one
+//! whole line at a time, so a process killed at any instant leaves at most one torn line: the
+//! last, without its newline. The readers drop such a line, and [`Appender::open`] cuts it off
+//! before appending; a line that ends in a newline is data, and a bad one is an error. The OMPL log (one per problem, one "experiment" each) follows the format that
 //! `ompl_benchmark_statistics.py` parses and Planner Arena plots: each planner's runs with
 //! `time REAL`, `solved BOOLEAN`, `status ENUM`-like integer, and covplan's counters; a failed
 //! run's cost and path length are empty fields (missing), never `inf` or 0.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::{BufRead, Write};
-use std::path::Path;
+use std::fs::{File, OpenOptions};
+use std::io::{Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 use super::Record;
 
-/// Writes `records` as CSV with a header.
+/// The JSON lines file of a sweep's folder.
+pub const JSONL: &str = "records.jsonl";
+/// The CSV file of a sweep's folder.
+pub const CSV: &str = "records.csv";
+
+/// Writes `records` as CSV with a header, replacing `file` only once the new one is complete.
 ///
 /// # Errors
 ///
 /// A message naming the file.
 pub fn write_csv(file: &Path, records: &[Record]) -> Result<(), String> {
-    let failed = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", file.display());
-    let mut writer = csv::Writer::from_path(file).map_err(|e| failed(&e))?;
-    for record in records {
-        writer.serialize(record).map_err(|e| failed(&e))?;
-    }
-    writer.flush().map_err(|e| failed(&e))
+    replace(file, |out| {
+        let mut writer = csv::Writer::from_writer(out);
+        for record in records {
+            writer.serialize(record).map_err(|e| e.to_string())?;
+        }
+        writer.flush().map_err(|e| e.to_string())
+    })
 }
 
-/// Reads records written by [`write_csv`].
+/// Reads records written by [`write_csv`] or appended by an [`Appender`], without a torn last
+/// row.
 ///
 /// # Errors
 ///
 /// A message naming the file and the row.
 pub fn read_csv(file: &Path) -> Result<Vec<Record>, String> {
-    let mut reader =
-        csv::Reader::from_path(file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
-    reader
+    let text = whole_lines(file, Format::Csv)?;
+    csv::Reader::from_reader(text.as_bytes())
         .deserialize()
         .enumerate()
         .map(|(row, record)| {
@@ -44,41 +54,195 @@ pub fn read_csv(file: &Path) -> Result<Vec<Record>, String> {
         .collect()
 }
 
-/// Writes `records` as JSON lines, one object a line.
+/// Writes `records` as JSON lines, one object a line, replacing `file` only once the new one is
+/// complete.
 ///
 /// # Errors
 ///
 /// A message naming the file.
 pub fn write_jsonl(file: &Path, records: &[Record]) -> Result<(), String> {
-    let failed = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", file.display());
-    let mut out = std::io::BufWriter::new(std::fs::File::create(file).map_err(|e| failed(&e))?);
-    for record in records {
-        serde_json::to_writer(&mut out, record).map_err(|e| failed(&e))?;
-        out.write_all(b"\n").map_err(|e| failed(&e))?;
-    }
-    out.flush().map_err(|e| failed(&e))
+    replace(file, |out| {
+        let mut out = std::io::BufWriter::new(out);
+        for record in records {
+            out.write_all(&json_line(record)?)
+                .map_err(|e| e.to_string())?;
+        }
+        out.flush().map_err(|e| e.to_string())
+    })
 }
 
-/// Reads records written by [`write_jsonl`].
+/// Reads records written by [`write_jsonl`] or appended by an [`Appender`], without a torn
+/// last line.
 ///
 /// # Errors
 ///
 /// A message naming the file and the line.
 pub fn read_jsonl(file: &Path) -> Result<Vec<Record>, String> {
-    let input =
-        std::fs::File::open(file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    let text = whole_lines(file, Format::JsonLines)?;
     let mut records = Vec::new();
-    for (number, line) in std::io::BufReader::new(input).lines().enumerate() {
-        let line = line.map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    for (number, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
         records.push(
-            serde_json::from_str(&line)
+            serde_json::from_str(line)
                 .map_err(|e| format!("{}: line {}: {e}", file.display(), number + 1))?,
         );
     }
     Ok(records)
+}
+
+/// Whether the JSON lines `file` ends in a torn line: bytes after its last newline, which a
+/// process killed while writing left. The readers ignore them, and [`Appender::open`] cuts them
+/// off.
+///
+/// # Errors
+///
+/// A message naming the file when it cannot be read.
+pub fn has_torn_line(file: &Path) -> Result<bool, String> {
+    let bytes = std::fs::read(file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    Ok(complete_len(&bytes, Format::JsonLines) < bytes.len())
+}
+
+/// How a record's line ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Format {
+    /// At a newline: JSON escapes the newlines inside strings.
+    JsonLines,
+    /// At a newline outside quotes: a CSV field may hold a line break, quoted.
+    Csv,
+}
+
+/// The length of the whole records at the start of `bytes`: up to and including the last
+/// newline that ends one.
+fn complete_len(bytes: &[u8], format: Format) -> usize {
+    let mut quoted = false;
+    let mut end = 0;
+    for (i, &byte) in bytes.iter().enumerate() {
+        match byte {
+            // A doubled quote inside a field toggles twice: no change, as it should be.
+            b'"' if format == Format::Csv => quoted = !quoted,
+            b'\n' if !quoted => end = i + 1,
+            _ => {}
+        }
+    }
+    end
+}
+
+/// The text of `file`'s whole records (a torn line may end inside a character, so the cut is
+/// made on bytes).
+fn whole_lines(file: &Path, format: Format) -> Result<String, String> {
+    let mut bytes =
+        std::fs::read(file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    bytes.truncate(complete_len(&bytes, format));
+    String::from_utf8(bytes).map_err(|e| format!("{}: not UTF-8 text: {e}", file.display()))
+}
+
+/// One record as a JSON line, newline included.
+fn json_line(record: &Record) -> Result<Vec<u8>, String> {
+    let mut line = serde_json::to_vec(record).map_err(|e| e.to_string())?;
+    line.push(b'\n');
+    Ok(line)
+}
+
+/// Writes `file` through `write` into a temporary file beside it, then renames that over it:
+/// a kill during the write leaves the old file whole.
+fn replace(file: &Path, write: impl FnOnce(&mut File) -> Result<(), String>) -> Result<(), String> {
+    let failed = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", file.display());
+    let mut name = file.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    let partial = file.with_file_name(name);
+    let mut out = File::create(&partial).map_err(|e| failed(&e))?;
+    write(&mut out).map_err(|e| failed(&e))?;
+    out.sync_all().map_err(|e| failed(&e))?;
+    std::fs::rename(&partial, file).map_err(|e| failed(&e))
+}
+
+/// Appends a sweep's records to its folder's [`JSONL`] and [`CSV`] files as its jobs finish.
+///
+/// Each record is written as one whole line to each file and flushed to the operating system
+/// before [`append`](Self::append) returns, so a process killed at any later instant keeps it.
+/// (A power cut may still lose what the system had not yet written to the disk.)
+#[derive(Debug)]
+pub struct Appender {
+    dir: PathBuf,
+    jsonl: File,
+    csv: File,
+    csv_header: bool,
+}
+
+impl Appender {
+    /// Starts both files afresh in `dir` (created if missing), replacing any records there.
+    ///
+    /// # Errors
+    ///
+    /// A message naming the folder or file that cannot be created.
+    pub fn create(dir: &Path) -> Result<Self, String> {
+        Self::opened(dir, true)
+    }
+
+    /// Opens both files in `dir` to append to the records already there (created if missing),
+    /// first cutting off a torn last line.
+    ///
+    /// # Errors
+    ///
+    /// A message naming the folder or file that cannot be opened.
+    pub fn open(dir: &Path) -> Result<Self, String> {
+        Self::opened(dir, false)
+    }
+
+    fn opened(dir: &Path, fresh: bool) -> Result<Self, String> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        let open = |name: &str, format| -> Result<(File, bool), String> {
+            let path = dir.join(name);
+            let failed = |e: std::io::Error| format!("cannot open {}: {e}", path.display());
+            let mut file = OpenOptions::new()
+                .create(true)
+                .read(true)
+                .write(true)
+                .truncate(fresh)
+                .open(&path)
+                .map_err(failed)?;
+            let kept = if fresh {
+                0
+            } else {
+                whole_lines(&path, format)?.len() as u64
+            };
+            file.set_len(kept).map_err(failed)?;
+            file.seek(SeekFrom::End(0)).map_err(failed)?;
+            Ok((file, kept == 0))
+        };
+        let (jsonl, _) = open(JSONL, Format::JsonLines)?;
+        let (csv, csv_header) = open(CSV, Format::Csv)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            jsonl,
+            csv,
+            csv_header,
+        })
+    }
+
+    /// Appends `record` to both files.
+    ///
+    /// # Errors
+    ///
+    /// A message naming the file that cannot be written.
+    pub fn append(&mut self, record: &Record) -> Result<(), String> {
+        let failed = |name: &str, e: &dyn std::fmt::Display| {
+            format!("cannot write {}: {e}", self.dir.join(name).display())
+        };
+        let line = json_line(record).map_err(|e| failed(JSONL, &e))?;
+        self.jsonl.write_all(&line).map_err(|e| failed(JSONL, &e))?;
+        let mut writer = csv::WriterBuilder::new()
+            .has_headers(self.csv_header)
+            .from_writer(Vec::new());
+        writer.serialize(record).map_err(|e| failed(CSV, &e))?;
+        let row = writer.into_inner().map_err(|e| failed(CSV, &e))?;
+        self.csv.write_all(&row).map_err(|e| failed(CSV, &e))?;
+        self.csv_header = false;
+        Ok(())
+    }
 }
 
 /// Combines the records of several shards: sorted by job, each job once (the first record of a
