@@ -4,7 +4,9 @@
 //! a JSON `null`. A sweep appends each record the moment its job finishes ([`Appender`]), one
 //! whole line at a time, so a process killed at any instant leaves at most one torn line: the
 //! last, without its newline. The readers drop such a line, and [`Appender::open`] cuts it off
-//! before appending; a line that ends in a newline is data, and a bad one is an error. The OMPL log (one per problem, one "experiment" each) follows the format that
+//! before appending; a line that ends in a newline is data, and a bad one is an error.
+//!
+//! The OMPL log (one per problem, one "experiment" each) follows the format that
 //! `ompl_benchmark_statistics.py` parses and Planner Arena plots: each planner's runs with
 //! `time REAL`, `solved BOOLEAN`, `status ENUM`-like integer, and covplan's counters; a failed
 //! run's cost and path length are empty fields (missing), never `inf` or 0.
