@@ -27,6 +27,7 @@
 pub mod families;
 mod memory;
 pub mod records;
+pub mod resume;
 pub mod summary;
 
 use std::path::{Path, PathBuf};
@@ -84,6 +85,8 @@ pub struct MovingAiSet {
     pub grid: Grid<2>,
     /// Its scenarios.
     pub scenarios: Vec<movingai::Scenario>,
+    /// A digest of the map's and the scenarios' text, as [`ProblemSpec::digest`] gives it.
+    pub digest: String,
 }
 
 impl PartialEq for MovingAiSet {
@@ -105,6 +108,10 @@ impl MovingAiSet {
             name: "movingai".into(),
             grid,
             scenarios,
+            digest: digest([
+                movingai::ARENA_MAP.as_bytes(),
+                movingai::ARENA_SCENARIOS.as_bytes(),
+            ]),
         })
     }
 
@@ -145,10 +152,14 @@ impl MovingAiSet {
                 ));
             }
         }
+        let read = |file: &Path| {
+            std::fs::read(file).map_err(|e| format!("cannot read {}: {e}", file.display()))
+        };
         Ok(Self {
             name: format!("movingai:{}", path.display()),
             grid,
             scenarios,
+            digest: digest([read(&map)?.as_slice(), read(&scen)?.as_slice()]),
         })
     }
 }
@@ -223,6 +234,28 @@ impl ProblemSpec {
             Self::MovingAi(set) => set.name.clone(),
         }
     }
+
+    /// For a problem read from files, a digest of what was read (for a scenario file, of the
+    /// problem as read and set for the sweep): records of an edited file do not pass for the
+    /// old one's. `None` for the synthetic families, which their name, the seed and covplan's
+    /// version fix.
+    pub fn digest(&self) -> Option<String> {
+        match self {
+            Self::Scenario { problem, .. } => Some(digest([format!("{problem:?}").as_bytes()])),
+            Self::MovingAi(set) => Some(set.digest.clone()),
+            Self::Grid { .. } | Self::UnitSquare | Self::PartConn => None,
+        }
+    }
+}
+
+/// The 64-bit FNV-1a hash of `parts` in order, as 16 hexadecimal digits: stable across
+/// platforms, builds and versions, as a digest kept in files must be.
+fn digest<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for byte in parts.into_iter().flatten() {
+        hash = (hash ^ u64::from(*byte)).wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{hash:016x}")
 }
 
 /// One run of a sweep.
@@ -336,6 +369,13 @@ pub struct Record {
     pub seed: u64,
     /// The repetition.
     pub run: u32,
+    /// The time limit the run was under, seconds: the sweep's `--time-limit`, else a scenario
+    /// file's own. Empty for none.
+    #[serde(default)]
+    pub time_limit: Option<f64>,
+    /// For a problem read from files, a digest of what was read ([`ProblemSpec::digest`]).
+    #[serde(default)]
+    pub digest: Option<String>,
     /// `solved`, `no_path`, `time_limit`, `expansion_limit` or `error`.
     pub status: String,
     /// Whether a path was found.
@@ -405,6 +445,78 @@ pub struct Record {
     pub machine: String,
     /// covplan's version.
     pub version: String,
+}
+
+impl Record {
+    /// What makes this run the same as another's.
+    pub fn key(&self) -> RunKey {
+        RunKey::new(
+            &self.problem,
+            self.seed,
+            &self.planner,
+            self.time_limit,
+            self.digest.as_deref(),
+            self.run,
+        )
+    }
+
+    /// Whether the run's outcome may depend on how fast it ran: it was under a time limit.
+    pub fn timed(&self) -> bool {
+        self.time_limit.is_some()
+    }
+}
+
+/// What makes two runs the same run, in any sweep, shard or resumption: the problem, the seed,
+/// the planner, the settings that decide the outcome (the time limit and the problem's digest),
+/// and the repetition. A job's index is not part of it: it is a position in one sweep's list.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RunKey {
+    /// The problem, as records name it.
+    pub problem: String,
+    /// The instance's seed.
+    pub seed: u64,
+    /// The planner, as records name it.
+    pub planner: String,
+    /// The time limit and the problem's digest, as text: `no time limit` or `time limit 2 s`,
+    /// then `, digest 0123456789abcdef` for a problem read from files.
+    pub settings: String,
+    /// The repetition.
+    pub run: u32,
+}
+
+impl RunKey {
+    fn new(
+        problem: &str,
+        seed: u64,
+        planner: &str,
+        time_limit: Option<f64>,
+        digest: Option<&str>,
+        run: u32,
+    ) -> Self {
+        let mut settings =
+            time_limit.map_or_else(|| "no time limit".into(), |s| format!("time limit {s} s"));
+        if let Some(digest) = digest {
+            settings.push_str(", digest ");
+            settings.push_str(digest);
+        }
+        Self {
+            problem: problem.into(),
+            seed,
+            planner: planner.into(),
+            settings,
+            run,
+        }
+    }
+}
+
+impl std::fmt::Display for RunKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} on {}, seed {}, run {} ({})",
+            self.planner, self.problem, self.seed, self.run, self.settings
+        )
+    }
 }
 
 /// One solution of an anytime curve.
@@ -717,6 +829,29 @@ impl Job {
         run_search_both_ways(grid, metric, heuristics, &settings, &start, &goal)
     }
 
+    /// What makes the job's run, under the sweep's `time_limit`, the same as another's: the key
+    /// of the record [`run`](Self::run) gives.
+    pub fn key(&self, time_limit: Option<Duration>) -> RunKey {
+        RunKey::new(
+            &self.problem.name(),
+            self.seed,
+            &self.planner_name(time_limit),
+            self.time_limit(time_limit).map(|limit| limit.as_secs_f64()),
+            self.problem.digest().as_deref(),
+            self.run,
+        )
+    }
+
+    /// The time limit the run is under: the sweep's, else a scenario file's own.
+    fn time_limit(&self, time_limit: Option<Duration>) -> Option<Duration> {
+        match &self.problem {
+            ProblemSpec::Scenario { problem, .. } => {
+                time_limit.or(problem.planning.limits.time_limit)
+            }
+            _ => time_limit,
+        }
+    }
+
     /// The planner as records name it: an anytime plan of a scenario is `anytime:NAME`, and
     /// `anytime:NAME@Ts` under a time limit of `T` seconds (a budget, as a peer's records say).
     fn planner_name(&self, time_limit: Option<Duration>) -> String {
@@ -727,7 +862,7 @@ impl Job {
         .name();
         match &self.problem {
             ProblemSpec::Scenario { problem, .. } if problem.planning.anytime => {
-                match time_limit.or(problem.planning.limits.time_limit) {
+                match self.time_limit(time_limit) {
                     Some(limit) => format!("anytime:{name}@{}s", limit.as_secs_f64()),
                     None => format!("anytime:{name}"),
                 }
@@ -746,6 +881,8 @@ impl Job {
             problem: self.problem.name(),
             seed: self.seed,
             run: self.run,
+            time_limit: self.time_limit(time_limit).map(|limit| limit.as_secs_f64()),
+            digest: self.problem.digest(),
             status: outcome.status.into(),
             solved: outcome.status == "solved",
             cost: outcome.cost,
@@ -835,29 +972,34 @@ impl<S, E, M: Metric<S, E>> Metric<S, E> for &Timed<M> {
     }
 }
 
-/// The machine: its host name and CPU model, as far as the system tells.
+/// The machine: its host name and [kind](machine_kind), as far as the system tells.
 pub fn machine() -> String {
-    static MACHINE: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    MACHINE
-        .get_or_init(|| {
-            let host = std::fs::read_to_string("/etc/hostname")
-                .ok()
-                .map(|h| h.trim().to_owned())
-                .filter(|h| !h.is_empty())
-                .unwrap_or_else(|| "unknown host".into());
-            let cpu = std::fs::read_to_string("/proc/cpuinfo")
-                .ok()
-                .and_then(|info| {
-                    info.lines()
-                        .find(|l| l.starts_with("model name"))
-                        .and_then(|l| l.split_once(':'))
-                        .map(|(_, model)| model.trim().to_owned())
-                })
-                .unwrap_or_else(|| "unknown CPU".into());
-            let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-            format!("{host}; {cpu}; {cores} cores")
-        })
-        .clone()
+    let host = std::fs::read_to_string("/etc/hostname")
+        .ok()
+        .map(|h| h.trim().to_owned())
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "unknown host".into());
+    format!("{host}; {}", machine_kind())
+}
+
+/// The kind of machine: its CPU model and number of cores (the nodes of a cluster partition
+/// are one kind, whatever their host names).
+pub fn machine_kind() -> String {
+    static KIND: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    KIND.get_or_init(|| {
+        let cpu = std::fs::read_to_string("/proc/cpuinfo")
+            .ok()
+            .and_then(|info| {
+                info.lines()
+                    .find(|l| l.starts_with("model name"))
+                    .and_then(|l| l.split_once(':'))
+                    .map(|(_, model)| model.trim().to_owned())
+            })
+            .unwrap_or_else(|| "unknown CPU".into());
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        format!("{cpu}; {cores} cores")
+    })
+    .clone()
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use super::Record;
+use super::{Record, RunKey};
 
 /// The JSON lines file of a sweep's folder.
 pub const JSONL: &str = "records.jsonl";
@@ -149,7 +149,10 @@ fn json_line(record: &Record) -> Result<Vec<u8>, String> {
 
 /// Writes `file` through `write` into a temporary file beside it, then renames that over it:
 /// a kill during the write leaves the old file whole.
-fn replace(file: &Path, write: impl FnOnce(&mut File) -> Result<(), String>) -> Result<(), String> {
+pub(super) fn replace(
+    file: &Path,
+    write: impl FnOnce(&mut File) -> Result<(), String>,
+) -> Result<(), String> {
     let failed = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", file.display());
     let mut name = file.file_name().unwrap_or_default().to_os_string();
     name.push(".partial");
@@ -247,34 +250,79 @@ impl Appender {
     }
 }
 
-/// Combines the records of several shards: sorted by job, each job once (the first record of a
-/// job given twice is kept, so merging a shard twice is harmless).
+/// Combines the records of several shards (or of a sweep and its resumptions): each run once,
+/// by its [key](Record::key), sorted by job. A run recorded twice with the same outcome is
+/// kept once (the first), so merging a shard twice, or shards that overlap, is harmless.
 ///
 /// # Errors
 ///
-/// A message naming a job recorded twice as different runs (another planner, problem, seed or
-/// repetition): shards of different sweeps.
+/// A message naming the run, when
+/// - a run is recorded twice with different outcomes (status, cost, path length, expansions,
+///   edge evaluations or collision checks): the records are not of one covplan. Runs under a
+///   time limit are not compared: how far they got depends on the machine's speed.
+/// - a job index is recorded as two different runs: shards of different sweeps.
 pub fn merge(shards: Vec<Vec<Record>>) -> Result<Vec<Record>, String> {
-    let mut by_job: BTreeMap<usize, Record> = BTreeMap::new();
+    let mut by_key: BTreeMap<RunKey, Record> = BTreeMap::new();
+    let mut by_job: BTreeMap<usize, RunKey> = BTreeMap::new();
     for record in shards.into_iter().flatten() {
-        if let Some(previous) = by_job.get(&record.job) {
-            if (
-                &previous.planner,
-                &previous.problem,
-                previous.seed,
-                previous.run,
-            ) != (&record.planner, &record.problem, record.seed, record.run)
-            {
+        let key = record.key();
+        if let Some(kept) = by_key.get(&key) {
+            if let Some(field) = different_outcome(kept, &record) {
                 return Err(format!(
-                    "job {} is recorded twice, as different runs: the shards are not from one sweep",
-                    record.job
+                    "{key} is recorded twice with different outcomes ({field}): the records \
+                     are not of one covplan and machine"
                 ));
             }
             continue;
         }
-        by_job.insert(record.job, record);
+        if let Some(other) = by_job.insert(record.job, key.clone()) {
+            return Err(format!(
+                "job {} is recorded as two different runs ({other}; {key}): the shards are \
+                 not from one sweep",
+                record.job
+            ));
+        }
+        by_key.insert(key, record);
     }
-    Ok(by_job.into_values().collect())
+    let mut merged: Vec<Record> = by_key.into_values().collect();
+    merged.sort_by_key(|record| record.job);
+    Ok(merged)
+}
+
+/// The first outcome field in which two records of one run differ, with both values; `None`
+/// when they agree or when the run was under a time limit.
+fn different_outcome(a: &Record, b: &Record) -> Option<String> {
+    if a.timed() || b.timed() {
+        return None;
+    }
+    let fields = [
+        ("status", a.status.clone(), b.status.clone()),
+        ("cost", format!("{:?}", a.cost), format!("{:?}", b.cost)),
+        (
+            "path edges",
+            format!("{:?}", a.path_edges),
+            format!("{:?}", b.path_edges),
+        ),
+        (
+            "expansions",
+            a.expansions.to_string(),
+            b.expansions.to_string(),
+        ),
+        (
+            "edge evaluations",
+            a.edge_evaluations.to_string(),
+            b.edge_evaluations.to_string(),
+        ),
+        (
+            "collision checks",
+            a.collision_checks.to_string(),
+            b.collision_checks.to_string(),
+        ),
+    ];
+    fields
+        .into_iter()
+        .find(|(_, x, y)| x != y)
+        .map(|(field, x, y)| format!("{field} {x} and {y}"))
 }
 
 /// The properties of every run in the OMPL log, with their types.

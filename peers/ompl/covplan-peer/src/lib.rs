@@ -710,11 +710,17 @@ pub unsafe extern "C" fn covplan_peer_write_record(
     let evaluating =
         std::time::Duration::from_nanos(peer.counters.nanos.load(Ordering::Relaxed)).as_secs_f64();
     let evaluating = evaluating.min(run.time_total);
+    let planner = text(run.planner).unwrap_or_default();
     let record = Record {
         job: usize::try_from(run.job).unwrap_or(usize::MAX),
-        planner: text(run.planner).unwrap_or_default(),
+        // The budget, which the planner's name ends with (`ompl:RRTstar@0.1s`).
+        time_limit: planner
+            .rsplit_once('@')
+            .and_then(|(_, budget)| budget.strip_suffix('s')?.parse().ok()),
+        planner,
         lookahead: None,
         problem: peer.problem.to_string_lossy().into_owned(),
+        digest: None,
         seed: run.seed,
         run: run.run,
         status: match (&failure, solved) {
