@@ -236,8 +236,24 @@ fn sweep(
         records::Appender::create(out)?
     };
     manifest.write(out)?;
+    if !resumed.is_empty() {
+        eprintln!(
+            "resuming {}: {} resumed (already recorded), {} to run",
+            out.display(),
+            resumed.len(),
+            to_run.len()
+        );
+    }
     let signals = Signals::listen()?;
-    let ran = run_jobs(to_run, resumed.len(), time_limit, appender, grace, &signals);
+    let ran = run_jobs(
+        out,
+        to_run,
+        resumed.len(),
+        time_limit,
+        appender,
+        grace,
+        &signals,
+    );
     let mut records = previous;
     records.extend(ran);
     records.sort_by_key(|r| r.job);
@@ -262,7 +278,7 @@ fn recorded(folder: &Path, manifest: &Manifest, force: bool) -> Result<Vec<Recor
             .collect(),
         None if previous.is_empty() => Vec::new(),
         None => vec![format!(
-            "{}: none, so nothing says how its {} records were made",
+            "{}: `(missing)` in the folder, so nothing says how its {} records were made",
             covplan::sweep::resume::MANIFEST,
             previous.len()
         )],
@@ -433,12 +449,13 @@ struct Finished {
     reported: Instant,
 }
 
-/// Runs the jobs in parallel with a progress bar (a line every 10 s where stderr is not a
+/// Runs the jobs into `out` in parallel with a progress bar (a line every 10 s where stderr is not a
 /// terminal, as in a batch job's log), appending each record to `appender` as its job finishes.
 /// After a signal no job starts, and the jobs in flight get `grace` to finish; the records of
 /// those finished come back. A record that cannot be appended is reported once, and the sweep
 /// goes on: its records are written again, whole, at the end.
 fn run_jobs(
+    out: &Path,
     to_run: Vec<Job>,
     resumed: usize,
     time_limit: Option<Duration>,
@@ -532,9 +549,10 @@ fn run_jobs(
         let abandoned = begun.load(Ordering::SeqCst) - records.len();
         eprintln!(
             "interrupted by {name}: {} of {total} runs finished ({abandoned} abandoned in \
-             flight, {} not started); rerun the command with --resume to finish",
+             flight, {} not started); rerun the command with --resume {} to finish",
             records.len(),
-            total - begun.load(Ordering::SeqCst)
+            total - begun.load(Ordering::SeqCst),
+            out.display()
         );
     }
     if !completed {

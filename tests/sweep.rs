@@ -3,7 +3,9 @@
 //! doctored one), shards split a sweep exactly and merge back, the OMPL log has the layout that
 //! `ompl_benchmark_statistics.py` reads, the summary orders planners as planners and draws its
 //! plots, specs parse as documented, a run stopped by its time limit is a record, not a
-//! failure, and a sweep killed at any instant keeps every run it finished.
+//! failure, a sweep killed at any instant keeps every run it finished and resumes, a signal
+//! stops it with what it finished written, resuming with other settings is refused, and
+//! overlapping shards merge into each run once.
 
 #![cfg(feature = "sweep")]
 
@@ -378,7 +380,7 @@ fn shards_merge_back_into_the_whole_sweep() {
     let mut other = one[0].clone();
     other.planner = "dijkstra".into();
     let refused = records::merge(vec![one.clone(), vec![other]]).unwrap_err();
-    let job = format!("job {} is recorded twice", one[0].job);
+    let job = format!("job {} is recorded as two different runs", one[0].job);
     assert!(refused.contains(&job), "{refused}");
 }
 
@@ -905,60 +907,86 @@ fn a_torn_last_line_is_dropped_on_reading_and_cut_before_appending() {
     assert!(refused.contains("line 1"), "{refused}");
 }
 
-/// The sweep killed (SIGKILL) at 20 instants spread over its run: every record it left on disk,
-/// in both files, is one of the finished runs of an uninterrupted sweep, whole.
-#[test]
-fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished() {
+/// The sweep example's arguments for the kill, signal and resume tests (about 50 runs, under a
+/// second), `--out` or `--resume` to follow.
+const KILLED_SWEEP: [&str; 8] = [
+    "--families",
+    "grid:50,partconn,unitsquare",
+    "--seeds",
+    "4",
+    "--planners",
+    "dijkstra,astar,lra:1,lra:inf",
+    "--threads",
+    "2",
+];
+
+/// Starts the sweep example with `args`, its output discarded (stderr piped if `stderr`).
+fn start_sweep(args: &[&str], stderr: bool) -> std::process::Child {
     use std::process::{Command, Stdio};
-    use std::time::Instant;
-    let sweep = common::examples::sweep_command();
-    let args = [
-        "--families",
-        "grid:50,partconn,unitsquare",
-        "--seeds",
-        "4",
-        "--planners",
-        "dijkstra,astar,lra:1,lra:inf",
-        "--threads",
-        "2",
-        "--out",
-    ];
-    let run = |dir: &Scratch| {
-        Command::new(sweep)
-            .args(args)
-            .arg(&dir.0)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("the sweep example runs")
-    };
-    let whole = Scratch::new("killed-whole");
-    let started = Instant::now();
-    assert!(run(&whole).wait().unwrap().success());
-    let duration = started.elapsed();
-    let key = |r: &Record| {
-        let cost = r.cost.map(f64::to_bits);
-        (
-            r.job,
-            r.planner.clone(),
-            r.problem.clone(),
-            r.seed,
-            r.run,
-            r.status.clone(),
-            cost,
-        )
-    };
-    let counters = |r: &Record| (r.expansions, r.edge_evaluations, r.path_edges);
-    let expected: BTreeMap<usize, Record> = records::read_jsonl(&whole.0.join(records::JSONL))
+    Command::new(common::examples::sweep_command())
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(if stderr {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        })
+        .spawn()
+        .expect("the sweep example runs")
+}
+
+/// Runs the sweep example with `args` to its end: its exit code and its stderr.
+fn run_sweep(args: &[&str]) -> (Option<i32>, String) {
+    let out = start_sweep(args, true).wait_with_output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// `args` then `flag` and `dir`.
+fn with_folder<'a>(args: &[&'a str], flag: &'a str, dir: &'a Scratch) -> Vec<&'a str> {
+    let mut all = args.to_vec();
+    all.extend([flag, dir.0.to_str().unwrap()]);
+    all
+}
+
+/// What a run found, without its times: the fields that must be the same in any two runs of one
+/// job (costs to the bit, and the counters).
+fn outcome(r: &Record) -> impl PartialEq + std::fmt::Debug {
+    let cost = r.cost.map(f64::to_bits);
+    let counters = (r.expansions, r.edge_evaluations, r.path_edges);
+    (r.key(), r.status.clone(), cost, counters)
+}
+
+/// The records of `dir`'s JSON lines, by job.
+fn by_job(dir: &Scratch) -> BTreeMap<usize, Record> {
+    records::read_jsonl(&dir.0.join(records::JSONL))
         .unwrap()
         .into_iter()
         .map(|r| (r.job, r))
-        .collect();
+        .collect()
+}
+
+/// The sweep killed (SIGKILL) at 20 pseudo-random instants of its run: every record it left on
+/// disk, in both files, is one of the finished runs of an uninterrupted sweep, whole; and
+/// `--resume` then completes the set, each job once, with the uninterrupted sweep's outcomes.
+#[test]
+fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished_and_resumes() {
+    use std::time::Instant;
+    let whole = Scratch::new("killed-whole");
+    let started = Instant::now();
+    let (code, stderr) = run_sweep(&with_folder(&KILLED_SWEEP, "--out", &whole));
+    assert_eq!(code, Some(0), "{stderr}");
+    let duration = started.elapsed();
+    let expected = by_job(&whole);
     let mut partial = 0;
     for i in 0..20 {
         let dir = Scratch::new(&format!("killed-{i}"));
-        let mut child = run(&dir);
-        std::thread::sleep(duration.mul_f64((f64::from(i) + 0.5) / 20.0));
+        let mut child = start_sweep(&with_folder(&KILLED_SWEEP, "--out", &dir), false);
+        // Instants spread over the run, each shifted by up to a twentieth of it.
+        let jitter = (mix(i) >> 11) as f64 / (1_u64 << 53) as f64;
+        std::thread::sleep(duration.mul_f64((i as f64 + jitter) / 20.0));
         let _ = child.kill();
         child.wait().unwrap();
         let jsonl = dir.0.join(records::JSONL);
@@ -973,18 +1001,247 @@ fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished() {
             "kill {i}"
         );
         for record in kept.iter().chain(&rows) {
-            let finished = &expected[&record.job];
-            assert_eq!(key(record), key(finished), "kill {i}");
-            assert_eq!(counters(record), counters(finished), "kill {i}");
+            assert_eq!(outcome(record), outcome(&expected[&record.job]), "kill {i}");
         }
         let jobs: BTreeSet<usize> = kept.iter().map(|r| r.job).collect();
         assert_eq!(jobs.len(), kept.len(), "kill {i}: a job recorded twice");
         if !kept.is_empty() && kept.len() < expected.len() {
             partial += 1;
         }
+        let (code, stderr) = run_sweep(&with_folder(&KILLED_SWEEP, "--resume", &dir));
+        assert_eq!(code, Some(0), "resuming after kill {i}: {stderr}");
+        let resumed = format!("{} resumed", kept.len());
+        assert!(stderr.contains(&resumed), "kill {i}: {stderr}");
+        let completed = by_job(&dir);
+        assert_eq!(completed.len(), expected.len(), "kill {i}");
+        for (job, record) in &completed {
+            assert_eq!(outcome(record), outcome(&expected[job]), "kill {i}");
+        }
+        let rows = records::read_csv(&dir.0.join(records::CSV)).unwrap();
+        assert_eq!(rows.len(), expected.len(), "kill {i}: CSV");
     }
     assert!(
         partial >= 5,
         "only {partial} of 20 kills came in the middle of the sweep"
     );
+}
+
+/// SIGTERM in the middle of a sweep: no run starts after it, the finished runs' records and the
+/// summary are written, the exit code is 143; `--resume` finishes the set.
+#[test]
+fn a_terminated_sweep_writes_what_it_finished_and_exits_with_143() {
+    let whole = Scratch::new("term-whole");
+    let (code, _) = run_sweep(&with_folder(&KILLED_SWEEP, "--out", &whole));
+    assert_eq!(code, Some(0));
+    let expected = by_job(&whole);
+    let dir = Scratch::new("term");
+    let child = start_sweep(&with_folder(&KILLED_SWEEP, "--out", &dir), true);
+    // Once the first records are on disk, the sweep is under way.
+    let jsonl = dir.0.join(records::JSONL);
+    let under_way = std::time::Instant::now();
+    while std::fs::read(&jsonl).map_or(0, |b| b.len()) == 0 {
+        assert!(under_way.elapsed() < Duration::from_secs(60), "no record");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    signal(child.id(), "TERM");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(stderr.contains("interrupted by SIGTERM"), "{stderr}");
+    let kept = by_job(&dir);
+    assert!(
+        kept.len() < expected.len(),
+        "the sweep ended before the signal"
+    );
+    for (job, record) in &kept {
+        assert_eq!(outcome(record), outcome(&expected[job]));
+    }
+    let summary = std::fs::read_to_string(dir.0.join("summary.md")).unwrap();
+    let count = format!("## Sweep: {} runs", kept.len());
+    assert!(summary.contains(&count), "{summary}");
+    let (code, stderr) = run_sweep(&with_folder(&KILLED_SWEEP, "--resume", &dir));
+    assert_eq!(code, Some(0), "{stderr}");
+    let completed = by_job(&dir);
+    assert_eq!(completed.len(), expected.len());
+    for (job, record) in &completed {
+        assert_eq!(outcome(record), outcome(&expected[job]));
+    }
+}
+
+/// Sends `SIG{name}` to the process `pid`.
+fn signal(pid: u32, name: &str) {
+    let sent = std::process::Command::new("kill")
+        .args([format!("-{name}"), pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success(), "kill -{name} {pid}");
+}
+
+/// Runs of a few seconds each (a 1500 × 1500 grid), two in flight: after SIGINT the sweep waits
+/// `--grace` for them, then abandons them (exit 130, the finished run recorded, the abandoned
+/// ones not); a second signal exits at once, with 128 + its number.
+#[test]
+fn runs_in_flight_are_abandoned_after_the_grace_or_a_second_signal() {
+    use std::time::Instant;
+    let long = [
+        "--families",
+        "partconn,grid:1500",
+        "--planners",
+        "dijkstra",
+        "--seeds",
+        "2",
+        "--threads",
+        "2",
+    ];
+    let dir = Scratch::new("grace");
+    let mut args = with_folder(&long, "--out", &dir);
+    args.extend(["--grace", "0.2"]);
+    let child = start_sweep(&args, true);
+    let jsonl = dir.0.join(records::JSONL);
+    let under_way = Instant::now();
+    // PartConn's two runs finish at once; the grid's take seconds.
+    while records::read_jsonl(&jsonl).map_or(0, |r| r.len()) < 2 {
+        assert!(under_way.elapsed() < Duration::from_secs(60), "no record");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    signal(child.id(), "INT");
+    let signalled = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    let kept = by_job(&dir);
+    let grid = kept.values().filter(|r| r.problem == "grid:1500").count();
+    assert!(
+        grid < 2,
+        "both grid runs finished: the test's runs are too short"
+    );
+    assert!(
+        stderr.contains(&format!("{} abandoned", 2 - grid)),
+        "{stderr}"
+    );
+    assert!(signalled.elapsed() < Duration::from_secs(20), "{stderr}");
+    assert!(dir.0.join("summary.md").exists());
+
+    let dir = Scratch::new("second-signal");
+    let child = start_sweep(&with_folder(&long, "--out", &dir), true);
+    let jsonl = dir.0.join(records::JSONL);
+    while records::read_jsonl(&jsonl).map_or(0, |r| r.len()) < 2 {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    signal(child.id(), "INT");
+    std::thread::sleep(Duration::from_millis(100));
+    signal(child.id(), "TERM");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(by_job(&dir).len() >= 2, "the finished runs are kept");
+}
+
+/// `--resume` refuses a folder made another way, naming the field, and leaves its records as
+/// they were: another time limit, other seeds, another covplan version or machine kind (as
+/// the manifest says), or records without a manifest; `--force` resumes anyway, and runs only
+/// what the folder lacks.
+#[test]
+fn resuming_with_other_settings_is_refused_and_names_the_field() {
+    let small = [
+        "--families",
+        "partconn",
+        "--planners",
+        "astar,lra:1",
+        "--seeds",
+        "2",
+    ];
+    let dir = Scratch::new("refused");
+    let (code, stderr) = run_sweep(&with_folder(&small, "--out", &dir));
+    assert_eq!(code, Some(0), "{stderr}");
+    let before = std::fs::read(dir.0.join(records::JSONL)).unwrap();
+    let manifest_file = dir.0.join(covplan::sweep::resume::MANIFEST);
+    let manifest = std::fs::read_to_string(&manifest_file).unwrap();
+    let refused = |extra: &[&str], field: &str| {
+        let mut args = with_folder(&small, "--resume", &dir);
+        args.extend(extra);
+        let (code, stderr) = run_sweep(&args);
+        assert_eq!(code, Some(2), "{field}: {stderr}");
+        assert!(stderr.contains(&format!("{field}: `")), "{field}: {stderr}");
+        assert!(stderr.contains("--force"), "{stderr}");
+        let after = std::fs::read(dir.0.join(records::JSONL)).unwrap();
+        assert_eq!(after, before, "{field}: the records changed");
+    };
+    refused(&["--time-limit", "5"], "time limit");
+    let mut more_seeds = small.to_vec();
+    more_seeds[5] = "3";
+    let mut args = with_folder(&more_seeds, "--resume", &dir);
+    let (code, stderr) = run_sweep(&args);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("seeds: `2` in the folder, `3` in this command"),
+        "{stderr}"
+    );
+    for (field, from, to) in [
+        ("version", "\"version\": \"", "\"version\": \"0.0.0-other"),
+        (
+            "machine kind",
+            "\"machine_kind\": \"",
+            "\"machine_kind\": \"Z80; ",
+        ),
+    ] {
+        assert!(manifest.contains(from), "{manifest}");
+        std::fs::write(&manifest_file, manifest.replacen(from, to, 1)).unwrap();
+        refused(&[], field);
+    }
+    std::fs::remove_file(&manifest_file).unwrap();
+    refused(&[], "sweep.json");
+
+    // Forced, with a third seed: the folder's 4 runs are kept, the 2 new ones run.
+    args.push("--force");
+    let (code, stderr) = run_sweep(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stderr.contains("4 resumed"), "{stderr}");
+    let all = records::read_jsonl(&dir.0.join(records::JSONL)).unwrap();
+    let keys: BTreeSet<_> = all.iter().map(Record::key).collect();
+    assert_eq!((all.len(), keys.len()), (6, 6));
+    let mut plain = small.to_vec();
+    plain[5] = "3";
+    let (code, stderr) = run_sweep(&with_folder(&plain, "--resume", &dir));
+    assert_eq!(
+        code,
+        Some(0),
+        "the forced manifest is the folder's now: {stderr}"
+    );
+    assert!(stderr.contains("6 resumed"), "{stderr}");
+}
+
+/// Shards that overlap (a run recorded in two of them, as when a task is resubmitted into
+/// another folder) merge into each run once; the same run with another outcome is refused,
+/// naming it, unless a time limit made its outcome depend on the machine's speed.
+#[test]
+fn a_merge_of_overlapping_shards_deduplicates_and_refuses_conflicts() {
+    let problems = [ProblemSpec::PartConn, ProblemSpec::Grid { side: 12 }];
+    let all = jobs(&problems, &planners("astar,lra:4"), 3, 1);
+    let ran: Vec<Record> = all.iter().map(|job| job.run(None)).collect();
+    let (first, second) = (ran[..8].to_vec(), ran[4..].to_vec());
+    assert_eq!(
+        records::merge(vec![first.clone(), second.clone()]).unwrap(),
+        ran
+    );
+    assert_eq!(records::merge(vec![second, first.clone()]).unwrap(), ran);
+
+    let mut other = first[5].clone();
+    other.expansions += 1;
+    let refused = records::merge(vec![first.clone(), vec![other.clone()]]).unwrap_err();
+    let run = other.key().to_string();
+    assert!(refused.contains(&run), "{refused}");
+    assert!(
+        refused.contains("different outcomes (expansions"),
+        "{refused}"
+    );
+
+    // Under a time limit, a run's outcome depends on the machine: the first record is kept.
+    let timed = |mut r: Record| {
+        r.time_limit = Some(1.0);
+        r
+    };
+    let first: Vec<Record> = first.into_iter().map(timed).collect();
+    let merged = records::merge(vec![first.clone(), vec![timed(other)]]).unwrap();
+    assert_eq!(merged, first);
 }
