@@ -5,8 +5,10 @@
 //! it, so a cluster can spread a sweep over machines. [`Job::run`] plans one job and never fails:
 //! a run that errs or hits its time limit is a record with that status. [`records`] writes and
 //! reads records as CSV and JSON lines and writes OMPL benchmark logs; [`summary`] makes the
-//! per-problem tables, checks that every planner found the same cost, and draws the plots. The
-//! `sweep` example is the command line over these.
+//! per-problem tables, checks that every planner found the same cost, and draws the plots. A
+//! run's [`RunKey`] says which runs are the same across sweeps, shards and resumptions, and a
+//! folder's [`resume::Manifest`] says how its records were made. The `sweep` example is the
+//! command line over these.
 //!
 //! # Example
 //!
