@@ -33,7 +33,7 @@
 //! cost on each problem and seed); 2 an error (bad arguments, a folder that cannot be written or
 //! resumed); 130 or 143 interrupted.
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::fmt::Write as _;
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -111,6 +111,9 @@ struct Args {
     /// Instead of running, merge the records of these shard folders into `--out`, each run once.
     #[arg(long, num_args = 1.., conflicts_with_all = ["scenarios", "families", "shard", "resume"])]
     merge: Vec<PathBuf>,
+    /// With --merge: refuse a shard folder that holds fewer runs than its manifest promises.
+    #[arg(long, requires = "merge")]
+    require_complete: bool,
     /// Instead of running, write the OMPL logs, summary and plots of the records in this folder
     /// (a sweep that was interrupted, say), and sort its records by job.
     #[arg(long, conflicts_with_all = ["scenarios", "families", "shard", "merge", "resume"])]
@@ -163,7 +166,8 @@ fn run(args: &Args) -> Result<Ended, String> {
                 .ok_or_else(|| format!("--time-limit {s}: seconds, finite and > 0"))
         })
         .transpose()?;
-    let (out, records, interrupted) = if let Some(folder) = &args.summarise {
+    let mut ran = None;
+    let (out, records) = if let Some(folder) = &args.summarise {
         let file = folder.join(records::JSONL);
         if records::has_torn_line(&file)? {
             eprintln!(
@@ -171,33 +175,54 @@ fn run(args: &Args) -> Result<Ended, String> {
                 file.display()
             );
         }
-        (folder.as_path(), records::read_jsonl(&file)?, None)
+        (folder.as_path(), records::read_jsonl(&file)?)
     } else if args.merge.is_empty() {
         let out = args.resume.as_deref().unwrap_or(&args.out);
-        let (records, interrupted) = sweep(args, out, time_limit)?;
-        (out, records, interrupted)
+        let (records, signals, panicked) = sweep(args, out, time_limit)?;
+        ran = Some((signals, panicked));
+        (out, records)
     } else {
-        (args.out.as_path(), merge(&args.merge)?, None)
+        (
+            args.out.as_path(),
+            merge(&args.merge, args.require_complete)?,
+        )
     };
     write_all(out, &records, args.time_limit.unwrap_or(0.0), started)?;
     let disagreements = summary::disagreements(&records);
     for line in &disagreements {
         eprintln!("planners disagree: {line}");
     }
-    Ok(match interrupted {
-        Some(signal) => Ended::Interrupted(signal),
-        None if disagreements.is_empty() => Ended::Agreed,
-        None => Ended::Disagreed,
+    if let Some((signals, panicked)) = ran {
+        // Read only now: a signal that came while the products were written counts too.
+        if let Some(signal) = signals.received() {
+            return Ok(Ended::Interrupted(signal));
+        }
+        if panicked {
+            return Err(format!(
+                "a run panicked, and the runs its thread had yet to make were not made; the \
+                 others are recorded in {}, and --resume runs the rest",
+                out.display()
+            ));
+        }
+    }
+    if !disagreements.is_empty() && args.shard.is_some() {
+        eprintln!("(a shard's exit code leaves disagreements to the merge, which reports them)");
+        return Ok(Ended::Agreed);
+    }
+    Ok(if disagreements.is_empty() {
+        Ended::Agreed
+    } else {
+        Ended::Disagreed
     })
 }
 
 /// Runs the sweep the arguments describe into `out` (resuming it with `--resume`): its
-/// records, and the signal that stopped it, if one did.
+/// records, the signals it listened to, and whether a run panicked.
 fn sweep(
     args: &Args,
     out: &Path,
     time_limit: Option<Duration>,
-) -> Result<(Vec<Record>, Option<i32>), String> {
+) -> Result<(Vec<Record>, Signals, bool), String> {
     let grace = Duration::try_from_secs_f64(args.grace)
         .map_err(|_| format!("--grace {}: seconds, finite and >= 0", args.grace))?;
     let mut problems = match &args.scenarios {
@@ -216,10 +241,19 @@ fn sweep(
         all = shard(all, k, n)?;
     }
     let manifest = Manifest::new(settings(args, &problems), all.len());
-    let previous = match &args.resume {
+    let mut previous = match &args.resume {
         Some(folder) => recorded(folder, &manifest, args.force)?,
         None => Vec::new(),
     };
+    let indices: HashMap<RunKey, usize> = all
+        .iter()
+        .map(|job| (job.key(time_limit), job.index))
+        .collect();
+    renumber(
+        &mut previous,
+        &indices,
+        all.iter().map(|job| job.index).max(),
+    );
     let done: HashSet<RunKey> = previous.iter().map(Record::key).collect();
     let (resumed, to_run): (Vec<Job>, Vec<Job>) = all
         .into_iter()
@@ -231,6 +265,12 @@ fn sweep(
             .map_err(|e| e.to_string())?;
     }
     let appender = if args.resume.is_some() {
+        // Both files start again from the records kept: a kill between the two appends of a
+        // record, or an older covplan's columns, leave the CSV file unlike the JSON lines.
+        std::fs::create_dir_all(out)
+            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        records::write_jsonl(&out.join(records::JSONL), &previous)?;
+        records::write_csv(&out.join(records::CSV), &previous)?;
         records::Appender::open(out)?
     } else {
         records::Appender::create(out)?
@@ -245,7 +285,7 @@ fn sweep(
         );
     }
     let signals = Signals::listen()?;
-    let ran = run_jobs(
+    let (ran, panicked) = run_jobs(
         out,
         to_run,
         resumed.len(),
@@ -257,8 +297,30 @@ fn sweep(
     let mut records = previous;
     records.extend(ran);
     records.sort_by_key(|r| r.job);
-    let interrupted = signals.received();
-    Ok((records, interrupted))
+    Ok((records, signals, panicked))
+}
+
+/// Gives each record of a run of this sweep the job index the sweep gives that run, and the
+/// others (a forced resume's) indices after the sweep's last, `last`, in their order: no two
+/// records share an index.
+fn renumber(previous: &mut [Record], indices: &HashMap<RunKey, usize>, last: Option<usize>) {
+    let mut next = last.map_or(0, |last| last + 1);
+    let mut foreign = 0;
+    for record in previous.iter_mut() {
+        if let Some(&index) = indices.get(&record.key()) {
+            record.job = index;
+        } else {
+            record.job = next;
+            next += 1;
+            foreign += 1;
+        }
+    }
+    if foreign > 0 {
+        eprintln!(
+            "warning: {foreign} records in the folder are not runs of this command; they are \
+             kept, numbered after its jobs"
+        );
+    }
 }
 
 /// The records already in `folder`, after checking that its manifest matches `manifest`
@@ -283,6 +345,38 @@ fn recorded(folder: &Path, manifest: &Manifest, force: bool) -> Result<Vec<Recor
             previous.len()
         )],
     };
+    // The records say who made them too (a forced resume rewrote the manifest).
+    let kind = |machine: &str| {
+        machine
+            .split_once("; ")
+            .map_or("", |(_, kind)| kind)
+            .to_owned()
+    };
+    let mut mismatches = mismatches;
+    for (field, theirs, ours) in [
+        (
+            "version (of a record)",
+            previous
+                .iter()
+                .map(|r| r.version.clone())
+                .find(|v| *v != manifest.version),
+            &manifest.version,
+        ),
+        (
+            "machine kind (of a record)",
+            previous
+                .iter()
+                .map(|r| kind(&r.machine))
+                .find(|k| *k != manifest.machine_kind),
+            &manifest.machine_kind,
+        ),
+    ] {
+        if let Some(theirs) = theirs {
+            mismatches.push(format!(
+                "{field}: `{theirs}` in the folder, `{ours}` in this command"
+            ));
+        }
+    }
     if !mismatches.is_empty() {
         let list = mismatches.join("\n  ");
         if !force {
@@ -337,21 +431,25 @@ fn settings(args: &Args, problems: &[ProblemSpec]) -> BTreeMap<String, String> {
     .collect()
 }
 
-/// The records of the shard folders, each run once; a warning for a shard whose manifest
-/// promises more runs than it holds.
-fn merge(folders: &[PathBuf]) -> Result<Vec<Record>, String> {
+/// The records of the shard folders, each run once. A shard whose manifest promises more runs
+/// than it holds is reported, and refused if `complete`.
+fn merge(folders: &[PathBuf], complete: bool) -> Result<Vec<Record>, String> {
     let mut shards = Vec::new();
     for folder in folders {
         let shard = records::read_jsonl(&folder.join(records::JSONL))?;
         if let Some(manifest) = Manifest::read(folder)? {
             let runs: HashSet<RunKey> = shard.iter().map(Record::key).collect();
             if runs.len() < manifest.runs {
-                eprintln!(
-                    "warning: {} holds {} of its {} runs: finish it with --resume {0}",
+                let message = format!(
+                    "{} holds {} of its {} runs: finish it with --resume {0}",
                     folder.display(),
                     runs.len(),
                     manifest.runs
                 );
+                if complete {
+                    return Err(format!("{message} (--require-complete)"));
+                }
+                eprintln!("warning: {message}");
             }
         }
         shards.push(shard);
@@ -380,7 +478,11 @@ fn in_spaces(problems: Vec<ProblemSpec>, spaces: &[Space], anytime: bool) -> Vec
         .into_iter()
         .flat_map(|spec| {
             spaces.iter().map(move |&space| match &spec {
-                ProblemSpec::Scenario { file, problem } => {
+                ProblemSpec::Scenario {
+                    file,
+                    problem,
+                    digest,
+                } => {
                     let mut problem = problem.clone();
                     if let Some(space) = space {
                         problem.planning.space = space;
@@ -389,6 +491,7 @@ fn in_spaces(problems: Vec<ProblemSpec>, spaces: &[Space], anytime: bool) -> Vec
                     ProblemSpec::Scenario {
                         file: file.clone(),
                         problem,
+                        digest: digest.clone(),
                     }
                 }
                 other => other.clone(),
@@ -445,15 +548,14 @@ struct Finished {
     records: Vec<Record>,
     /// The first record that could not be appended.
     unwritten: Option<String>,
-    /// When a progress line was last printed (where stderr is not a terminal).
-    reported: Instant,
 }
 
-/// Runs the jobs into `out` in parallel with a progress bar (a line every 10 s where stderr is not a
-/// terminal, as in a batch job's log), appending each record to `appender` as its job finishes.
-/// After a signal no job starts, and the jobs in flight get `grace` to finish; the records of
-/// those finished come back. A record that cannot be appended is reported once, and the sweep
-/// goes on: its records are written again, whole, at the end.
+/// Runs the jobs into `out` in parallel with a progress bar (a line every 10 s where stderr is
+/// not a terminal, as in a batch job's log), appending each record to `appender` as its job
+/// finishes. After a signal no job starts, and the jobs in flight get `grace` to finish. The
+/// records of those finished come back, and whether a run panicked. A record that cannot be
+/// appended is reported once, and the sweep goes on: its records are written again, whole, at
+/// the end.
 fn run_jobs(
     out: &Path,
     to_run: Vec<Job>,
@@ -462,14 +564,13 @@ fn run_jobs(
     appender: records::Appender,
     grace: Duration,
     signals: &Signals,
-) -> Vec<Record> {
+) -> (Vec<Record>, bool) {
     let total = to_run.len();
     let started = Instant::now();
     let finished = Arc::new(Mutex::new(Finished {
         appender,
         records: Vec::with_capacity(total),
         unwritten: None,
-        reported: started,
     }));
     let begun = Arc::new(AtomicUsize::new(0));
     let terminal = std::io::stderr().is_terminal();
@@ -502,21 +603,18 @@ fn run_jobs(
                 progress.set_message(format!("{} {}", record.problem, record.planner));
                 shared.records.push(record);
                 progress.inc(1);
-                let done = shared.records.len();
-                if !terminal
-                    && (shared.reported.elapsed() >= Duration::from_secs(10) || done == total)
-                {
-                    shared.reported = Instant::now();
-                    let elapsed = started.elapsed().as_secs_f64();
-                    let eta = elapsed / done as f64 * (total - done) as f64;
-                    eprintln!(
-                        "{done}/{total} runs, {resumed} resumed (already recorded), \
-                         {elapsed:.0} s elapsed, ETA {eta:.0} s"
-                    );
-                }
             });
         })
     };
+    let report = |done: usize| {
+        let elapsed = started.elapsed().as_secs_f64();
+        let eta = elapsed / done.max(1) as f64 * (total - done) as f64;
+        eprintln!(
+            "{done}/{total} runs, {resumed} resumed (already recorded), {elapsed:.0} s \
+             elapsed, ETA {eta:.0} s"
+        );
+    };
+    let mut reported = Instant::now();
     let mut deadline = None;
     while !worker.is_finished() {
         if deadline.is_none() && signals.stopping() {
@@ -532,15 +630,20 @@ fn run_jobs(
         if deadline.is_some_and(|d| Instant::now() >= d) {
             break;
         }
+        if !terminal && reported.elapsed() >= Duration::from_secs(10) {
+            reported = Instant::now();
+            report(progress.position().try_into().unwrap_or(usize::MAX));
+        }
         std::thread::sleep(Duration::from_millis(20));
     }
     progress.finish_and_clear();
     let completed = worker.is_finished();
-    if completed && worker.join().is_err() {
-        eprintln!("warning: a run panicked; the records of the others are kept");
-    }
+    let panicked = completed && worker.join().is_err();
     let mut shared = finished.lock().unwrap_or_else(PoisonError::into_inner);
     let records = std::mem::take(&mut shared.records);
+    if !terminal {
+        report(records.len());
+    }
     if let Some(error) = shared.unwritten.take() {
         eprintln!("warning: records were not all appended as they finished: {error}");
     }
@@ -560,7 +663,7 @@ fn run_jobs(
         // this lock until the process exits.
         std::mem::forget(shared);
     }
-    records
+    (records, panicked)
 }
 
 /// Writes records, OMPL logs, the summary and the plots into `out`, and prints the summary.

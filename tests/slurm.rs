@@ -13,12 +13,11 @@
 
 #![cfg(feature = "sweep")]
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use covplan::sweep::{Record, records};
+use covplan::sweep::Record;
 
 mod common;
 
@@ -107,7 +106,11 @@ impl Cluster {
     /// Waits until job `id` (every task, for an array) has left the queue.
     fn wait_gone(&self, id: &str, logs: &Path) {
         let since = Instant::now();
-        while !self.run("squeue", &["-h", "-j", id, "-o", "%i"]).trim().is_empty() {
+        while !self
+            .run("squeue", &["-h", "-j", id, "-o", "%i"])
+            .trim()
+            .is_empty()
+        {
             assert!(
                 since.elapsed() < Duration::from_secs(600),
                 "job {id} still queued after 10 minutes; logs:\n{}",
@@ -135,20 +138,6 @@ fn read_logs(logs: &Path) -> String {
     text
 }
 
-/// The records of a folder, by job.
-fn by_job(folder: &Path) -> BTreeMap<usize, Record> {
-    records::read_jsonl(&folder.join(records::JSONL))
-        .unwrap()
-        .into_iter()
-        .map(|r| (r.job, r))
-        .collect()
-}
-
-/// The runs recorded in a folder (its records file may not exist yet).
-fn recorded(folder: &Path) -> usize {
-    records::read_jsonl(&folder.join(records::JSONL)).map_or(0, |r| r.len())
-}
-
 #[test]
 #[ignore = "needs root and Debian's slurm-wlm and munge (scripts/slurm/single-node.sh install); \
             run with cargo test --test slurm -- --ignored"]
@@ -163,7 +152,7 @@ fn a_job_array_cancelled_and_resubmitted_merges_into_the_single_process_sweep() 
         .output()
         .unwrap();
     assert!(status.status.success(), "the single-process sweep failed");
-    let expected = by_job(&single);
+    let expected = common::records::by_job(&single);
 
     let out = cluster.root.join("array");
     let logs = out.join("logs");
@@ -171,7 +160,7 @@ fn a_job_array_cancelled_and_resubmitted_merges_into_the_single_process_sweep() 
     let task = format!("{array}_2");
     let shard = out.join("shard-2");
     let since = Instant::now();
-    while !(cluster.state(&task) == "RUNNING" && recorded(&shard) > 0) {
+    while !(cluster.state(&task) == "RUNNING" && common::records::recorded(&shard) > 0) {
         assert!(
             since.elapsed() < Duration::from_secs(300),
             "task 2 never got under way (state {}); logs:\n{}",
@@ -190,7 +179,7 @@ fn a_job_array_cancelled_and_resubmitted_merges_into_the_single_process_sweep() 
     let manifest = covplan::sweep::resume::Manifest::read(&shard)
         .unwrap()
         .expect("the shard's manifest");
-    let kept = recorded(&shard);
+    let kept = common::records::recorded(&shard);
     assert!(
         kept > 0 && kept < manifest.runs,
         "the cancelled task recorded {kept} of its {} runs: not mid-run",
@@ -202,9 +191,9 @@ fn a_job_array_cancelled_and_resubmitted_merges_into_the_single_process_sweep() 
     cluster.wait_gone(&merge, &logs);
     let log = read_logs(&logs);
     assert_eq!(cluster.state(&merge), "COMPLETED", "{log}");
-    assert!(log.contains(&format!("{kept} resumed")), "{log}");
+    assert!(log.contains(&format!(": {kept} resumed")), "{log}");
 
-    let merged = by_job(&out.join("merged"));
+    let merged = common::records::by_job(&out.join("merged"));
     assert_eq!(merged.len(), expected.len(), "{log}");
     for (job, record) in &merged {
         let reference = &expected[job];

@@ -959,34 +959,31 @@ fn outcome(r: &Record) -> impl PartialEq + std::fmt::Debug {
     (r.key(), r.status.clone(), cost, counters)
 }
 
-/// The records of `dir`'s JSON lines, by job.
+/// The records of `dir`'s JSON lines, by job (no job twice).
 fn by_job(dir: &Scratch) -> BTreeMap<usize, Record> {
-    records::read_jsonl(&dir.0.join(records::JSONL))
-        .unwrap()
-        .into_iter()
-        .map(|r| (r.job, r))
-        .collect()
+    common::records::by_job(&dir.0)
 }
 
-/// The sweep killed (SIGKILL) at 20 pseudo-random instants of its run: every record it left on
-/// disk, in both files, is one of the finished runs of an uninterrupted sweep, whole; and
-/// `--resume` then completes the set, each job once, with the uninterrupted sweep's outcomes.
+/// The sweep killed (SIGKILL) at 20 pseudo-random instants of its run (the first at its
+/// start, the others a few milliseconds after it has recorded a growing share of its runs):
+/// every record it left on disk, in both files, is one of the finished runs of an uninterrupted
+/// sweep, whole; and `--resume` then completes the set, each job once, with the uninterrupted
+/// sweep's outcomes.
 #[test]
 fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished_and_resumes() {
-    use std::time::Instant;
     let whole = Scratch::new("killed-whole");
-    let started = Instant::now();
     let (code, stderr) = run_sweep(&with_folder(&KILLED_SWEEP, "--out", &whole));
     assert_eq!(code, Some(0), "{stderr}");
-    let duration = started.elapsed();
     let expected = by_job(&whole);
     let mut partial = 0;
     for i in 0..20 {
         let dir = Scratch::new(&format!("killed-{i}"));
         let mut child = start_sweep(&with_folder(&KILLED_SWEEP, "--out", &dir), false);
-        // Instants spread over the run, each shifted by up to a twentieth of it.
-        let jitter = (mix(i) >> 11) as f64 / (1_u64 << 53) as f64;
-        std::thread::sleep(duration.mul_f64((i as f64 + jitter) / 20.0));
+        if i > 0 {
+            common::records::wait_for(&dir.0, i * (expected.len() - 1) / 20);
+            let jitter = mix(i as u64) % 5_000;
+            std::thread::sleep(Duration::from_micros(jitter));
+        }
         let _ = child.kill();
         child.wait().unwrap();
         let jsonl = dir.0.join(records::JSONL);
@@ -1010,8 +1007,11 @@ fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished_and_resumes() {
         }
         let (code, stderr) = run_sweep(&with_folder(&KILLED_SWEEP, "--resume", &dir));
         assert_eq!(code, Some(0), "resuming after kill {i}: {stderr}");
-        let resumed = format!("{} resumed", kept.len());
-        assert!(stderr.contains(&resumed), "kill {i}: {stderr}");
+        let resumed = format!(": {} resumed", kept.len());
+        assert!(
+            kept.is_empty() || stderr.contains(&resumed),
+            "kill {i}: {stderr}"
+        );
         let completed = by_job(&dir);
         assert_eq!(completed.len(), expected.len(), "kill {i}");
         for (job, record) in &completed {
@@ -1021,7 +1021,7 @@ fn a_sweep_killed_at_any_instant_keeps_every_run_it_finished_and_resumes() {
         assert_eq!(rows.len(), expected.len(), "kill {i}: CSV");
     }
     assert!(
-        partial >= 5,
+        partial >= 10,
         "only {partial} of 20 kills came in the middle of the sweep"
     );
 }
@@ -1035,14 +1035,11 @@ fn a_terminated_sweep_writes_what_it_finished_and_exits_with_143() {
     assert_eq!(code, Some(0));
     let expected = by_job(&whole);
     let dir = Scratch::new("term");
-    let child = start_sweep(&with_folder(&KILLED_SWEEP, "--out", &dir), true);
-    // Once the first records are on disk, the sweep is under way.
-    let jsonl = dir.0.join(records::JSONL);
-    let under_way = std::time::Instant::now();
-    while std::fs::read(&jsonl).map_or(0, |b| b.len()) == 0 {
-        assert!(under_way.elapsed() < Duration::from_secs(60), "no record");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    // On one thread the sweep takes a second or two after its first record.
+    let mut one_thread = KILLED_SWEEP.to_vec();
+    one_thread[7] = "1";
+    let child = start_sweep(&with_folder(&one_thread, "--out", &dir), true);
+    common::records::wait_for(&dir.0, 1);
     signal(child.id(), "TERM");
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -1078,8 +1075,9 @@ fn signal(pid: u32, name: &str) {
 }
 
 /// Runs of a few seconds each (a 1500 × 1500 grid), two in flight: after SIGINT the sweep waits
-/// `--grace` for them, then abandons them (exit 130, the finished run recorded, the abandoned
-/// ones not); a second signal exits at once, with 128 + its number.
+/// `--grace` for them, then abandons them (exit 130, the finished runs recorded, the abandoned
+/// ones not, the summary written); a second signal exits at once, with 128 + its number, long
+/// before the grace is over.
 #[test]
 fn runs_in_flight_are_abandoned_after_the_grace_or_a_second_signal() {
     use std::time::Instant;
@@ -1097,13 +1095,8 @@ fn runs_in_flight_are_abandoned_after_the_grace_or_a_second_signal() {
     let mut args = with_folder(&long, "--out", &dir);
     args.extend(["--grace", "0.2"]);
     let child = start_sweep(&args, true);
-    let jsonl = dir.0.join(records::JSONL);
-    let under_way = Instant::now();
     // PartConn's two runs finish at once; the grid's take seconds.
-    while records::read_jsonl(&jsonl).map_or(0, |r| r.len()) < 2 {
-        assert!(under_way.elapsed() < Duration::from_secs(60), "no record");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    common::records::wait_for(&dir.0, 2);
     signal(child.id(), "INT");
     let signalled = Instant::now();
     let out = child.wait_with_output().unwrap();
@@ -1116,24 +1109,33 @@ fn runs_in_flight_are_abandoned_after_the_grace_or_a_second_signal() {
         "both grid runs finished: the test's runs are too short"
     );
     assert!(
-        stderr.contains(&format!("{} abandoned", 2 - grid)),
+        stderr.contains(&format!("({} abandoned", 2 - grid)),
         "{stderr}"
     );
     assert!(signalled.elapsed() < Duration::from_secs(20), "{stderr}");
     assert!(dir.0.join("summary.md").exists());
 
     let dir = Scratch::new("second-signal");
-    let child = start_sweep(&with_folder(&long, "--out", &dir), true);
-    let jsonl = dir.0.join(records::JSONL);
-    while records::read_jsonl(&jsonl).map_or(0, |r| r.len()) < 2 {
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    let mut args = with_folder(&long, "--out", &dir);
+    args.extend(["--grace", "60"]);
+    let child = start_sweep(&args, true);
+    common::records::wait_for(&dir.0, 2);
     signal(child.id(), "INT");
     std::thread::sleep(Duration::from_millis(100));
     signal(child.id(), "TERM");
+    let signalled = Instant::now();
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(
+        signalled.elapsed() < Duration::from_secs(2),
+        "the second signal waited {:?}",
+        signalled.elapsed()
+    );
+    assert!(
+        !dir.0.join("summary.md").exists(),
+        "it did not exit at once"
+    );
     assert!(by_job(&dir).len() >= 2, "the finished runs are kept");
 }
 
@@ -1145,7 +1147,7 @@ fn runs_in_flight_are_abandoned_after_the_grace_or_a_second_signal() {
 fn resuming_with_other_settings_is_refused_and_names_the_field() {
     let small = [
         "--families",
-        "partconn",
+        "partconn,unitsquare",
         "--planners",
         "astar,lra:1",
         "--seeds",
@@ -1192,14 +1194,23 @@ fn resuming_with_other_settings_is_refused_and_names_the_field() {
     std::fs::remove_file(&manifest_file).unwrap();
     refused(&[], "sweep.json");
 
-    // Forced, with a third seed: the folder's 4 runs are kept, the 2 new ones run.
+    // Forced, with a third seed: the folder's 8 runs are kept, renumbered as this sweep
+    // numbers them (a third seed moves UnitSquare's jobs), and the 4 new ones run.
     args.push("--force");
     let (code, stderr) = run_sweep(&args);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(stderr.contains("4 resumed"), "{stderr}");
-    let all = records::read_jsonl(&dir.0.join(records::JSONL)).unwrap();
-    let keys: BTreeSet<_> = all.iter().map(Record::key).collect();
-    assert_eq!((all.len(), keys.len()), (6, 6));
+    assert!(stderr.contains(": 8 resumed"), "{stderr}");
+    let all = by_job(&dir);
+    let sweep = jobs(
+        &[ProblemSpec::PartConn, ProblemSpec::UnitSquare],
+        &planners("astar,lra:1"),
+        3,
+        1,
+    );
+    assert_eq!(all.len(), sweep.len());
+    for job in &sweep {
+        assert_eq!(all[&job.index].key(), job.key(None), "job {}", job.index);
+    }
     let mut plain = small.to_vec();
     plain[5] = "3";
     let (code, stderr) = run_sweep(&with_folder(&plain, "--resume", &dir));
@@ -1208,7 +1219,7 @@ fn resuming_with_other_settings_is_refused_and_names_the_field() {
         Some(0),
         "the forced manifest is the folder's now: {stderr}"
     );
-    assert!(stderr.contains("6 resumed"), "{stderr}");
+    assert!(stderr.contains(": 12 resumed"), "{stderr}");
 }
 
 /// Shards that overlap (a run recorded in two of them, as when a task is resubmitted into

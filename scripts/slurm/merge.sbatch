@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The merge job of a sweep's job array (submit.sh submits it after the array):
 #   sbatch --dependency=afterok:ARRAY merge.sbatch N OUT
-# merges OUT/shard-1 … OUT/shard-N into OUT/merged: records, OMPL logs, summary and plots.
+# merges OUT/shard-1 … OUT/shard-N into OUT/merged: records, OMPL logs, summary and plots. It
+# fails if a shard holds fewer runs than its manifest promises.
 #SBATCH --job-name=covplan-merge
 #SBATCH --cpus-per-task=1
 set -euo pipefail
@@ -10,4 +11,4 @@ out=${2:?usage: merge.sbatch N OUT}
 sweep=${COVPLAN_SWEEP:-target/release/examples/sweep}
 folders=()
 for k in $(seq "$shards"); do folders+=("$out/shard-$k"); done
-exec "$sweep" --merge "${folders[@]}" --out "$out/merged"
+exec "$sweep" --merge "${folders[@]}" --require-complete --out "$out/merged"

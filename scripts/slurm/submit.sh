@@ -6,10 +6,13 @@
 #   scripts/slurm/submit.sh --tasks 2,5 N OUT SWEEP_ARGS...   # resubmit tasks 2 and 5
 #
 # Each task resumes its shard's folder (OUT/shard-K), so resubmitting a task that was killed or
-# cancelled runs only what it had not finished. A merge job whose array failed cancels itself
-# (--kill-on-invalid-dep); the resubmission brings a new one. Logs go to OUT/logs. Give sbatch
-# options (partition, time limit) in SBATCH_ARGS, or as #SBATCH lines in the .sbatch files; the
-# sweep program is $COVPLAN_SWEEP (default: target/release/examples/sweep).
+# cancelled runs only what it had not finished; resubmit once the array has left the queue
+# (squeue -j ARRAY). A merge job whose array failed cancels itself (--kill-on-invalid-dep); the
+# resubmission brings a new one, which refuses to merge a shard that is not complete. Logs go to
+# OUT/logs. Give sbatch options (partition, time limit, --cpus-per-task) in SBATCH_ARGS, or as
+# #SBATCH lines in the .sbatch files; the sweep program is $COVPLAN_SWEEP (default: this
+# repository's target/release/examples/sweep). A shard's planners disagreeing does not fail
+# its task: the merge reports it, with exit code 1.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 tasks=""
@@ -20,6 +23,23 @@ fi
 shards=${1:?usage: submit.sh [--tasks LIST] N OUT SWEEP_ARGS...}
 out=${2:?usage: submit.sh [--tasks LIST] N OUT SWEEP_ARGS...}
 shift 2
+for arg in "$@"; do
+    case "$arg" in
+    --threads | --threads=* | --shard | --shard=* | --out | --out=* | --resume | --resume=*)
+        echo "submit.sh: leave $arg out of the sweep's arguments: each task sets --shard," \
+            "--resume and --threads itself (give sbatch --cpus-per-task for more threads)" >&2
+        exit 2
+        ;;
+    esac
+done
+# Absolute paths, so that the jobs find them whatever folder they run in.
+out=$(realpath -m "$out")
+COVPLAN_SWEEP=$(realpath -m "${COVPLAN_SWEEP:-$here/../../target/release/examples/sweep}")
+export COVPLAN_SWEEP
+if [ ! -x "$COVPLAN_SWEEP" ]; then
+    echo "submit.sh: no sweep program at $COVPLAN_SWEEP: run cargo build --release --example sweep" >&2
+    exit 2
+fi
 mkdir -p "$out/logs"
 # shellcheck disable=SC2086 # SBATCH_ARGS is a list of options
 array=$(sbatch --parsable ${SBATCH_ARGS:-} --array="${tasks:-1-$shards}" \

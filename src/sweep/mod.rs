@@ -61,6 +61,8 @@ pub enum ProblemSpec {
         file: PathBuf,
         /// The problem.
         problem: Box<Problem>,
+        /// A digest of the file's bytes, taken when it was read.
+        digest: String,
     },
     /// A `side × side` 8-connected grid, corner to corner, entering a cell costing the step
     /// length times a multiplier in [1, 2) hashed from the seed; estimates are the step length.
@@ -178,10 +180,13 @@ impl ProblemSpec {
         files
             .into_iter()
             .map(|file| {
+                let bytes = std::fs::read(&file)
+                    .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
                 let problem = Problem::load(&file).map_err(|e| e.to_string())?;
                 Ok(Self::Scenario {
                     file,
                     problem: Box::new(problem),
+                    digest: digest([bytes.as_slice()]),
                 })
             })
             .collect()
@@ -219,7 +224,7 @@ impl ProblemSpec {
     /// The name records carry.
     pub fn name(&self) -> String {
         match self {
-            Self::Scenario { file, problem } => {
+            Self::Scenario { file, problem, .. } => {
                 let stem = file.file_stem().map_or_else(
                     || file.display().to_string(),
                     |s| s.to_string_lossy().into(),
@@ -237,13 +242,19 @@ impl ProblemSpec {
         }
     }
 
-    /// For a problem read from files, a digest of what was read (for a scenario file, of the
-    /// problem as read and set for the sweep): records of an edited file do not pass for the
-    /// old one's. `None` for the synthetic families, which their name, the seed and covplan's
-    /// version fix.
+    /// For a problem read from files, a digest of what was read (for a scenario file, of its
+    /// bytes and of the space and anytime setting a sweep may give it): records of an edited
+    /// file do not pass for the old one's. `None` for the synthetic families, which their name,
+    /// the seed and covplan's version fix.
     pub fn digest(&self) -> Option<String> {
         match self {
-            Self::Scenario { problem, .. } => Some(digest([format!("{problem:?}").as_bytes()])),
+            Self::Scenario {
+                problem, digest, ..
+            } => {
+                let planning = &problem.planning;
+                let set = format!("{:?} anytime {}", planning.space, planning.anytime);
+                Some(self::digest([digest.as_bytes(), set.as_bytes()]))
+            }
             Self::MovingAi(set) => Some(set.digest.clone()),
             Self::Grid { .. } | Self::UnitSquare | Self::PartConn => None,
         }
@@ -976,29 +987,40 @@ impl<S, E, M: Metric<S, E>> Metric<S, E> for &Timed<M> {
 
 /// The machine: its host name and [kind](machine_kind), as far as the system tells.
 pub fn machine() -> String {
-    let host = std::fs::read_to_string("/etc/hostname")
-        .ok()
-        .map(|h| h.trim().to_owned())
-        .filter(|h| !h.is_empty())
-        .unwrap_or_else(|| "unknown host".into());
-    format!("{host}; {}", machine_kind())
+    static MACHINE: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    MACHINE
+        .get_or_init(|| {
+            let host = std::fs::read_to_string("/etc/hostname")
+                .ok()
+                .map(|h| h.trim().to_owned())
+                .filter(|h| !h.is_empty())
+                .unwrap_or_else(|| "unknown host".into());
+            format!("{host}; {}", machine_kind())
+        })
+        .clone()
 }
 
-/// The kind of machine: its CPU model and number of cores (the nodes of a cluster partition
-/// are one kind, whatever their host names).
+/// The kind of machine: its CPU model and number of logical CPUs, whatever share of them this
+/// process may use (the nodes of a cluster partition are one kind, whatever their host names
+/// and a job's allocation).
 pub fn machine_kind() -> String {
     static KIND: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     KIND.get_or_init(|| {
-        let cpu = std::fs::read_to_string("/proc/cpuinfo")
-            .ok()
-            .and_then(|info| {
-                info.lines()
-                    .find(|l| l.starts_with("model name"))
-                    .and_then(|l| l.split_once(':'))
-                    .map(|(_, model)| model.trim().to_owned())
-            })
-            .unwrap_or_else(|| "unknown CPU".into());
-        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+        let cpu = info
+            .lines()
+            .find(|l| l.starts_with("model name"))
+            .and_then(|l| l.split_once(':'))
+            .map_or_else(
+                || "unknown CPU".into(),
+                |(_, model)| model.trim().to_owned(),
+            );
+        let listed = info.lines().filter(|l| l.starts_with("processor")).count();
+        let cores = if listed > 0 {
+            listed
+        } else {
+            std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+        };
         format!("{cpu}; {cores} cores")
     })
     .clone()

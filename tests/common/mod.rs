@@ -8,4 +8,6 @@ pub(crate) mod graphs;
 #[cfg(feature = "arm")]
 pub(crate) mod kinematics;
 pub(crate) mod lazy;
+#[cfg(feature = "sweep")]
+pub(crate) mod records;
 pub(crate) mod search;
