@@ -13,6 +13,7 @@
 
 #![cfg(feature = "sweep")]
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -36,6 +37,14 @@ fn package() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// `scripts/slurm/single-node.sh` with `args`.
+fn script(args: &[&str]) -> Output {
+    Command::new(package().join("scripts/slurm/single-node.sh"))
+        .args(args)
+        .output()
+        .expect("scripts/slurm/single-node.sh runs")
+}
+
 /// A single-node Slurm cluster with its files in a fresh folder; stopped and removed on drop.
 struct Cluster {
     root: PathBuf,
@@ -46,7 +55,7 @@ impl Cluster {
         let root = std::env::temp_dir().join(format!("covplan-slurm-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let cluster = Self { root };
-        let started = cluster.script(&["start", cluster.folder().to_str().unwrap()]);
+        let started = script(&["start", cluster.folder().to_str().unwrap()]);
         assert!(
             started.status.success(),
             "Slurm did not start:\n{}{}",
@@ -58,13 +67,6 @@ impl Cluster {
 
     fn folder(&self) -> PathBuf {
         self.root.join("cluster")
-    }
-
-    fn script(&self, args: &[&str]) -> Output {
-        Command::new(package().join("scripts/slurm/single-node.sh"))
-            .args(args)
-            .output()
-            .expect("scripts/slurm/single-node.sh runs")
     }
 
     /// `program` with `args`, in the package's folder, talking to this cluster and using the
@@ -123,7 +125,7 @@ impl Cluster {
 
 impl Drop for Cluster {
     fn drop(&mut self) {
-        let _ = self.script(&["stop", self.folder().to_str().unwrap()]);
+        let _ = script(&["stop", self.folder().to_str().unwrap()]);
         let _ = std::fs::remove_dir_all(&self.root);
     }
 }
@@ -133,7 +135,7 @@ fn read_logs(logs: &Path) -> String {
     let mut text = String::new();
     for entry in std::fs::read_dir(logs).into_iter().flatten().flatten() {
         let body = std::fs::read_to_string(entry.path()).unwrap_or_default();
-        text.push_str(&format!("--- {}\n{body}\n", entry.path().display()));
+        let _ = writeln!(text, "--- {}\n{body}", entry.path().display());
     }
     text
 }
