@@ -11,7 +11,7 @@ set -euo pipefail
 sweep=${COVPLAN_SWEEP:-target/release/examples/sweep}
 out=${OUT:-out/interrupted}
 if [ "$#" -eq 0 ]; then
-    set -- --families grid:200,partconn,unitsquare --seeds 20
+    set -- --families grid:120,partconn,unitsquare --seeds 10
 fi
 rm -rf "$out"
 mkdir -p "$out"
