@@ -237,6 +237,9 @@ fn sweep(
     for job in &mut all {
         job.index += args.first_job;
     }
+    // Records that are not runs of this command are numbered after the whole sweep's last job,
+    // so that they share no index with another shard's runs either.
+    let last = all.iter().map(|job| job.index).max();
     if let Some((k, n)) = args.shard {
         all = shard(all, k, n)?;
     }
@@ -249,11 +252,7 @@ fn sweep(
         .iter()
         .map(|job| (job.key(time_limit), job.index))
         .collect();
-    renumber(
-        &mut previous,
-        &indices,
-        all.iter().map(|job| job.index).max(),
-    );
+    renumber(&mut previous, &indices, last);
     let done: HashSet<RunKey> = previous.iter().map(Record::key).collect();
     let (resumed, to_run): (Vec<Job>, Vec<Job>) = all
         .into_iter()
@@ -301,8 +300,8 @@ fn sweep(
 }
 
 /// Gives each record of a run of this sweep the job index the sweep gives that run, and the
-/// others (a forced resume's) indices after the sweep's last, `last`, in their order: no two
-/// records share an index.
+/// others (a forced resume's) indices after the whole sweep's last, `last`, in their order: no
+/// two records share an index, in this folder or across the shards of one sweep.
 fn renumber(previous: &mut [Record], indices: &HashMap<RunKey, usize>, last: Option<usize>) {
     let mut next = last.map_or(0, |last| last + 1);
     let mut foreign = 0;
@@ -437,7 +436,15 @@ fn merge(folders: &[PathBuf], complete: bool) -> Result<Vec<Record>, String> {
     let mut shards = Vec::new();
     for folder in folders {
         let shard = records::read_jsonl(&folder.join(records::JSONL))?;
-        if let Some(manifest) = Manifest::read(folder)? {
+        let manifest = Manifest::read(folder)?;
+        if complete && manifest.is_none() {
+            return Err(format!(
+                "{} has no {}, so nothing says how many runs it should hold (--require-complete)",
+                folder.display(),
+                covplan::sweep::resume::MANIFEST
+            ));
+        }
+        if let Some(manifest) = manifest {
             let runs: HashSet<RunKey> = shard.iter().map(Record::key).collect();
             if runs.len() < manifest.runs {
                 let message = format!(

@@ -1056,6 +1056,14 @@ fn a_terminated_sweep_writes_what_it_finished_and_exits_with_143() {
     let summary = std::fs::read_to_string(dir.0.join("summary.md")).unwrap();
     let count = format!("## Sweep: {} runs", kept.len());
     assert!(summary.contains(&count), "{summary}");
+    // A merge that requires complete shards refuses this one, naming how much it holds.
+    let merged = Scratch::new("term-merged");
+    let folder = dir.0.to_str().unwrap();
+    let merge = ["--merge", folder, "--require-complete"];
+    let (code, stderr) = run_sweep(&with_folder(&merge, "--out", &merged));
+    assert_eq!(code, Some(2), "{stderr}");
+    let holds = format!("holds {} of its {} runs", kept.len(), expected.len());
+    assert!(stderr.contains(&holds), "{stderr}");
     let (code, stderr) = run_sweep(&with_folder(&KILLED_SWEEP, "--resume", &dir));
     assert_eq!(code, Some(0), "{stderr}");
     let completed = by_job(&dir);
@@ -1063,6 +1071,8 @@ fn a_terminated_sweep_writes_what_it_finished_and_exits_with_143() {
     for (job, record) in &completed {
         assert_eq!(outcome(record), outcome(&expected[job]));
     }
+    let (code, stderr) = run_sweep(&with_folder(&merge, "--out", &merged));
+    assert_eq!(code, Some(0), "the resumed shard is complete: {stderr}");
 }
 
 /// Sends `SIG{name}` to the process `pid`.
