@@ -331,7 +331,7 @@ fn recorded(folder: &Path, manifest: &Manifest, force: bool) -> Result<Vec<Recor
     } else {
         Vec::new()
     };
-    let mismatches: Vec<String> = match Manifest::read(folder)? {
+    let mut mismatches: Vec<String> = match Manifest::read(folder)? {
         Some(theirs) => manifest
             .mismatches(&theirs)
             .iter()
@@ -351,7 +351,6 @@ fn recorded(folder: &Path, manifest: &Manifest, force: bool) -> Result<Vec<Recor
             .map_or("", |(_, kind)| kind)
             .to_owned()
     };
-    let mut mismatches = mismatches;
     for (field, theirs, ours) in [
         (
             "version (of a record)",
